@@ -16,8 +16,13 @@ An action no source knows costs 0 s (the thesis's rule, so that it gets explored
 from __future__ import annotations
 
 import csv
+import hashlib
+import json
 import math
 import os
+import sqlite3
+import statistics
+import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
@@ -302,3 +307,384 @@ def load_table(durations_path=None, store_path=None) -> DurationTable:
     if durations_path is None:
         return store_table
     return load_csv(durations_path).overlay(store_table)
+
+
+# --------------------------------------------------------------------------- Algorithm 1
+
+WINDOW = 50  # durations kept per action (thesis 4.2: "the 50 newest time duration values")
+
+
+@dataclass(frozen=True, slots=True)
+class Filtered:
+    """Algorithm 1 applied to one action's window of durations."""
+
+    mean: float  # mean of the kept durations
+    std: float  # population standard deviation of the kept durations
+    kept: tuple[float, ...]
+    dropped: tuple[float, ...]
+
+
+def pstd(values) -> float:
+    """Population standard deviation (divide by n): defined for one sample, numpy.std's default."""
+    return statistics.pstdev(values) if values else 0.0
+
+
+def algorithm1(durations) -> Filtered:
+    """Thesis Algorithm 1: mean and std of the window, drop every d with |d - mean| > std,
+    return mean and std of the rest.  Population std throughout (see docs/txx.md).
+
+    With the population std at least one duration is always within one std of the mean
+    (their mean squared distance *is* std²), so ``kept`` is never empty for a non-empty window.
+    """
+    values = tuple(float(d) for d in durations)
+    if not values:
+        raise ValueError("algorithm1 needs at least one duration")
+    mean = statistics.mean(values)
+    std = pstd(values)
+    kept = tuple(d for d in values if abs(d - mean) <= std)
+    dropped = tuple(d for d in values if abs(d - mean) > std)
+    if not kept:  # only reachable through float rounding; keep the window as it is
+        kept, dropped = values, ()
+    return Filtered(statistics.mean(kept), pstd(kept), kept, dropped)
+
+
+# --------------------------------------------------------------------------- execution logs
+
+OUTCOMES = ("success", "failure", "collision", "precondition")
+LOG_COLUMNS = ("operator", "arguments", "start", "end", "outcome")
+LOG_OPTIONAL = ("duration", "run")
+AGREEMENT = 1e-3  # seconds: a given duration must agree with end - start to within this
+
+
+@dataclass(frozen=True, slots=True)
+class LogRow:
+    """One executed action.  Give ``start`` and ``end`` (seconds on the run's clock) or ``duration``."""
+
+    operator: str
+    arguments: tuple[str, ...]
+    outcome: str = "success"
+    start: float | None = None
+    end: float | None = None
+    duration: float | None = None
+    run: str | None = None
+
+    @property
+    def seconds(self) -> float | None:
+        if self.start is not None and self.end is not None:
+            return self.end - self.start
+        return self.duration
+
+
+@dataclass(frozen=True, slots=True)
+class ImportReport:
+    source: str
+    rows: int  # data rows read
+    added: int  # rows new to the store (any outcome)
+    durations_added: int  # new success rows, i.e. new durations
+    duplicates: int  # rows the store already had (or repeated within this batch)
+    outcomes: tuple[tuple[str, int], ...]  # rows read per outcome, in OUTCOMES order
+
+    def to_json(self) -> dict:
+        return {"source": self.source, "rows": self.rows, "added": self.added,
+                "durations_added": self.durations_added, "duplicates": self.duplicates,
+                "outcomes": dict(self.outcomes)}
+
+
+def _parse_time(cell: Cell | None, what: str) -> float | None:
+    if cell is None or not cell.value:
+        return None
+    try:
+        value = float(cell.value)
+    except ValueError:
+        raise DataError(f"{what} {cell.value!r} is not a number", cell.loc) from None
+    if not math.isfinite(value):
+        raise DataError(f"{what} {cell.value!r} is not a finite number", cell.loc)
+    return value
+
+
+def _parse_outcome(cell: Cell) -> str:
+    outcome = cell.value.lower()
+    if outcome not in OUTCOMES:
+        raise DataError(f"outcome {cell.value!r} is not one of {', '.join(OUTCOMES)}", cell.loc)
+    return outcome
+
+
+def _log_row(row: CsvRow) -> LogRow:
+    c = row.cells
+    start, end = _parse_time(c["start"], "start"), _parse_time(c["end"], "end")
+    if (start is None) != (end is None):
+        missing = c["end"] if end is None else c["start"]
+        raise DataError("start and end must be given together", missing.loc)
+    if start is not None and end < start:
+        raise DataError(f"end {c['end'].value} is before start {c['start'].value}", c["end"].loc)
+    dur_cell = c.get("duration")
+    duration = parse_seconds(dur_cell, "duration") if dur_cell is not None and dur_cell.value else None
+    if duration is not None and start is not None and abs((end - start) - duration) > AGREEMENT:
+        raise DataError(f"duration {dur_cell.value} disagrees with end - start = {end - start:g}", dur_cell.loc)
+    outcome = _parse_outcome(c["outcome"])
+    if outcome == "success" and start is None and duration is None:
+        raise DataError("a success row needs start and end, or duration", c["start"].loc)
+    run_cell = c.get("run")
+    run = run_cell.value if run_cell is not None and run_cell.value else None
+    return LogRow(parse_operator(c["operator"]), parse_arguments(c["arguments"]), outcome,
+                  start, end, duration, run)
+
+
+def read_log(path) -> list[tuple[LogRow, str]]:
+    """Parse and validate a whole execution log; each row with its ``file:line``."""
+    return [(_log_row(r), f"{path}:{r.line}") for r in read_csv_rows(path, LOG_COLUMNS, LOG_OPTIONAL)]
+
+
+def check_row(row: LogRow, loc: Loc) -> LogRow:
+    """Validate and normalise a row handed to ``TxxStore.record``."""
+    if not isinstance(row, LogRow):
+        raise DataError(f"expected a LogRow, got {type(row).__name__}", loc)
+    op, args = make_key(row.operator, row.arguments)
+    parse_operator(Cell(op, loc))
+    outcome = _parse_outcome(Cell(str(row.outcome), loc))
+    times = (row.start, row.end)
+    if (times[0] is None) != (times[1] is None):
+        raise DataError("start and end must be given together", loc)
+    for value in (*times, row.duration):
+        if value is not None and not math.isfinite(value):
+            raise DataError(f"{value!r} is not a finite number", loc)
+    if row.start is not None and row.end < row.start:
+        raise DataError(f"end {row.end} is before start {row.start}", loc)
+    if row.duration is not None and row.duration < 0:
+        raise DataError(f"duration {row.duration} is negative", loc)
+    if row.duration is not None and row.start is not None and abs(row.seconds - row.duration) > AGREEMENT:
+        raise DataError(f"duration {row.duration} disagrees with end - start = {row.seconds:g}", loc)
+    if outcome == "success" and row.seconds is None:
+        raise DataError("a success row needs start and end, or duration", loc)
+    return LogRow(op, args, outcome, row.start, row.end, row.duration, row.run)
+
+
+def row_digests(rows: Iterable[LogRow]) -> list[str]:
+    """The identity of each experience (what makes re-imports idempotent; docs/txx.md).
+
+    A timed row is identified by run, operator, arguments, outcome, start and end: the same event,
+    whatever file it came from.  A row with only a duration has no time to tell two executions
+    apart, so its identity also counts how many identical rows came before it in the batch.
+    """
+    seen: dict[str, int] = {}
+    out = []
+    for r in rows:
+        if r.start is not None:
+            content = ["timed", r.run, r.operator, list(r.arguments), r.outcome, r.start, r.end]
+        else:
+            content = ["untimed", r.run, r.operator, list(r.arguments), r.outcome, r.duration]
+            base = json.dumps(content)
+            content.append(seen.get(base, 0))
+            seen[base] = seen.get(base, 0) + 1
+        out.append(hashlib.sha256(json.dumps(content).encode()).hexdigest())
+    return out
+
+
+# --------------------------------------------------------------------------- the TXX store
+
+SCHEMA_VERSION = 1
+SCHEMA = """
+CREATE TABLE experience (
+    id        INTEGER PRIMARY KEY AUTOINCREMENT,  -- import order: larger is newer
+    digest    TEXT NOT NULL UNIQUE,               -- row_digests(): makes re-imports idempotent
+    operator  TEXT NOT NULL,
+    arguments TEXT NOT NULL,                      -- space-separated, upper case
+    outcome   TEXT NOT NULL CHECK (outcome IN ('success', 'failure', 'collision', 'precondition')),
+    start     REAL,
+    "end"     REAL,
+    duration  REAL CHECK (duration IS NULL OR duration >= 0),  -- seconds (end - start when timed)
+    run       TEXT,
+    source    TEXT NOT NULL                       -- file:line it came from, or 'record'
+);
+CREATE INDEX experience_action ON experience (operator, arguments, id);
+"""
+
+
+@dataclass(frozen=True, slots=True)
+class ActionStats:
+    """What the store knows about one action."""
+
+    operator: str
+    arguments: tuple[str, ...]
+    stored: int  # success durations stored (all of them, not only the window)
+    window: int  # the newest ones Algorithm 1 looks at (at most WINDOW)
+    kept: int  # window durations within one std of the window's mean
+    filtered: int  # window durations Algorithm 1 dropped
+    mean: float | None  # of the kept durations; None without any success
+    std: float | None
+    unsuccessful: tuple[tuple[str, int], ...]  # rows per non-success outcome
+
+    def to_json(self) -> dict:
+        return {"op": self.operator, "args": list(self.arguments), "stored": self.stored,
+                "window": self.window, "n": self.kept, "filtered_out": self.filtered,
+                "mean": self.mean, "std": self.std, "unsuccessful": dict(self.unsuccessful)}
+
+
+@dataclass(frozen=True, slots=True)
+class TxxStore:
+    """The Temporal Experience Extractor's store: a SQLite file of experienced durations.
+
+    Every write (``import_log``, ``record``) is one transaction: it commits whole or not at all.
+    """
+
+    path: Path
+    create: bool = True  # False: a missing file is an error instead of a new empty store
+
+    def __post_init__(self):
+        object.__setattr__(self, "path", Path(self.path))
+
+    # -- connections
+    def _loc(self) -> Loc:
+        return Loc(str(self.path), 1, 1)
+
+    def _connect(self, write: bool) -> sqlite3.Connection:
+        if not self.path.exists() and not (write and self.create):
+            raise DataError("no such TXX store (create one with `plev txx import LOG.csv`)", self._loc())
+        if self.path.is_dir():
+            raise DataError("is a directory, not a TXX store", self._loc())
+        try:
+            con = sqlite3.connect(self.path, isolation_level=None)
+            self._check_schema(con, write)
+        except sqlite3.DatabaseError as e:
+            raise DataError(f"not a plev TXX store ({e})", self._loc()) from None
+        return con
+
+    def _check_schema(self, con: sqlite3.Connection, write: bool) -> None:
+        if self._schema_ok(con):
+            return
+        if not write:
+            con.close()
+            raise DataError("the TXX store is empty (import a log with `plev txx import LOG.csv`)", self._loc())
+        con.execute("BEGIN IMMEDIATE")  # re-checked inside the lock: another process may have won
+        try:
+            if not self._schema_ok(con):
+                for statement in SCHEMA.split(";"):
+                    if statement.strip():
+                        con.execute(statement)
+                con.execute(f"PRAGMA user_version = {SCHEMA_VERSION}")
+            con.execute("COMMIT")
+        except BaseException:
+            _rollback(con)
+            con.close()
+            raise
+
+    def _schema_ok(self, con: sqlite3.Connection) -> bool:
+        """True for a plev store, False for an empty database; an error for anything else."""
+        version = con.execute("PRAGMA user_version").fetchone()[0]
+        if version == SCHEMA_VERSION:
+            return True
+        tables = con.execute("SELECT count(*) FROM sqlite_master").fetchone()[0]
+        if version != 0 or tables:
+            con.close()
+            raise DataError(f"not a plev TXX store (schema version {version}, expected {SCHEMA_VERSION})",
+                            self._loc())
+        return False
+
+    # -- writing
+    def import_log(self, path) -> ImportReport:
+        """Import an execution log CSV (docs/txx.md).  A bad row anywhere: nothing is imported."""
+        rows = read_log(path)
+        return self._write([r for r, _ in rows], [src for _, src in rows], str(path))
+
+    def record(self, rows: Iterable[LogRow]) -> ImportReport:
+        """Store rows directly (the simulator's way in), with the same all-or-nothing rule."""
+        checked = [check_row(r, Loc("record", i, 1)) for i, r in enumerate(rows, start=1)]
+        return self._write(checked, ["record"] * len(checked), "record")
+
+    def _write(self, rows: list[LogRow], sources: list[str], name: str) -> ImportReport:
+        digests = row_digests(rows)
+        con = self._connect(write=True)
+        added = durations_added = 0
+        try:
+            con.execute("BEGIN IMMEDIATE")
+            for row, digest, source in zip(rows, digests, sources):
+                cur = con.execute(
+                    'INSERT OR IGNORE INTO experience (digest, operator, arguments, outcome, start, "end", '
+                    "duration, run, source) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)",
+                    (digest, row.operator, " ".join(row.arguments), row.outcome, row.start, row.end,
+                     row.seconds, row.run, source))
+                added += cur.rowcount
+                durations_added += cur.rowcount if row.outcome == "success" else 0
+            con.execute("COMMIT")
+        except sqlite3.DatabaseError as e:
+            _rollback(con)
+            raise DataError(f"import into the TXX store failed, nothing was stored ({e})", self._loc()) from None
+        except BaseException:
+            _rollback(con)
+            raise
+        finally:
+            con.close()
+        counts = tuple((o, sum(1 for r in rows if r.outcome == o)) for o in OUTCOMES)
+        return ImportReport(name, len(rows), added, durations_added, len(rows) - added, counts)
+
+    # -- reading
+    def _fetch(self) -> tuple[dict[Key, list[float]], dict[Key, dict[str, int]]]:
+        """Success durations per action, newest first, and non-success counts per action."""
+        con = self._connect(write=False)
+        try:
+            durations: dict[Key, list[float]] = {}
+            for op, args, d in con.execute(
+                    "SELECT operator, arguments, duration FROM experience WHERE outcome = 'success' "
+                    "ORDER BY operator, arguments, id DESC"):
+                durations.setdefault((op, tuple(args.split())), []).append(d)
+            others: dict[Key, dict[str, int]] = {}
+            for op, args, outcome, count in con.execute(
+                    "SELECT operator, arguments, outcome, count(*) FROM experience WHERE outcome != 'success' "
+                    "GROUP BY operator, arguments, outcome"):
+                others.setdefault((op, tuple(args.split())), {})[outcome] = count
+        except sqlite3.DatabaseError as e:
+            raise DataError(f"cannot read the TXX store ({e})", self._loc()) from None
+        finally:
+            con.close()
+        return durations, others
+
+    def stats(self) -> list[ActionStats]:
+        """Per action (sorted): stored, window, kept and filtered-out counts, mean and std."""
+        durations, others = self._fetch()
+        out = []
+        for key in sorted(set(durations) | set(others)):
+            newest = durations.get(key, [])[:WINDOW]
+            fails = tuple((o, others.get(key, {}).get(o, 0)) for o in OUTCOMES[1:])
+            if newest:
+                f = algorithm1(newest)
+                out.append(ActionStats(key[0], key[1], len(durations[key]), len(newest), len(f.kept),
+                                       len(f.dropped), f.mean, f.std, fails))
+            else:
+                out.append(ActionStats(key[0], key[1], 0, 0, 0, 0, None, None, fails))
+        return out
+
+    def table(self) -> DurationTable:
+        """Algorithm 1's estimate for every action with at least one success."""
+        return DurationTable({(s.operator, s.arguments): Estimate(s.mean, s.std, s.kept, "store")
+                              for s in self.stats() if s.mean is not None})
+
+    def export(self, target) -> int:
+        """Write ``table()`` as a durations CSV to a path (atomically) or a text stream; returns rows."""
+        table = self.table()
+        if hasattr(target, "write"):
+            write_csv(table, target)
+            return len(table)
+        write_atomically(Path(target), lambda stream: write_csv(table, stream))
+        return len(table)
+
+
+def _rollback(con: sqlite3.Connection) -> None:
+    if con.in_transaction:
+        con.execute("ROLLBACK")
+
+
+def write_atomically(path: Path, write) -> None:
+    """Write to a temporary file beside ``path`` and rename it: never a half-written file."""
+    tmp_name = None
+    try:
+        with tempfile.NamedTemporaryFile("w", encoding="utf-8", newline="", dir=path.parent,
+                                         prefix=f".{path.name}.", suffix=".tmp", delete=False) as tmp:
+            tmp_name = tmp.name
+            write(tmp)
+        os.replace(tmp_name, path)
+        tmp_name = None
+    except OSError as e:
+        raise DataError(f"cannot write: {e.strerror}", Loc(str(path), 1, 1)) from None
+    finally:
+        if tmp_name is not None and os.path.exists(tmp_name):
+            os.unlink(tmp_name)
