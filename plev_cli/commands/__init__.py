@@ -1,0 +1,18 @@
+"""The CLI's commands, one module each.  ``COMMANDS`` is the plain registry cli.py reads:
+add a module's command objects here to expose them."""
+
+from __future__ import annotations
+
+import importlib
+
+# module name → attribute names of click commands in it
+COMMANDS: dict[str, tuple[str, ...]] = {
+    "txx": ("txx",),
+}
+
+
+def load_commands():
+    for module_name, attrs in COMMANDS.items():
+        module = importlib.import_module(f"{__name__}.{module_name}")
+        for attr in attrs:
+            yield getattr(module, attr)
