@@ -1,0 +1,44 @@
+"""The thin command-line layer: a click group, one error console, the command registry."""
+
+from __future__ import annotations
+
+import sys
+
+import click
+from rich.console import Console
+
+from . import __version__
+from .commands import load_commands
+from .errors import PlevError
+
+err_console = Console(stderr=True, highlight=False, soft_wrap=True)
+
+
+class PlevGroup(click.Group):
+    """Turns every user error into one line on stderr and exit status 2."""
+
+    def invoke(self, ctx):
+        try:
+            return super().invoke(ctx)
+        except PlevError as e:
+            err_console.print(str(e), markup=False)
+            sys.exit(2)
+        except BrokenPipeError:
+            sys.exit(0)
+
+
+@click.group(cls=PlevGroup, context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(__version__, prog_name="plev")
+def main():
+    """plev — the Plan Evaluator: choose the plan that finishes soonest.
+
+    \b
+    Examples:
+      plev plan --problem door
+      plev evaluate --problem door --metric parallel
+      plev find-plans shop2_domains/basic.lisp shop2_domains/basic.lisp --which all
+    """
+
+
+for _command in load_commands():
+    main.add_command(_command)
