@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import sys
 from pathlib import Path
 
 import click
@@ -123,7 +124,7 @@ def export_cmd(store: str | None, output: str | None):
     """
     txx_store = _store(store, create=False)
     if output is None:
-        txx_store.export(click.get_text_stream("stdout"))
+        txx_store.export(sys.stdout)
     else:
         rows = txx_store.export(output)
         click.echo(f"{rows} actions -> {output}", err=True)
