@@ -1,0 +1,96 @@
+"""Deviation-aware choice (plev_cli/stochastic.py): closed forms, Monte-Carlo, the warm-dish case (ch. 8)."""
+
+import math
+from statistics import NormalDist
+
+import pytest
+
+from plev_cli.schedule import Par, Seq
+from plev_cli.stochastic import (MaxOfNormals, MetricError, MonteCarlo, Normal, choose, closed_form,
+                                 exact_quantile, parse_metric, score)
+
+Z95 = NormalDist().inv_cdf(0.95)  # 1.6448536…
+PHI = NormalDist().cdf
+
+
+def test_parse_metric():
+    assert parse_metric("quantile:0.95").value == 0.95
+    assert parse_metric("deadline:50").kind == "deadline"
+    assert parse_metric("parallel") is None
+    for bad, col in (("quantile:1.5", 10), ("quantile:", 10), ("deadline:-3", 10), ("quantile:abc", 10)):
+        with pytest.raises(MetricError) as e:
+            parse_metric(bad)
+        assert str(e.value).startswith(f"--metric:1:{col}: ")
+
+
+def test_a_sequence_of_normals_is_normal():
+    # N(35, 3) then N(10, 4): N(45, √(9 + 16) = 5)
+    d = closed_form(Seq((0, 1)), [Normal(35, 3), Normal(10, 4)])
+    assert d == Normal(45, 5)
+    assert exact_quantile(d, 0.95) == pytest.approx(45 + Z95 * 5, abs=1e-9)
+
+
+def test_a_parallel_block_of_normals_has_the_product_cdf():
+    d = closed_form(Par((0, 1)), [Normal(0, 1), Normal(0, 1)])
+    assert isinstance(d, MaxOfNormals)
+    # P(max ≤ t) = Φ(t)² = ½ ⇔ t = Φ⁻¹(√½)
+    assert exact_quantile(d, 0.5) == pytest.approx(NormalDist().inv_cdf(math.sqrt(0.5)), abs=1e-9)
+
+
+def test_a_constant_before_a_parallel_block_stays_exact():
+    d = closed_form(Seq((0, Par((1, 2)))), [Normal(10, 0), Normal(5, 1), Normal(6, 2)])
+    assert isinstance(d, MaxOfNormals) and d.shift == 10
+    s = score(parse_metric("deadline:16"), Seq((0, Par((1, 2)))), [Normal(10, 0), Normal(5, 1), Normal(6, 2)])
+    assert s.method == "exact" and s.value == pytest.approx(PHI(1) * PHI(0), abs=1e-12)
+
+
+def _numeric_cdf(t: float) -> float:
+    """P(X + max(Y1, Y2) ≤ t), X ~ N(10, 2), Yi ~ N(5, 1): ∫ φ_X(x) Φ(t − x − 5)² dx by the midpoint rule."""
+    xs = [10 - 12 + 24 * (k + 0.5) / 20000 for k in range(20000)]
+    dx = 24 / 20000
+    nx = NormalDist(10, 2)
+    return math.fsum(nx.pdf(x) * PHI(t - x - 5) ** 2 for x in xs) * dx
+
+
+def test_monte_carlo_where_there_is_no_closed_form():
+    schedule, normals = Seq((0, Par((1, 2)))), [Normal(10, 2), Normal(5, 1), Normal(5, 1)]
+    assert closed_form(schedule, normals) is None
+    s = score(parse_metric("deadline:16"), schedule, normals, MonteCarlo(samples=40_000, seed=7))
+    assert s.method == "monte-carlo" and s.samples == 40_000
+    p = _numeric_cdf(16)
+    assert s.stderr == pytest.approx(math.sqrt(p * (1 - p) / 40_000), rel=0.05)
+    assert abs(s.value - p) < 4 * s.stderr
+    again = score(parse_metric("deadline:16"), schedule, normals, MonteCarlo(samples=40_000, seed=7))
+    assert again == s  # seeded: reproducible
+
+
+def test_monte_carlo_quantile_has_an_error():
+    schedule, normals = Seq((0, Par((1, 2)))), [Normal(10, 2), Normal(5, 1), Normal(5, 1)]
+    s = score(parse_metric("quantile:0.9"), schedule, normals, MonteCarlo(samples=40_000, seed=1))
+    assert s.stderr > 0
+    # the quantile from the numeric CDF: P(T ≤ s.value) should be 0.9 within a few errors
+    lo, hi = _numeric_cdf(s.value - 4 * s.stderr), _numeric_cdf(s.value + 4 * s.stderr)
+    assert lo < 0.9 < hi
+
+
+def test_warm_dish_choice():
+    # ch. 8: a 45 s plan with 5 s deviation against a 40 s plan with 25 s.
+    careful, rushed = Seq((0, 1)), Seq((0, 1))
+    careful_n = [Normal(35, 3), Normal(10, 4)]   # 45 ± 5
+    rushed_n = [Normal(30, 24), Normal(10, 7)]   # 40 ± √(576 + 49) = 25
+    for metric, want in (("quantile:0.95", 0), ("deadline:50", 0)):
+        m = parse_metric(metric)
+        scores = [(0, score(m, careful, careful_n)), (1, score(m, rushed, rushed_n))]
+        assert choose(scores, m) == want
+    m = parse_metric("deadline:50")
+    # P(N(45, 5) ≤ 50) = Φ(1) ≈ 0.841;  P(N(40, 25) ≤ 50) = Φ(0.4) ≈ 0.655
+    assert score(m, careful, careful_n).value == pytest.approx(PHI(1), abs=1e-12)
+    assert score(m, rushed, rushed_n).value == pytest.approx(PHI(0.4), abs=1e-12)
+    # 95 % quantiles: 45 + 1.645·5 ≈ 53.2 s against 40 + 1.645·25 ≈ 81.1 s
+    q = parse_metric("quantile:0.95")
+    assert score(q, rushed, rushed_n).value == pytest.approx(40 + Z95 * 25, abs=1e-9)
+
+
+def test_zero_std_is_a_step():
+    assert score(parse_metric("deadline:5"), Seq((0,)), [Normal(5, 0)]).value == 1.0
+    assert score(parse_metric("deadline:4.9"), Par((0, 1)), [Normal(5, 0), Normal(1, 0)]).value == 0.0
