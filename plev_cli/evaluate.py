@@ -1,0 +1,284 @@
+"""The Plan Evaluator (thesis Algorithm 2): plans → durations → schedules → metrics → choice.
+
+1. all plans from the interpreter; *distinct* plans (identical step sequences merged, the first
+   occurrence kept in planner order, with the number of decompositions that produced it);
+2. every action's expected duration from the duration table (TXX store or CSV);
+3. per plan the dependency graph, the thesis's nested schedule and the earliest-start schedule;
+4. the metrics ``steps`` (M1, SHOP2's choice), ``sequential`` (M2, eq. 5.1), ``parallel`` (M3, eq. 5.4);
+5. per metric the plan with the smallest value, ties to the earlier plan in planner order.
+
+Unknown actions: ``zero`` costs them 0 (the thesis's rule, so they get explored); ``skip`` compares only
+plans whose actions all have durations.  Either way every plan with an unknown action is flagged.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from types import MappingProxyType
+from typing import Iterable, Mapping, Sequence
+
+from . import durations as durations_mod
+from . import paths
+from .errors import DataError, Loc, PlanningError
+from .parallel import (Comparison, DependencyGraph, EarliestSchedule, ResourceModel, build_graph, compare,
+                       deviation_algorithm3, deviation_sound, earliest_schedule, load_resources, nested_structure,
+                       path_deviation, project, sequential_duration, structure_duration)
+from .schedule import Node
+
+METRICS = ("steps", "sequential", "parallel")
+METRIC_NAMES = {"steps": "M1", "sequential": "M2", "parallel": "M3"}
+UNKNOWN_POLICIES = ("zero", "skip")
+SCHEDULE_MODES = ("nested", "earliest")
+TIE = 1e-9  # relative tolerance under which two durations count as equal (float sums in another order)
+
+
+@dataclass(frozen=True, slots=True)
+class Action:
+    """One plan step with its expected duration."""
+
+    op: str
+    args: tuple[str, ...]
+    duration: float
+    std: float | None
+    known: bool
+    source: str
+
+    @property
+    def std0(self) -> float:
+        return self.std if self.std is not None else 0.0
+
+
+@dataclass(frozen=True, slots=True)
+class Deviations:
+    """Standard deviations of a plan's durations: Algorithm 3 as printed, and the sound rule."""
+
+    sequential_alg3: float  # sum of std
+    sequential_sound: float  # sqrt of the sum of variances
+    parallel_alg3: float  # sum along sequences, max of std in a parallel block
+    parallel_sound: float  # variances add; a parallel block takes its longest-mean member
+    earliest_sound: float  # variances along the critical path
+
+
+@dataclass(frozen=True, slots=True)
+class PlanResult:
+    index: int  # position among the distinct plans, in planner order (0-based)
+    actions: tuple[Action, ...]
+    decompositions: int  # how many of the planner's plans had exactly these steps
+    graph: DependencyGraph
+    schedule: Node  # the thesis's nested sequential/parallel lists
+    sequential: float  # M2, eq. 5.1
+    parallel_nested: float  # eq. 5.3 over ``schedule`` (the thesis's M3)
+    earliest: EarliestSchedule  # critical path of the graph
+    comparison: Comparison
+    deviations: Deviations
+
+    @property
+    def steps(self) -> tuple[tuple, ...]:
+        return tuple((a.op,) + a.args for a in self.actions)
+
+    @property
+    def n_steps(self) -> int:
+        return len(self.actions)
+
+    @property
+    def known(self) -> bool:
+        return all(a.known for a in self.actions)
+
+    @property
+    def unknown_actions(self) -> tuple[int, ...]:
+        return tuple(i for i, a in enumerate(self.actions) if not a.known)
+
+    def parallel(self, mode: str = "nested") -> float:
+        return self.earliest.makespan if mode == "earliest" else self.parallel_nested
+
+    def value(self, metric: str, mode: str = "nested") -> float:
+        if metric == "steps":
+            return float(self.n_steps)
+        if metric == "sequential":
+            return self.sequential
+        return self.parallel(mode)
+
+
+@dataclass(frozen=True, slots=True)
+class Settings:
+    unknown: str = "zero"  # zero | skip
+    schedule: str = "nested"  # which schedule the parallel metric uses: nested (thesis) | earliest
+
+    def __post_init__(self):
+        if self.unknown not in UNKNOWN_POLICIES:
+            raise ValueError(f"unknown policy {self.unknown!r}")
+        if self.schedule not in SCHEDULE_MODES:
+            raise ValueError(f"schedule mode {self.schedule!r}")
+
+
+@dataclass(frozen=True, slots=True)
+class Saving:
+    """What a metric's choice saves against M1's choice (positive = faster than M1's plan)."""
+
+    sequential: float
+    parallel: float
+
+
+@dataclass(frozen=True, slots=True)
+class Evaluation:
+    problem: str
+    domain: str
+    plans: tuple[PlanResult, ...]
+    decompositions: int  # plans the planner returned before merging identical ones
+    settings: Settings
+    choices: Mapping[str, int | None]  # metric → index into plans (None: no plan eligible)
+
+    def chosen(self, metric: str) -> PlanResult | None:
+        i = self.choices[metric]
+        return None if i is None else self.plans[i]
+
+    def eligible(self, plan: PlanResult) -> bool:
+        return plan.known or self.settings.unknown == "zero"
+
+    def saving(self, metric: str) -> Saving | None:
+        base, mine = self.chosen("steps"), self.chosen(metric)
+        if base is None or mine is None:
+            return None
+        mode = self.settings.schedule
+        return Saving(base.sequential - mine.sequential, base.parallel(mode) - mine.parallel(mode))
+
+    def ranking(self) -> list[PlanResult]:
+        """Plans sorted by parallel duration (the thesis's order), ties in planner order."""
+        mode = self.settings.schedule
+        return sorted(self.plans, key=lambda p: (_bucket(p.parallel(mode)), p.index))
+
+
+def _bucket(x: float) -> float:
+    return round(x, 9)
+
+
+# --------------------------------------------------------------------------- distinct plans
+
+
+@dataclass(frozen=True, slots=True)
+class DistinctPlan:
+    steps: tuple[tuple, ...]  # as the planner returned them (internal operators included)
+    count: int
+
+
+def is_internal(step: tuple) -> bool:
+    """SHOP2 internal operators (``!!op``) are planner bookkeeping, not robot actions."""
+    return str(step[0]).startswith("!!")
+
+
+def visible(steps: Iterable[tuple]) -> tuple[tuple, ...]:
+    return tuple(tuple(s) for s in steps if not is_internal(s))
+
+
+def distinct_plans(plans: Iterable[Sequence[tuple]]) -> list[DistinctPlan]:
+    """Merge plans with identical (visible) step sequences; first occurrence, planner order."""
+    first: dict[tuple, int] = {}
+    kept: list[tuple[tuple, ...]] = []
+    counts: list[int] = []
+    for steps in plans:
+        steps = tuple(tuple(s) for s in steps)
+        key = visible(steps)
+        if key in first:
+            counts[first[key]] += 1
+            continue
+        first[key] = len(kept)
+        kept.append(steps)
+        counts.append(1)
+    return [DistinctPlan(s, c) for s, c in zip(kept, counts)]
+
+
+# --------------------------------------------------------------------------- one plan
+
+
+def cost_actions(steps: Sequence[tuple], table) -> tuple[Action, ...]:
+    out = []
+    for step in steps:
+        op, args = str(step[0]).upper(), tuple(str(a).upper() for a in step[1:])
+        est = table.get(op, args)
+        out.append(Action(op, args, float(est.mean), est.std, est.known, est.source))
+    return tuple(out)
+
+
+def evaluate_plan(index: int, plan: DistinctPlan, effects: Sequence, table, model: ResourceModel) -> PlanResult:
+    """Durations, graph, both schedules and deviations of one plan."""
+    graph = build_graph(plan.steps, effects, model)
+    keep = [i for i, s in enumerate(plan.steps) if not is_internal(s)]
+    if len(keep) != len(plan.steps):
+        graph = project(graph, keep)
+    actions = cost_actions([plan.steps[i] for i in keep], table)
+    d = [a.duration for a in actions]
+    sd = [a.std0 for a in actions]
+    schedule = nested_structure(graph)
+    earliest = earliest_schedule(graph, d)
+    devs = Deviations(math.fsum(sd), math.sqrt(math.fsum(s * s for s in sd)),
+                      deviation_algorithm3(schedule, sd), deviation_sound(schedule, d, sd),
+                      path_deviation(earliest.critical_path, sd))
+    return PlanResult(index, actions, plan.count, graph, schedule, sequential_duration(d),
+                      structure_duration(schedule, d), earliest, compare(schedule, earliest, d), devs)
+
+
+# --------------------------------------------------------------------------- choice
+
+
+def choose(plans: Sequence[PlanResult], metric: str, settings: Settings) -> int | None:
+    """The plan with the smallest metric value; ties (within TIE) to the earlier plan in planner order."""
+    pool = [p for p in plans if p.known or settings.unknown == "zero"]
+    if not pool:
+        return None
+    values = [p.value(metric, settings.schedule) for p in pool]
+    best = min(values)
+    limit = best + TIE * max(1.0, abs(best))
+    return min(p.index for p, v in zip(pool, values) if v <= limit)
+
+
+def evaluate_plans(problem: str, domain: str, plans: Sequence[DistinctPlan], effects_of, table,
+                   model: ResourceModel, settings: Settings = Settings(), decompositions: int | None = None
+                   ) -> Evaluation:
+    """Algorithm 2 over distinct plans; ``effects_of(steps)`` replays a plan into its StepEffects."""
+    results = tuple(evaluate_plan(i, p, effects_of(p.steps), table, model) for i, p in enumerate(plans))
+    choices = MappingProxyType({m: choose(results, m, settings) for m in METRICS})
+    total = decompositions if decompositions is not None else sum(p.count for p in plans)
+    return Evaluation(problem, domain, results, total, settings, choices)
+
+
+# --------------------------------------------------------------------------- the whole pipeline
+
+
+@dataclass(frozen=True, slots=True)
+class Sources:
+    """Where the inputs come from (None = the shipped default)."""
+
+    problem: str | None = None
+    domain: str | None = None
+    durations: str | None = None
+    store: str | None = None
+    resources: str | None = None
+
+
+def evaluate_problem(sources: Sources, settings: Settings = Settings()) -> Evaluation:
+    """Plan, cost, parallelize and choose, for a problem name or path."""
+    from . import interpreter, planner  # the lead's modules; imported here so the rest works without them
+
+    table = durations_mod.load_table(sources.durations, sources.store)
+    model = load_resources(sources.resources)
+    domain_path = Path(sources.domain) if sources.domain else paths.DEFAULT_DOMAIN
+    problem_path = paths.resolve_problem(sources.problem or paths.DEFAULT_PROBLEM)
+    for what, p in (("domain", domain_path), ("problem", problem_path)):
+        if not Path(p).is_file():
+            hint = f"; known problems: {', '.join(paths.available_problems())}" if what == "problem" else ""
+            raise DataError(f"no such {what} file{hint}", Loc(str(p)))
+    domain, problem = planner.load(domain_path, problem_path)
+    raw = [plan.steps for plan in interpreter.find_plans(domain, problem, which="all")]
+    if not raw:
+        raise PlanningError("the planner found no plan for this problem", Loc(str(problem_path)))
+    plans = distinct_plans(raw)
+    return evaluate_plans(_name(problem, problem_path), _name(domain, domain_path), plans,
+                          lambda steps: interpreter.step_effects(domain, problem, steps),
+                          table, model, settings, decompositions=len(raw))
+
+
+def _name(obj, path: Path) -> str:
+    name = getattr(obj, "name", None)
+    return str(name).lower() if name else Path(path).stem

@@ -1,0 +1,137 @@
+"""Listing format, JSON shape and the plan/evaluate commands on hand-made plans (tests/test_evaluate.py)."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+from click.testing import CliRunner
+
+from plev_cli.cli import main
+from plev_cli.commands import plev_cmds
+from plev_cli.evaluate import Settings
+from plev_cli.render import evaluation_json, listing, listing_lines, seconds
+from test_evaluate import LEFT_SIDE, PLAN_A, PLAN_B, PLAN_C, SLOW4, TUCK, BLIND, evaluate
+
+# thesis-results.md §2: the listing of attend table 4, plan B (Listing 6.2 / B.19), exactly.
+B19 = """\
+Plan with 48.2 (58.9) cost and 4 steps:
+(
+  -!MOVE_BASE_BLIND PREMANIPULATIONAREAEASTCOUNTER1 MANIPULATIONAREAEASTCOUNTER1- 11.6365
+  (
+    [
+      -!MOVE_TORSO TORSODOWNPOSTURE- 19.0144878049
+      -!TUCK_ARMS ARMTUCKEDPOSTURE ARMTUCKEDPOSTURE- 10.7535128205
+    ]
+    -!MOVE_BASE_PARAM PREMANIPULATIONAREASOUTHTABLE4 FAST PREMANIPULATIONAREAEASTCOUNTER1- 17.5291590909
+  )
+)"""
+
+# Listing B.20 (plan A for attend table 4), OCR noise removed.
+B20 = """\
+Plan with 49.3 (49.3) cost and 3 steps:
+(
+  -!MOVE_BASE_BLIND PREMANIPULATIONAREAEASTCOUNTER1 MANIPULATIONAREAEASTCOUNTER1- 11.6365
+  -!TUCK_ARMS ARMTUCKEDPOSTURE ARMTUCKEDPOSTURE- 10.7535128205
+  -!MOVE_BASE_PARAM PREMANIPULATIONAREASOUTHTABLE4 SLOW PREMANIPULATIONAREAEASTCOUNTER1- 26.9018636364
+)"""
+
+
+def test_listing_format_exactly_as_the_thesis():
+    ev = evaluate([PLAN_A, PLAN_B, PLAN_C])
+    assert listing(ev.plans[1]) == B19
+    assert listing(ev.plans[0]) == B20
+
+
+@pytest.mark.parametrize("x, text", [(22.0, "22"), (7.85908, "7.85908"), (10.7535128205, "10.7535128205"),
+                                     (33.0, "33"), (0.0, "0"), (26.9018636364, "26.9018636364")])
+def test_action_durations_print_with_12_significant_digits(x, text):
+    assert seconds(x) == text
+
+
+def test_unknown_actions_are_flagged_in_the_listing():
+    ev = evaluate([(BLIND, TUCK, LEFT_SIDE, SLOW4)])
+    lines = listing_lines(ev.plans[0])
+    assert lines[0] == "Plan with 49.3 (49.3) cost and 4 steps (1 unknown action costed 0):"
+    assert "  -!MOVE_ARM_TO_SIDE LEFTARM1- 0 (unknown)" in lines
+
+
+def test_json_has_the_documented_shape():
+    ev = evaluate([PLAN_A, PLAN_B, PLAN_C])
+    doc = json.loads(json.dumps(evaluation_json(ev, "parallel")))
+    assert doc["problem"] == "attend_table4" and doc["domain"] == "race_restaurant"
+    assert doc["best"] == {"steps": 0, "sequential": 0, "parallel": 1}
+    assert [p["index"] for p in doc["plans"]] == [0, 1, 2]
+    b = doc["plans"][1]
+    assert {"index", "steps", "sequential", "parallel", "actions", "schedule"} <= set(b)
+    assert b["steps"] == 4
+    assert b["parallel"] == pytest.approx(48.1801468958) and b["sequential"] == pytest.approx(58.9336597163)
+    assert b["schedule"] == {"seq": [0, {"seq": [{"par": [1, 2]}, 3]}]}
+    assert b["actions"][1] == {"op": "!MOVE_TORSO", "args": ["TORSODOWNPOSTURE"], "duration": 19.0144878049,
+                               "std": None, "known": True, "source": "csv"}
+    assert set(b["actions"][0]) >= {"op", "args", "duration", "std", "known"}
+    assert b["rank"] == 1 and doc["plans"][0]["rank"] == 2
+
+
+@pytest.fixture
+def fake_pipeline(monkeypatch):
+    """Let the commands run on the hand-made evaluation instead of planning (the CLI layer only)."""
+    calls = []
+
+    def fake(sources, settings):
+        calls.append((sources, settings))
+        return evaluate([PLAN_A, PLAN_B, PLAN_C, (BLIND, TUCK, LEFT_SIDE, SLOW4)], settings)
+
+    monkeypatch.setattr(plev_cmds, "evaluate_problem", fake)
+    return calls
+
+
+def test_plan_prints_every_plan_sorted_by_parallel_duration(fake_pipeline):
+    r = CliRunner().invoke(main, ["plan", "--problem", "attend_table4"])
+    assert r.exit_code == 0, r.output
+    headers = [line for line in r.stdout.splitlines() if line.startswith("Plan with")]
+    assert headers == ["Plan with 48.2 (58.9) cost and 4 steps:", "Plan with 49.3 (49.3) cost and 3 steps:",
+                       "Plan with 49.3 (49.3) cost and 4 steps (1 unknown action costed 0):",
+                       "Plan with 57.6 (68.3) cost and 4 steps:"]
+    assert B19 in r.stdout
+    assert fake_pipeline[0][0].problem == "attend_table4"
+    assert "no --problem" not in r.stderr
+
+
+def test_without_problem_the_door_scenario_is_used_and_said_on_stderr(fake_pipeline):
+    r = CliRunner().invoke(main, ["evaluate"])
+    assert r.exit_code == 0, r.output
+    assert "using the shipped 'door' scenario" in r.stderr
+    assert fake_pipeline[0][0].problem is None
+
+
+def test_evaluate_prints_the_chosen_listing_and_the_choices_table(fake_pipeline):
+    r = CliRunner().invoke(main, ["evaluate", "--problem", "x", "--metric", "parallel", "--unknown", "skip"])
+    assert r.exit_code == 0, r.output
+    assert B19 in r.stdout
+    assert "M1 steps" in r.stdout and "M3 parallel" in r.stdout
+    assert fake_pipeline[0][1] == Settings(unknown="skip", schedule="nested")
+
+
+def test_evaluate_json(fake_pipeline):
+    r = CliRunner().invoke(main, ["evaluate", "--problem", "x", "--metric", "M2", "--format", "json"])
+    assert r.exit_code == 0, r.output
+    doc = json.loads(r.stdout)
+    assert doc["metric"] == "sequential"
+    # zero policy: the unknown plan (index 3) ties A's sequential 49.29 but A is earlier
+    assert doc["best"] == {"steps": 0, "sequential": 0, "parallel": 1}
+    assert doc["plans"][3]["known"] is False
+    assert doc["savings"]["parallel"]["parallel"] == pytest.approx(49.2918764569 - 48.1801468958)
+
+
+def test_plan_json(fake_pipeline):
+    r = CliRunner().invoke(main, ["plan", "--problem", "x", "--format", "json", "--schedule", "earliest"])
+    assert r.exit_code == 0, r.output
+    doc = json.loads(r.stdout)
+    assert len(doc["plans"]) == 4 and doc["schedule_mode"] == "earliest"
+
+
+def test_bad_metric_is_a_usage_error(fake_pipeline):
+    r = CliRunner().invoke(main, ["evaluate", "--problem", "x", "--metric", "fastest"])
+    assert r.exit_code == 2
+    assert "fastest" in r.stderr
