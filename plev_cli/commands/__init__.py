@@ -8,6 +8,7 @@ import importlib
 # module name → attribute names of click commands in it
 COMMANDS: dict[str, tuple[str, ...]] = {
     "txx": ("txx",),
+    "plev_cmds": ("plan_command", "evaluate_command"),
 }
 
 
