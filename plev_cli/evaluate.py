@@ -22,7 +22,8 @@ from typing import Iterable, Mapping, Sequence
 from . import durations as durations_mod
 from . import paths
 from .errors import DataError, Loc, PlanningError
-from .parallel import (Comparison, DependencyGraph, EarliestSchedule, ResourceModel, build_graph, compare,
+from .parallel import (Comparison, DependencyGraph, EarliestSchedule, ResourceModel, build_graph, check_structure,
+                       compare,
                        deviation_algorithm3, deviation_sound, earliest_schedule, load_resources, nested_structure,
                        path_deviation, project, sequential_duration, structure_duration)
 from .schedule import Node
@@ -211,6 +212,7 @@ def evaluate_plan(index: int, plan: DistinctPlan, effects: Sequence, table, mode
     d = [a.duration for a in actions]
     sd = [a.std0 for a in actions]
     schedule = nested_structure(graph)
+    check_structure(schedule, graph)
     earliest = earliest_schedule(graph, d)
     devs = Deviations(math.fsum(sd), math.sqrt(math.fsum(s * s for s in sd)),
                       deviation_algorithm3(schedule, sd), deviation_sound(schedule, d, sd),

@@ -226,10 +226,14 @@ class DependencyGraph:
     def succs(self, i: int) -> list[int]:
         return sorted(k for h, k in self.edges if h == i)
 
-    def depends(self, i: int, j: int) -> bool:
+    def reach(self) -> list[int]:
+        """``reach()[i]``: bit set of the steps that must wait for step i."""
+        return _reach(self.n, self.edges)
+
+    def depends(self, i: int, j: int, reach: list[int] | None = None) -> bool:
         """True when one of the two steps must wait for the other (a path between them)."""
         lo, hi = min(i, j), max(i, j)
-        return bool(_reach(self.n, self.edges)[lo] >> hi & 1)
+        return bool((reach if reach is not None else self.reach())[lo] >> hi & 1)
 
 
 @dataclass(slots=True)
@@ -526,6 +530,7 @@ def check_structure(node: Node, graph: DependencyGraph) -> None:
     """Assert the structure holds every step once and never runs two dependent steps in parallel."""
     got = sorted(leaves(node))
     assert got == list(range(graph.n)), f"structure covers {got}, expected 0..{graph.n - 1}"
+    reach = graph.reach()
 
     def walk(n: Node) -> None:
         if isinstance(n, Par):
@@ -534,7 +539,7 @@ def check_structure(node: Node, graph: DependencyGraph) -> None:
                 for b in range(a + 1, len(groups)):
                     for i in groups[a]:
                         for j in groups[b]:
-                            assert not graph.depends(i, j), f"steps {i} and {j} are dependent but parallel"
+                            assert not graph.depends(i, j, reach), f"steps {i} and {j} are dependent but parallel"
         if not isinstance(n, int):
             for c in n.children:
                 walk(c)

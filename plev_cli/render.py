@@ -80,7 +80,7 @@ def difference_note(plan: PlanResult) -> str | None:
     c = plan.comparison
     if not c.differ:
         return None
-    delayed = ", ".join(f"step {i + 1} at {seconds(round(e, 6))} s instead of {seconds(round(n, 6))} s"
+    delayed = ", ".join(f"step {i + 1} at {one_decimal(e)} s instead of {one_decimal(n)} s"
                         for i, n, e in c.delayed)
     return (f"Earliest-start schedule: {one_decimal(c.earliest)} s instead of {one_decimal(c.nested)} s "
             f"(critical path: steps {' '.join(str(i + 1) for i in plan.earliest.critical_path)}; "

@@ -345,3 +345,12 @@ def test_algorithm3_and_sound_deviation_by_hand():
     s2 = Seq((0, Seq((Par((1, 2)), 3))))
     assert deviation_algorithm3(s2, sd) == 7.0 and deviation_sound(s2, d, sd) == 3.0
     assert math.isclose(deviation_sound(Seq((0, 3)), d, sd), math.sqrt(5))
+
+
+def test_check_structure_rejects_dependent_steps_in_parallel():
+    g = build_graph(steps("!A", "!B"), [Eff(adds=(("P",),)), Eff(reads=(("P",),))], model(FREE))
+    check_structure(Seq((0, 1)), g)
+    with pytest.raises(AssertionError, match="dependent"):
+        check_structure(Seq((Par((0, 1)),)), g)
+    with pytest.raises(AssertionError, match="covers"):
+        check_structure(Seq((0,)), g)

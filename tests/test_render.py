@@ -135,3 +135,24 @@ def test_bad_metric_is_a_usage_error(fake_pipeline):
     r = CliRunner().invoke(main, ["evaluate", "--problem", "x", "--metric", "fastest"])
     assert r.exit_code == 2
     assert "fastest" in r.stderr
+
+
+def test_difference_note_names_the_earlier_steps():
+    from plev_cli.evaluate import DistinctPlan, evaluate_plans
+    from plev_cli.parallel import load_resources
+    from plev_cli.render import difference_note
+    from test_evaluate import EFFECTS, Eff, table
+    # 0 torso (19.01 s) ∥ 1 arm to side; 2 tuck waits only for 1 (same arms).  Nested: ( ( [0 1] 2 ) ) =
+    # max(19.0144878049, 1) + 10.7535128205 = 29.7680006254; earliest: 2 starts at 1 s, ends 11.75 < 19.01.
+    side = ("!MOVE_ARM_TO_SIDE", "RIGHTARM1")
+    torso = ("!MOVE_TORSO", "TORSODOWNPOSTURE")
+    effects = {torso: EFFECTS[torso], side: Eff(), TUCK: Eff()}
+    durations = table({side: 1.0})
+    ev = evaluate_plans("x", "y", [DistinctPlan((torso, side, TUCK), 1)], lambda s: [effects[t] for t in s],
+                        durations, load_resources())
+    p = ev.plans[0]
+    assert p.parallel_nested == pytest.approx(19.0144878049 + 10.7535128205)
+    assert p.earliest.makespan == pytest.approx(19.0144878049)
+    assert difference_note(p) == ("Earliest-start schedule: 19.0 s instead of 29.8 s (critical path: steps 1; "
+                                  "starts earlier: step 3 at 1.0 s instead of 19.0 s)")
+    assert difference_note(evaluate([PLAN_B]).plans[0]) is None
