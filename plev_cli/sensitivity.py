@@ -512,3 +512,69 @@ def analyse(plans: Sequence[PlanShape], spec: VarySpec, lookup=None, drives=None
         envelopes[m] = tuple(Segment(s.lo, s.hi, pool[s.winner].index) for s in segs)
     return Analysis(spec, lo, hi, tuple(sorted(current)), tuple(p.index for p in pool),
                     MappingProxyType(functions), MappingProxyType(envelopes))
+
+
+# --------------------------------------------------------------------------- figures 7.1, 7.2, 7.4
+
+PLOT_SIZE_IN = (8.0, 5.0)
+PLOT_DPI = 100
+PLOT_METRICS = ("sequential", "parallel")
+
+
+def plot_range(a: Analysis) -> tuple[Fraction, Fraction]:
+    """What to draw: the switch points and present values with some room, inside the domain."""
+    pts = [p for m in PLOT_METRICS if m in a.envelopes for p in switch_points(a.envelopes[m])]
+    pts += list(a.current) + [b for b in (a.lo, a.hi) if b is not None]
+    lo_pt, hi_pt = min(pts), max(pts)
+    pad = max((hi_pt - lo_pt) * Fraction(3, 10), Fraction(1))
+    lo = lo_pt - pad if a.lo is None else max(a.lo, lo_pt - pad)
+    hi = hi_pt + pad if a.hi is None else min(a.hi, hi_pt + pad)
+    return lo, hi
+
+
+def polyline(f: Pwl, lo: Fraction, hi: Fraction) -> tuple[list[float], list[float]]:
+    xs = [lo, *(b for b in f.breaks if lo < b < hi), hi]
+    return [float(x) for x in xs], [float(f.at(x)) for x in xs]
+
+
+def plot(a: Analysis, path, names: Mapping[int, str], title: str = "") -> None:
+    """Duration against the varied quantity: per relevant plan a solid line (parallel) and a dashed
+    one (sequential); switch points marked and labelled; the present value(s) as a grey line."""
+    from .gantt import output_format, write_figure
+    fmt = output_format(path, "--plot")
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    lo, hi = plot_range(a)
+    fig, ax = plt.subplots(figsize=PLOT_SIZE_IN, dpi=PLOT_DPI)
+    try:
+        cmap = plt.get_cmap("tab10")
+        for k, plan in enumerate(a.relevant()):
+            for metric, style in (("parallel", "-"), ("sequential", "--")):
+                if metric in a.functions:
+                    xs, ys = polyline(a.function(metric, plan), lo, hi)
+                    ax.plot(xs, ys, style, color=cmap(k % 10), label=f"{names.get(plan, plan)} {metric}")
+        _mark_switches(ax, a)
+        for x in a.current:
+            ax.axvline(float(x), color="grey", linewidth=0.8, alpha=0.6)
+        ax.set_xlim(float(lo), float(hi))
+        ax.set_xlabel(a.spec.label)
+        ax.set_ylabel("plan duration (s)")
+        ax.set_title(title, fontsize=10)
+        ax.grid(linestyle=":", linewidth=0.5)
+        ax.legend(fontsize=7)
+        fig.tight_layout()
+        write_figure(fig, path, fmt)
+    finally:
+        plt.close(fig)
+
+
+def _mark_switches(ax, a: Analysis) -> None:
+    for metric, marker in (("parallel", "o"), ("sequential", "s")):
+        for seg_before, seg_after in zip(a.envelopes.get(metric, ()), a.envelopes.get(metric, ())[1:]):
+            x = seg_after.lo
+            y = a.function(metric, seg_after.winner).at(x)
+            ax.plot([float(x)], [float(y)], marker, color="black", markersize=5)
+            ax.annotate(f"{float(x):.2f} {a.spec.unit}", (float(x), float(y)), textcoords="offset points",
+                        xytext=(5, -12 if metric == "parallel" else 6), fontsize=8)

@@ -179,6 +179,16 @@ def sample_durations(node: Node, draws: np.ndarray) -> np.ndarray:
     return np.max(parts, axis=0)
 
 
+def sample_dag(preds: Sequence[Sequence[int]], draws: np.ndarray) -> np.ndarray:
+    """Makespan of the earliest-start schedule of a dependency graph over sampled durations."""
+    finish: list[np.ndarray] = []
+    zero = np.zeros(draws.shape[0])
+    for j, ps in enumerate(preds):
+        start = np.max([finish[i] for i in ps], axis=0) if ps else zero
+        finish.append(start + draws[:, j])
+    return np.max(finish, axis=0) if finish else zero
+
+
 def draw(normals: Sequence[Normal], samples: int, seed: int) -> np.ndarray:
     rng = np.random.default_rng(seed)
     means = np.array([n.mean for n in normals], dtype=float)
@@ -220,14 +230,20 @@ class MonteCarlo:
 
 
 def score(metric: StochasticMetric, schedule: Node, normals: Sequence[Normal],
-          mc: MonteCarlo = MonteCarlo()) -> Score:
-    """The plan's quantile (seconds) or deadline probability, exactly where a closed form exists."""
-    dist = closed_form(schedule, normals)
+          mc: MonteCarlo = MonteCarlo(), preds: Sequence[Sequence[int]] | None = None) -> Score:
+    """The plan's quantile (seconds) or deadline probability, exactly where a closed form exists.
+
+    With ``preds`` (the dependency graph) the earliest-start schedule is scored instead of the nested
+    one; a graph's makespan is sampled (its closed form is used only when it is a chain)."""
+    chain = preds is not None and all(tuple(p) == ((j - 1,) if j else ()) for j, p in enumerate(preds))
+    dist = closed_form(Seq(tuple(range(len(normals)))) if chain else schedule, normals) \
+        if preds is None or chain else None
     if dist is not None:
         if metric.kind == "quantile":
             return Score(exact_quantile(dist, metric.value), "exact")
         return Score(dist.cdf(metric.value), "exact")
-    totals = sample_durations(schedule, draw(normals, mc.samples, mc.seed))
+    draws = draw(normals, mc.samples, mc.seed)
+    totals = sample_durations(schedule, draws) if preds is None else sample_dag(preds, draws)
     if metric.kind == "quantile":
         value, se = mc_quantile(totals, metric.value)
         return Score(value, "monte-carlo", mc.samples, se)
@@ -251,3 +267,27 @@ def choose(scores: Sequence[tuple[int, Score]], metric: StochasticMetric) -> int
         return None
     sign = -1.0 if metric.higher_is_better else 1.0
     return min(scores, key=lambda item: (sign * item[1].value, item[0]))[0]
+
+
+@dataclass(frozen=True, slots=True)
+class StochasticChoice:
+    metric: StochasticMetric
+    index: int | None  # the chosen plan (None: no plan eligible)
+    scores: tuple[tuple[int, Score], ...]  # (plan index, score) per eligible plan, in planner order
+
+    def score_of(self, index: int) -> Score | None:
+        return next((s for i, s in self.scores if i == index), None)
+
+
+def choose_plan(plans: Sequence, metric: StochasticMetric, mc: MonteCarlo = MonteCarlo(),
+                mode: str = "nested", eligible=lambda plan: True) -> StochasticChoice:
+    """Score and choose among evaluated plans (``evaluate.PlanResult``: ``.index``, ``.actions`` with
+    ``.duration``/``.std``, ``.schedule``, ``.graph``).  ``mode="earliest"`` scores the earliest-start
+    schedule of each plan's dependency graph."""
+    scores = []
+    for p in plans:
+        if not eligible(p):
+            continue
+        preds = tuple(tuple(p.graph.preds(j)) for j in range(p.graph.n)) if mode == "earliest" else None
+        scores.append((p.index, score(metric, p.schedule, normals_of(p.actions), mc, preds)))
+    return StochasticChoice(metric, choose(scores, metric), tuple(scores))

@@ -9,6 +9,7 @@ import importlib
 COMMANDS: dict[str, tuple[str, ...]] = {
     "txx": ("txx",),
     "plev_cmds": ("plan_command", "evaluate_command"),
+    "beyond": ("sensitivity_command", "gantt_command"),
 }
 
 
