@@ -1,0 +1,200 @@
+"""The PyBullet scene: the static restaurant, the robot, stepping and collision queries.
+
+One :class:`Scene` owns one physics client (``p.DIRECT`` by default, ``p.GUI`` on request); nothing is global.
+Every joint of the robot is driven by a position motor; behaviours set targets, :meth:`Scene.step` advances
+the simulated clock by one physics step.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+from dataclasses import dataclass
+
+import pybullet as p
+
+from .urdf import GRIPPER_LINKS, JOINTS, robot_urdf
+from .world import Box, World
+
+MOTOR_FORCE = 1.0e5
+
+
+@dataclass(frozen=True, slots=True)
+class Contact:
+    robot_link: str
+    obstacle: str
+    depth: float  # penetration in metres (positive)
+
+
+class Scene:
+    """A physics client with the world's static boxes and the robot loaded."""
+
+    def __init__(self, world: World, dt: float, gui: bool = False):
+        self.world, self.dt, self.gui = world, dt, gui
+        self.client = p.connect(p.GUI if gui else p.DIRECT)
+        c = self.client
+        p.resetSimulation(physicsClientId=c)
+        p.setGravity(0, 0, -9.81, physicsClientId=c)
+        p.setTimeStep(dt, physicsClientId=c)
+        p.setPhysicsEngineParameter(numSolverIterations=10, deterministicOverlappingPairs=1, physicsClientId=c)
+        self.boxes = world.static_boxes()
+        self.static = self._load_static(self.boxes)
+        self.robot = self._load_robot()
+        n = p.getNumJoints(self.robot, physicsClientId=c)
+        infos = [p.getJointInfo(self.robot, i, physicsClientId=c) for i in range(n)]
+        self.joint = {info[1].decode(): i for i, info in enumerate(infos)}
+        self.link_names = {i: info[12].decode() for i, info in enumerate(infos)}
+        self.link_names[-1] = "world"
+        self.link_index = {v: k for k, v in self.link_names.items()}
+        self.indices = [self.joint[j] for j in JOINTS]
+        self.targets = {j: 0.0 for j in JOINTS}
+        self.objects: dict[str, int] = {}
+        self.constraints: dict[str, int] = {}
+
+    # -- building
+    def _load_static(self, boxes: list[Box]) -> int:
+        c = self.client
+        col, vis, pos = [], [], []
+        for b in boxes:
+            half = [(h - l) / 2 for l, h in zip(b.lo, b.hi)]
+            centre = [(h + l) / 2 for l, h in zip(b.lo, b.hi)]
+            col.append(p.createCollisionShape(p.GEOM_BOX, halfExtents=half, physicsClientId=c))
+            colour = [0.55, 0.4, 0.3, 1] if not b.name.startswith(("WALL", "LINTEL")) else [0.85, 0.85, 0.8, 1]
+            vis.append(p.createVisualShape(p.GEOM_BOX, halfExtents=half, rgbaColor=colour, physicsClientId=c)
+                       if self.gui else -1)
+            pos.append(centre)
+        n = len(boxes)
+        body = p.createMultiBody(
+            baseMass=0, baseCollisionShapeIndex=-1, baseVisualShapeIndex=-1, basePosition=[0, 0, 0],
+            linkMasses=[0] * n, linkCollisionShapeIndices=col, linkVisualShapeIndices=vis,
+            linkPositions=pos, linkOrientations=[[0, 0, 0, 1]] * n,
+            linkInertialFramePositions=[[0, 0, 0]] * n, linkInertialFrameOrientations=[[0, 0, 0, 1]] * n,
+            linkParentIndices=[0] * n, linkJointTypes=[p.JOINT_FIXED] * n, linkJointAxis=[[0, 0, 1]] * n,
+            physicsClientId=c)
+        if self.gui:
+            (lo, hi) = self.world.bounds()
+            half = [(hi[0] - lo[0]) / 2 + 0.5, (hi[1] - lo[1]) / 2 + 0.5, 0.01]
+            floor = p.createVisualShape(p.GEOM_BOX, halfExtents=half, rgbaColor=[0.95, 0.95, 0.9, 1],
+                                        physicsClientId=c)
+            p.createMultiBody(0, -1, floor, [(hi[0] + lo[0]) / 2, (hi[1] + lo[1]) / 2, -0.01], physicsClientId=c)
+        return body
+
+    def _load_robot(self) -> int:
+        text = robot_urdf(self.world.robot)
+        fd, name = tempfile.mkstemp(suffix=".urdf", prefix="plev_robot_")
+        try:
+            with os.fdopen(fd, "w", encoding="utf-8") as f:
+                f.write(text)
+            return p.loadURDF(name, useFixedBase=True, flags=p.URDF_USE_INERTIA_FROM_FILE,
+                              physicsClientId=self.client)
+        finally:
+            os.unlink(name)
+
+    def close(self) -> None:
+        if self.client is not None:
+            p.disconnect(physicsClientId=self.client)
+            self.client = None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    # -- state
+    def reset_joints(self, values: dict[str, float]) -> None:
+        for name, value in values.items():
+            p.resetJointState(self.robot, self.joint[name], value, 0.0, physicsClientId=self.client)
+            self.targets[name] = value
+
+    def positions(self) -> dict[str, float]:
+        states = p.getJointStates(self.robot, self.indices, physicsClientId=self.client)
+        return {name: s[0] for name, s in zip(JOINTS, states)}
+
+    def set_target(self, name: str, value: float) -> None:
+        self.targets[name] = value
+
+    def hold(self) -> None:
+        """Stop: every motor holds the joint where it is now."""
+        for name, value in self.positions().items():
+            self.targets[name] = value
+
+    def step(self) -> None:
+        targets = [self.targets[j] for j in JOINTS]
+        p.setJointMotorControlArray(self.robot, self.indices, p.POSITION_CONTROL, targetPositions=targets,
+                                    forces=[MOTOR_FORCE] * len(targets), positionGains=[1.0] * len(targets),
+                                    velocityGains=[1.0] * len(targets), physicsClientId=self.client)
+        p.stepSimulation(physicsClientId=self.client)
+
+    def contacts(self) -> list[Contact]:
+        """Robot links touching or penetrating a wall, lintel or piece of furniture."""
+        points = p.getClosestPoints(self.robot, self.static, 0.0, physicsClientId=self.client)
+        seen: dict[tuple[str, str], float] = {}
+        for pt in points:
+            depth = -pt[8]
+            if depth <= 1e-4:
+                continue
+            key = (self.link_names.get(pt[3], "?"), self.boxes[pt[4]].name if 0 <= pt[4] < len(self.boxes) else "?")
+            seen[key] = max(seen.get(key, 0.0), depth)
+        return [Contact(a, b, d) for (a, b), d in sorted(seen.items())]
+
+    def link_position(self, link: str) -> tuple[float, float, float]:
+        state = p.getLinkState(self.robot, self.link_index[link], computeForwardKinematics=1,
+                               physicsClientId=self.client)
+        return tuple(state[4])
+
+    def robot_aabb(self) -> tuple[tuple[float, ...], tuple[float, ...]]:
+        """Axis-aligned bounds of every robot link with collision geometry."""
+        lo, hi = [math.inf] * 3, [-math.inf] * 3
+        for i in self.link_names:
+            if i < 0:
+                continue
+            if not p.getCollisionShapeData(self.robot, i, physicsClientId=self.client):
+                continue
+            a, b = p.getAABB(self.robot, i, physicsClientId=self.client)
+            lo = [min(x, y) for x, y in zip(lo, a)]
+            hi = [max(x, y) for x, y in zip(hi, b)]
+        return tuple(lo), tuple(hi)
+
+    # -- objects on the tray or in a gripper
+    def add_object(self, name: str, radius: float = 0.035, height: float = 0.18) -> int:
+        c = self.client
+        col = p.createCollisionShape(p.GEOM_CYLINDER, radius=radius, height=height, physicsClientId=c)
+        vis = p.createVisualShape(p.GEOM_CYLINDER, radius=radius, length=height, rgbaColor=[0.2, 0.1, 0.05, 1],
+                                  physicsClientId=c) if self.gui else -1
+        body = p.createMultiBody(0.2, col, vis, [0, 0, 1], physicsClientId=c)
+        p.setCollisionFilterPair(body, self.robot, -1, -1, 0, physicsClientId=c)
+        for i in self.link_names:
+            p.setCollisionFilterPair(body, self.robot, -1, i, 0, physicsClientId=c)
+        p.setCollisionFilterPair(body, self.static, -1, -1, 0, physicsClientId=c)
+        self.objects[name] = body
+        return body
+
+    def attach(self, name: str, link: str, offset: tuple[float, float, float]) -> None:
+        """Hold object ``name`` rigidly at ``offset`` in ``link``'s frame (the tray's base link or a gripper)."""
+        c = self.client
+        if name in self.constraints:
+            p.removeConstraint(self.constraints.pop(name), physicsClientId=c)
+        body = self.objects[name]
+        parent = self.link_index[link]
+        self.constraints[name] = p.createConstraint(self.robot, parent, body, -1, p.JOINT_FIXED, [0, 0, 0],
+                                                    list(offset), [0, 0, 0], physicsClientId=c)
+        p.changeConstraint(self.constraints[name], maxForce=1.0e4, physicsClientId=c)
+        state = p.getLinkState(self.robot, parent, computeForwardKinematics=1, physicsClientId=c)
+        pos, orn = p.multiplyTransforms(state[4], state[5], list(offset), [0, 0, 0, 1])
+        p.resetBasePositionAndOrientation(body, pos, orn, physicsClientId=c)
+
+    def gripper_offset_of(self, name: str, side: str) -> tuple[float, float, float]:
+        """Where object ``name`` is in the frame of gripper ``side`` right now."""
+        c = self.client
+        state = p.getLinkState(self.robot, self.link_index[GRIPPER_LINKS[side]], computeForwardKinematics=1,
+                               physicsClientId=c)
+        pos, _ = p.getBasePositionAndOrientation(self.objects[name], physicsClientId=c)
+        inv_pos, inv_orn = p.invertTransform(state[4], state[5])
+        local, _ = p.multiplyTransforms(inv_pos, inv_orn, pos, [0, 0, 0, 1])
+        return tuple(local)
+
+    def object_position(self, name: str) -> tuple[float, float, float]:
+        pos, _ = p.getBasePositionAndOrientation(self.objects[name], physicsClientId=self.client)
+        return tuple(pos)
