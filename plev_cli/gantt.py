@@ -233,10 +233,12 @@ def save(charts: Sequence[Chart], path) -> Path:
 
 
 def write_figure(fig, path, fmt: str) -> Path:
+    import matplotlib
     target = Path(path)
     tmp = target.with_name(f".{target.name}.tmp")
     try:
-        fig.savefig(tmp, format=fmt, dpi=DPI, metadata=_metadata(fmt))
+        with matplotlib.rc_context({"svg.hashsalt": "plev"}):  # stable SVG ids
+            fig.savefig(tmp, format=fmt, dpi=DPI, metadata=_metadata(fmt))
         tmp.replace(target)
     except OSError as e:
         tmp.unlink(missing_ok=True)

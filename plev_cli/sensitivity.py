@@ -500,7 +500,10 @@ def analyse(plans: Sequence[PlanShape], spec: VarySpec, lookup=None, drives=None
         current |= {x0 for _, x0 in pairs if x0 is not None}
     if not varying:
         raise VaryError(f"{spec.pattern} matches no action of the plans compared", Loc("--vary", 1, 1))
-    lo, hi = intersect(domain_of(varying), bounds)
+    natural = domain_of(varying)
+    if spec.kind == "length":  # a length is never negative
+        natural = intersect(natural, (Fraction(0), None))
+    lo, hi = intersect(natural, bounds)
     if lo is not None and hi is not None and lo >= hi:
         raise VaryError("no value of the varied quantity keeps every duration non-negative inside --range",
                         Loc("--range", 1, 1))
