@@ -2,7 +2,7 @@
 ;;;; reconstructed from Appendix A (Listings A.1-A.8) as stock SHOP2 / SHOP3 input.
 ;;;;
 ;;;; Non-standard Lisp functions called: NONE.  The domain uses only SHOP2's own constructs
-;;;; (:operator, :method with if-then-else branches, :- axioms, not, or, imply, :immediate).
+;;;; (:operator, :method with if-then-else branches, :- axioms, not, imply, :immediate).
 ;;;;
 ;;;; RACE extensions replaced by standard SHOP2:
 ;;;;   * new_constant / inc_cnt / CNT (A.6-A.8): the thesis mints a fresh instance for every new
@@ -578,21 +578,21 @@
       (Instance RightArm ?rightarm)
       (HasArmPosture ?rightarm ?rightposture)
       (Instance ArmDrivingPosture ?rightposture)
+      (Instance Torso ?torso)
+      (HasTorsoPosture ?torso ?torsoposture)
       (imply (SpeedRequiresDrivingPosture ?speed)
-             (and (Instance Torso ?torso)
-              (HasTorsoPosture ?torso ?torsoposture)
-              (Instance TorsoDownPosture ?torsoposture)
-              (not ((Instance TrayArea ?trayArea)
-                    (Instance On ?trayOn)
-                    (HasArea ?trayOn ?trayArea)
-                    (HasPhysicalEntity ?trayOn ?otherObject)))))
-      (imply (and (Instance Door ?door)
-              (HasDoorProperty ?door narrow)
-              (HasArea ?door ?origin)
-              (HasArea ?door ?to))
-             (and (Instance Torso ?torso2)
-              (HasTorsoPosture ?torso2 ?torsoposture2)
-              (Instance TorsoDownPosture ?torsoposture2))))
+             (Instance TorsoDownPosture ?torsoposture))
+      (imply (SpeedRequiresDrivingPosture ?speed)
+             (not ((Instance TrayArea ?trayArea)
+                   (Instance On ?trayOn)
+                   (HasArea ?trayOn ?trayArea)
+                   (HasPhysicalEntity ?trayOn ?otherObject))))
+      ;; no narrow door between ?origin and ?to unless the torso is down
+      (not ((Instance Door ?door)
+            (HasDoorProperty ?door narrow)
+            (HasArea ?door ?origin)
+            (HasArea ?door ?to)
+            (not (Instance TorsoDownPosture ?torsoposture)))))
      ((HasArea ?robotat ?origin))
      ((HasArea ?robotat ?to)))
 
