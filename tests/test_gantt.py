@@ -1,6 +1,5 @@
 """Gantt charts (plev_cli/gantt.py) and the figures of plev sensitivity: lanes, bars, PNG/SVG files."""
 
-import importlib.util
 import re
 import struct
 
@@ -114,9 +113,15 @@ def test_unknown_format_is_a_user_error(tmp_path):
 
 # --------------------------------------------------------------------------- the commands
 
-needs_planner = pytest.mark.skipif(any(importlib.util.find_spec(f"plev_cli.{m}") is None
-                                       for m in ("interpreter", "planner")),
-                                   reason="the interpreter has not landed yet")
+def _planner_ready() -> bool:
+    try:
+        from plev_cli import interpreter, planner  # noqa: F401
+    except ImportError:
+        return False
+    return hasattr(interpreter, "step_effects") and hasattr(interpreter, "find_plans")
+
+
+needs_planner = pytest.mark.skipif(not _planner_ready(), reason="the interpreter has not landed yet")
 
 
 @needs_planner

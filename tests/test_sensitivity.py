@@ -195,3 +195,117 @@ def test_unknown_reference_is_an_error():
     plans = [shape(0, [("!MOVE_BASE_PARAM", "X", "SLOW", "Y")], Seq((0,)))]
     with pytest.raises(VaryError, match="has no duration"):
         analyse(plans, SLOW_MINUS_FAST, TABLE.get)
+
+
+def test_the_thesis_door_model_by_two_points():
+    # Fig. 7.2 draws each plan's whole duration as a line through its narrow-door point (d = 4.6 m) and its
+    # wide-door point (d = 9.5 m).  From §1's durations:
+    #   S  (no torso, all SLOW): wide 10.9211875 + 10.7535128205 + 44.06175 + 10.1771052632 + 26.3236842105
+    #      = 102.2372397942; at the narrow door (door attribute removed) with 26.0026 + 10.6 + 8.2623: 66.5396003205
+    #   A  (torso first, all FAST): narrow par 10.9211875 + 19.0144878049 + 18.3392 + 9.4315 + 6.0564 = 63.7627753049,
+    #      seq + 10.7535128205 = 74.5162881254; wide par 10.9211875 + 19.0144878049 + 27.4094736842 + 8.9860555556
+    #      + 15.959 = 82.2902045447, seq 93.0437173652
+    # Where the lines cross: 3.81 m (parallel) and 6.88 m (sequential) — the thesis says 4.18 m and 7.04 m.
+    # Its numbers follow if S's narrow point used the FAST traverse 9.4315 instead of 10.6 (S_n = 65.3711003205):
+    # 4.17 m and 7.04 m (docs/beyond.md).
+    def through(y1, y2):
+        b = (F(y2) - F(y1)) / F("4.9")
+        return affine(Line(F(y1) - F("4.6") * b, b))
+    s_wide = F("102.2372397942")
+    for s_narrow, want in ((F("66.5396003205"), (3.81, 6.88)), (F("65.3711003205"), (4.17, 7.04))):
+        s = through(s_narrow, s_wide)
+        par = switch_points(lower_envelope([s, through("63.7627753049", "82.2902045447")]))
+        seq = switch_points(lower_envelope([s, through("74.5162881254", "93.0437173652")]))
+        assert (round(float(par[0]), 2), round(float(seq[0]), 2)) == want
+
+
+# --------------------------------------------------------------------------- chapter 7 through the CLI
+
+
+def _planner_ready() -> bool:
+    try:
+        from plev_cli import interpreter, planner  # noqa: F401
+    except ImportError:
+        return False
+    return hasattr(interpreter, "step_effects") and hasattr(interpreter, "find_plans")
+
+
+needs_planner = pytest.mark.skipif(not _planner_ready(), reason="the interpreter has not landed yet")
+DIFF = "!MOVE_BASE_PARAM * SLOW - !MOVE_BASE_PARAM * FAST"
+
+
+def run_json(*args):
+    import json
+    from click.testing import CliRunner
+    from plev_cli.cli import main
+    r = CliRunner().invoke(main, ["sensitivity", *args, "--format", "json"])
+    assert r.exit_code == 0, r.output
+    return json.loads(r.output)
+
+
+def plan_ops(doc, index):
+    return doc["plans"][str(index)]
+
+
+@needs_planner
+@pytest.mark.parametrize("t", [1, 2, 3, 4])
+def test_cli_attend_table(t):
+    doc = run_json("--problem", f"attend_table{t}", "--vary", DIFF)
+    # derived in test_attend_table_switch_points: Δ* = down − tuck (parallel), Δ* = down (sequential)
+    assert doc["metrics"]["parallel"]["switch_points"] == [float(mean(DOWN) - mean(TUCK))]
+    assert doc["metrics"]["sequential"]["switch_points"] == [float(mean(DOWN))]
+    assert doc["metrics"]["steps"]["switch_points"] == []
+    assert doc["current"] == [float(mean(drive(t, "SLOW")) - mean(drive(t, "FAST")))]
+    first, last = doc["metrics"]["parallel"]["segments"]
+    assert len(plan_ops(doc, first["plan"])) == 3 and len(plan_ops(doc, last["plan"])) == 4
+
+
+@needs_planner
+def test_cli_pepper_mill():
+    # --unknown skip: the left-arm plans have no durations (thesis-results §7)
+    doc = run_json("--problem", "pepper_mill4", "--vary", DIFF, "--unknown", "skip")
+    par = mean(PICK) + max(mean(CARRY), mean(DOWN)) + max(mean(SIDE), mean(UP)) + mean(PLACE)
+    seq = mean(PICK) + mean(CARRY) + mean(DOWN) + mean(SIDE) + mean(UP) + mean(PLACE)
+    assert doc["metrics"]["parallel"]["switch_points"] == [float(par)]  # 95.74 s
+    assert doc["metrics"]["sequential"]["switch_points"] == [float(seq)]  # 122.03 s
+
+
+DOOR_WORLD = str(__import__("pathlib").Path(__file__).parent / "data" / "door_world.json")
+TO_DOORS = "!MOVE_BASE_PARAM NEARAREADOOR*HALLWAY * PREMANIPULATIONAREAEASTCOUNTER2"
+# the two-point driving model (test_estimate.py): SLOW a_s + b_s·d, FAST a_f + b_f·d
+B_S = (F(44.06175) - F(26.0026)) / (F(9.5) - F(4.6))
+A_S = F(26.0026) - F(4.6) * B_S
+
+
+@needs_planner
+def test_cli_door_wide_door_moves():
+    # Only door 2 (wide) moves: d2 = x; door 1 stays at 4.6 m with its measured drives.
+    # S = blind + tuck + (a_s + b_s·x) + 10.1771052632 + 26.3236842105, A_seq = 74.5162881254 (narrow, FAST)
+    # S = A_seq ⇔ x = (A_seq − blind − tuck − 36.5007894737 − a_s) / b_s = 1.978 m.
+    # Parallel: A_par = 63.7627753049 < S(0) = 67.2246 and < the wide all-FAST plan 64.705 + 1.851·x: no switch.
+    doc = run_json("--problem", "door", "--world", DOOR_WORLD, "--fit", TO_DOORS,
+                   "--vary", "length:!MOVE_BASE_PARAM NEARAREADOORWIDEHALLWAY * PREMANIPULATIONAREAEASTCOUNTER2")
+    blind = mean(("!MOVE_BASE_BLIND", "PREMANIPULATIONAREAEASTCOUNTER2", "MANIPULATIONAREAEASTCOUNTER2"))
+    a_seq = blind + mean(DOWN) + mean(TUCK) + F(18.3392) + F(9.4315) + F(6.0564)
+    x = (a_seq - blind - mean(TUCK) - F(10.1771052632) - F(26.3236842105) - A_S) / B_S
+    seq = doc["metrics"]["sequential"]
+    assert seq["switch_points"] == pytest.approx([float(x)], abs=1e-9)
+    assert len(plan_ops(doc, seq["segments"][0]["plan"])) == 5  # S, the five-step plan, below 1.98 m
+    assert doc["metrics"]["parallel"]["switch_points"] == []
+    assert doc["current"] == [9.5]
+
+
+@needs_planner
+def test_cli_door_both_doors_at_the_same_distance():
+    # Both doors at x (both counter 2 → door drives x metres long).  S − A_par = 12.75 s + (slow(x) − fast(x)),
+    # S − A_seq = 2.0 s + (slow(x) − fast(x)): S never wins for x ≥ 0 — its remaining legs through the wide door
+    # (36.5 s SLOW) cost more than A's (15.5 s FAST).  The only switch is where the fitted lines give
+    # slow(x) = fast(x), x = (a_f − a_s)/(b_s − b_f) = 0.4225 m, between plans driving the first leg SLOW or FAST.
+    doc = run_json("--problem", "door", "--world", DOOR_WORLD, "--vary", f"length:{TO_DOORS}")
+    b_f = (F(27.4094736842) - F(18.3392)) / (F(9.5) - F(4.6))
+    a_f = F(18.3392) - F(4.6) * b_f
+    x0 = float((a_f - A_S) / (B_S - b_f))
+    for m in ("parallel", "sequential"):
+        assert doc["metrics"][m]["switch_points"] == pytest.approx([x0], abs=1e-9)
+        assert all(len(plan_ops(doc, s["plan"])) == 6 for s in doc["metrics"][m]["segments"])
+    assert sorted(doc["current"]) == [4.6, 9.5]

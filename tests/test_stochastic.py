@@ -94,3 +94,56 @@ def test_warm_dish_choice():
 def test_zero_std_is_a_step():
     assert score(parse_metric("deadline:5"), Seq((0,)), [Normal(5, 0)]).value == 1.0
     assert score(parse_metric("deadline:4.9"), Par((0, 1)), [Normal(5, 0), Normal(1, 0)]).value == 0.0
+
+
+# --------------------------------------------------------------------------- through the CLI
+
+
+def _planner_ready() -> bool:
+    try:
+        from plev_cli import interpreter, planner  # noqa: F401
+    except ImportError:
+        return False
+    return hasattr(interpreter, "step_effects") and hasattr(interpreter, "find_plans")
+
+
+needs_planner = pytest.mark.skipif(not _planner_ready(), reason="the interpreter has not landed yet")
+DATA = __import__("pathlib").Path(__file__).parent / "data"
+WARM = ["--domain", str(DATA / "warm_dish.lisp"), "--problem", str(DATA / "warm_dish.lisp"),
+        "--durations", str(DATA / "warm_dish.csv")]
+
+
+def gantt_json(*args):
+    import json
+    from click.testing import CliRunner
+    from plev_cli.cli import main
+    r = CliRunner().invoke(main, ["gantt", *WARM, *args, "--format", "json"])
+    assert r.exit_code == 0, r.output
+    doc = json.loads(r.output)
+    return doc, [b["label"] for b in doc["charts"][0]["bars"] if not b["measured"]]
+
+
+@needs_planner
+@pytest.mark.parametrize("args", [["--metric", "quantile:0.95"], ["--deadline", "50"], ["--metric", "deadline:50"]])
+def test_warm_dish_deviation_aware_metrics_pick_the_careful_plan(args):
+    doc, labels = gantt_json(*args)
+    assert labels == ["CARRY_DISH_CAREFULLY TABLE1", "PLACE_DISH_GENTLY TABLE1"]  # 45 ± 5
+    assert doc["charts"][0]["score"]["method"] == "exact"  # a sequence of normals
+
+
+@needs_planner
+def test_warm_dish_mean_parallel_picks_the_rushed_plan():
+    _, labels = gantt_json("--metric", "parallel")
+    assert labels == ["RUSH_DISH TABLE1", "PLACE_DISH_QUICKLY TABLE1"]  # 40 ± 25
+
+
+@needs_planner
+def test_warm_dish_text_shows_scores():
+    from click.testing import CliRunner
+    from plev_cli.cli import main
+    r = CliRunner().invoke(main, ["gantt", *WARM, "--deadline", "50"])
+    assert r.exit_code == 0, r.output
+    # P(N(45, 5) ≤ 50) = Φ(1) = 0.8413, P(N(40, 25) ≤ 50) = Φ(0.4) = 0.6554
+    assert "0.8413" in r.output and "0.6554" in r.output and "← chosen" in r.output
+    bad = CliRunner().invoke(main, ["gantt", *WARM, "--metric", "quantile:2"])
+    assert bad.exit_code == 2 and bad.output.startswith("--metric:1:10: ")
