@@ -14,24 +14,38 @@
 ;;;;       - (HasHoldingId ?gripper ?holding): the fixed Holding instance of a gripper;
 ;;;;       - (HasOnId ?trayArea ?on): the fixed On instance of a tray area (one object per area).
 ;;;;
-;;;; Where this file differs from the printed listings, and why (see also docs in the report):
-;;;;   * A.4: a drive after the driving posture may be FAST or SLOW (the plan sets of Appendix B,
-;;;;     thesis-results.md sections 4 and 7): the posture methods bind ?speed from (Instance Speed ?speed)
-;;;;     instead of the literal `fast'.  FAST itself is checked by the operator.
-;;;;   * A.4 lines 33-37 / 83-87: "the tray is empty" tests every tray area
-;;;;     (the printed test binds one empty area, which is true while another area holds an object).
-;;;;   * A.5-A.7: the torso test (Instance TorsoUpPosture ?torsoposture) is tied to the robot's
-;;;;     torso with (HasTorsoPosture ?torso ?torsoposture); the arm posture is not re-minted.
-;;;;   * A.8: the origin argument is bound to the robot's current area; !move_base_blind only
-;;;;     leaves a manipulation area for its premanipulation area; the speed and the narrow-door
-;;;;     postures are checked by !move_base_param (chapter 3: "the parameterized movement operator
-;;;;     also checks if there is an object on the tray").
+;;;; Where this file differs from the printed listings, and why:
+;;;;   * A.4: a drive after the driving posture may be FAST or SLOW (the plan sets of Appendix B:
+;;;;     attend-table plan C and the door categories lower the torso and then drive SLOW), so the
+;;;;     posture methods bind ?speed from (Instance Speed ?speed) instead of the literal `fast'.
+;;;;     Whether FAST is allowed is checked by !move_base_param.
+;;;;   * A.4 lines 33-37 / 83-87: "the tray is empty" tests every tray area (the printed test binds one
+;;;;     empty area, which is true while another area holds an object).
+;;;;   * A.2: (HasRobot ?robotat ?trixi1) is read as the constant trixi1, as everywhere else.
+;;;;   * A.5-A.7: the torso test (Instance TorsoUpPosture ?torsoposture) is tied to the robot's torso
+;;;;     with (HasTorsoPosture ?torso ?torsoposture); the arm posture is not re-minted.
+;;;;   * A.8: !move_base_blind ?to ?origin (the listings print the premanipulation area first); the
+;;;;     origin is bound to the robot's current area; a blind motion only leaves a manipulation area
+;;;;     for its premanipulation area; !move_base_param checks the speed and the narrow door
+;;;;     (chapter 3: "the parameterized movement operator also checks if there is an object on the
+;;;;     tray"; chapter 3.2: a narrow door needs the arms tucked and the torso down).
+;;;;   * Chapter 3: no tucking or carry posture inside a manipulation area ("the robot may not perform
+;;;;     arm actions below the edge of the table").
 ;;;;   * Not printed in the thesis, written here: the posture operators (!move_torso, !tuck_arms,
 ;;;;     !move_arms_to_carryposture, !move_arm_to_side), torso_assume_driving_pose,
-;;;;     arms_assume_driving_pose, assume_arms_tucked, prepare_arm_for_manipulation, the
-;;;;     `different' axiom and the top-level tasks of the pepper mill scenarios (section 7.3):
-;;;;     arrive_with_free_hands, put_back_on_tray, serve_object, hold_for_serving,
-;;;;     pick_up_from_tray.
+;;;;     arms_assume_driving_pose, assume_arms_tucked, prepare_arm_for_manipulation, the `different'
+;;;;     axiom, and the top-level tasks of the pepper mill scenarios (chapter 7.3):
+;;;;     arrive_with_free_hands / put_back_on_tray ("arrive with both hands free, same final state"),
+;;;;     serve_object / hold_for_serving / pick_up_from_tray (Listings 7.1 and 7.2).
+;;;;     The order of the steps inside them follows the parallel blocks of the listings, which print
+;;;;     the steps of a block in plan order: [torso down, tuck] (B.19), [carry posture, torso down]
+;;;;     and [arm to side, torso up] (B.56, 7.2).
+;;;;
+;;;; Problem files (problems/*.lisp) hold the world: rooms, counters 1-2 and tables 1-4 with their
+;;;; (pre)manipulation areas, door1 (narrow) and door2 (wide) with a near-door area (PreDoorArea) in
+;;;; each room, the speeds, the posture constants, the robot with torso, two arms (gripper and
+;;;; Holding id each) and a tray with three areas (left, center, right; chapter 3: three objects on
+;;;; the tray).  "Arms untucked" is ArmToSidePosture (plan B picks right after leaving the counter).
 ;;;;
 ;;;; Vocabulary (all symbols are read in upper case):
 ;;;;   (Instance ?class ?x)            class membership (Room, Door, Arm, LeftArm, RightArm, Torso,
