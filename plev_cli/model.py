@@ -1,0 +1,318 @@
+"""Domain and problem model: SHOP2 forms read into frozen dataclasses.
+
+The reader gives S-expressions with positions; this module finds ``defdomain``,
+``defproblem``, ``make-problem`` and ``def-problem-set`` forms (also inside wrappers such as
+``(defun f () (let (…) (defdomain …)))``), checks their shape and keeps the raw expressions
+for the interpreter to compile.  Every error names file, line and column.
+"""
+
+from __future__ import annotations
+
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from .errors import DomainError, Loc
+from .reader import NIL, QUOTE, SList, read_file
+
+KW_OPERATOR = ":OPERATOR"
+KW_METHOD = ":METHOD"
+KW_AXIOM = ":-"
+
+
+def is_var(x) -> bool:
+    return type(x) is str and x.startswith("?")
+
+
+def is_nil(x) -> bool:
+    return x == NIL or (isinstance(x, list) and len(x) == 0 and getattr(x, "tail", None) is None)
+
+
+def loc_of(form, default: Loc | None = None) -> Loc | None:
+    return getattr(form, "loc", None) or default
+
+
+@dataclass(frozen=True, slots=True)
+class Operator:
+    name: str
+    head: SList          # (!name ?p1 ?p2 ...)
+    pre: object          # precondition expression (list of literals, or NIL)
+    dels: object         # delete list (list, or a variable standing for a whole list)
+    adds: object
+    cost: object         # cost expression; None means SHOP's default 1.0
+    loc: Loc
+
+
+@dataclass(frozen=True, slots=True)
+class Branch:
+    label: str
+    pre: object
+    tail: object
+    loc: Loc
+
+
+@dataclass(frozen=True, slots=True)
+class Method:
+    name: str
+    head: SList
+    branches: tuple[Branch, ...]
+    loc: Loc
+
+
+@dataclass(frozen=True, slots=True)
+class AxiomBranch:
+    label: str
+    body: object
+    loc: Loc
+
+
+@dataclass(frozen=True, slots=True)
+class Axiom:
+    pred: str
+    head: SList
+    branches: tuple[AxiomBranch, ...]
+    loc: Loc
+
+
+@dataclass(frozen=True, slots=True)
+class Domain:
+    name: str
+    operators: dict
+    methods: dict
+    axioms: dict
+    loc: Loc
+    notes: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True, slots=True)
+class Problem:
+    name: str
+    domain_name: str | None
+    state: tuple            # raw fact expressions, in file order
+    tasks: object           # raw task list expression
+    loc: Loc
+
+
+@dataclass(slots=True)
+class SourceFile:
+    path: str
+    domains: list = field(default_factory=list)
+    problems: list = field(default_factory=list)
+    notes: list = field(default_factory=list)
+
+
+# ---------------------------------------------------------------------------------------
+# finding the forms
+
+_IGNORED_NOTE = ("IN-PACKAGE", "DEFPACKAGE", "EVAL-WHEN", "DEFUN", "DEFVAR", "DEFPARAMETER", "SETF", "LET")
+
+
+def load_source(path: str | Path) -> SourceFile:
+    """Read a file and collect every domain and problem in it, in file order."""
+    forms = read_file(path)
+    src = SourceFile(str(path))
+    for i, form in enumerate(forms):
+        _walk(form, forms.item_loc(i), src, top=True)
+    return src
+
+
+def _walk(form, loc: Loc, src: SourceFile, top: bool = False) -> None:
+    if not isinstance(form, SList) or not form:
+        return
+    head = form[0]
+    if head == "DEFDOMAIN":
+        src.domains.append(parse_domain(form))
+    elif head == "DEFPROBLEM":
+        src.problems.append(parse_defproblem(form))
+    elif head == "MAKE-PROBLEM":
+        src.problems.append(parse_make_problem(form))
+    elif head == "DEF-PROBLEM-SET":
+        return
+    elif head == QUOTE:
+        return
+    else:
+        if top and isinstance(head, str):
+            src.notes.append(f"{loc}: ignored top-level form ({head} ...)")
+        for j, sub in enumerate(form):
+            _walk(sub, form.item_loc(j), src)
+
+
+# ---------------------------------------------------------------------------------------
+# defdomain
+
+
+def parse_domain(form: SList) -> Domain:
+    if len(form) < 3:
+        raise DomainError("defdomain needs a name and a list of items", form.loc)
+    name_part = form[1]
+    name = name_part[0] if isinstance(name_part, SList) and name_part else name_part
+    if not isinstance(name, str):
+        raise DomainError("defdomain: the domain name must be a symbol", form.item_loc(1))
+    items = form[2]
+    if is_nil(items):
+        items = SList([], form.item_loc(2))
+    if not isinstance(items, SList):
+        raise DomainError("defdomain: expected a list of :operator, :method and :- items", form.item_loc(2))
+    operators: dict[str, Operator] = {}
+    methods: dict[str, list[Method]] = {}
+    axioms: dict[str, list[Axiom]] = {}
+    notes = []
+    for i, item in enumerate(items):
+        iloc = items.item_loc(i)
+        if not isinstance(item, SList) or not item:
+            raise DomainError(f"domain item must be a list starting with :operator, :method or :-, got {item!r}", iloc)
+        kind = item[0]
+        if kind == KW_OPERATOR:
+            op = parse_operator(item)
+            if op.name in operators:
+                notes.append(f"{iloc}: operator {op.name} redefined; the later definition wins")
+            operators[op.name] = op
+        elif kind == KW_METHOD:
+            m = parse_method(item)
+            methods.setdefault(m.name, []).append(m)
+        elif kind == KW_AXIOM:
+            ax = parse_axiom(item)
+            axioms.setdefault(ax.pred, []).append(ax)
+        else:
+            raise DomainError(f"unknown domain item keyword {kind}", iloc)
+    return Domain(sys.intern(name), operators, {k: tuple(v) for k, v in methods.items()},
+                  {k: tuple(v) for k, v in axioms.items()}, form.loc, tuple(notes))
+
+
+def _head(item: SList, what: str) -> SList:
+    if len(item) < 2 or not isinstance(item[1], SList) or not item[1] or not isinstance(item[1][0], str):
+        raise DomainError(f"{what}: the head must be a list (name arg ...)", item.item_loc(1))
+    return item[1]
+
+
+def parse_operator(item: SList) -> Operator:
+    head = _head(item, ":operator")
+    name = head[0]
+    if not name.startswith("!"):
+        raise DomainError(f"operator name {name} must start with '!'", head.loc)
+    parts = list(item[2:])
+    n = len(parts)
+    # SHOP1 style (head delete add [cost]) when the part count says so (SEMANTICS 8)
+    if n == 2:
+        pre, dels, adds, cost = NIL, parts[0], parts[1], None
+    elif n == 3 and isinstance(parts[2], (int, float)) and not isinstance(parts[2], bool):
+        pre, dels, adds, cost = NIL, parts[0], parts[1], parts[2]
+    elif n == 3:
+        pre, dels, adds, cost = parts[0], parts[1], parts[2], None
+    elif n == 4:
+        pre, dels, adds, cost = parts
+    else:
+        raise DomainError(
+            f"operator {name}: expected (:operator head precondition delete add [cost]), got {n} parts after the head",
+            item.loc)
+    return Operator(name, head, pre, dels, adds, cost, item.loc)
+
+
+def parse_method(item: SList) -> Method:
+    # (:method head [name] [label] pre tail [label] pre tail ...)
+    head = _head(item, ":method")
+    rest = list(item[2:])
+    rest_locs = item.locs[2:]
+    branches = []
+    i = 0
+    k = 0
+    while i < len(rest):
+        label = None
+        if isinstance(rest[i], str) and not is_nil(rest[i]) and rest[i] != NIL:
+            label = rest[i]
+            i += 1
+        if i >= len(rest):
+            raise DomainError(f"method {head[0]}: branch name {label} has no precondition and task list", rest_locs[i - 1])
+        if i + 1 >= len(rest):
+            raise DomainError(f"method {head[0]}: precondition without a task list", rest_locs[i])
+        pre, tail = rest[i], rest[i + 1]
+        bloc = rest_locs[i]
+        branches.append(Branch(sys.intern(label or f"{head[0]}-BRANCH-{k}"), pre, tail, bloc))
+        k += 1
+        i += 2
+    if not branches:
+        raise DomainError(f"method {head[0]} has no branches", item.loc)
+    return Method(head[0], head, tuple(branches), item.loc)
+
+
+def parse_axiom(item: SList) -> Axiom:
+    head = _head(item, ":-")
+    rest = list(item[2:])
+    rest_locs = item.locs[2:]
+    branches = []
+    i = 0
+    k = 0
+    while i < len(rest):
+        label = None
+        if isinstance(rest[i], str) and rest[i] != NIL:
+            label = rest[i]
+            i += 1
+            if i >= len(rest):
+                raise DomainError(f"axiom {head[0]}: branch name {label} without a body", rest_locs[i - 1])
+        branches.append(AxiomBranch(sys.intern(label or f"{head[0]}-AXIOM-{k}"), rest[i], rest_locs[i]))
+        k += 1
+        i += 1
+    if not branches:  # (:- (p)) with no body: always true
+        branches.append(AxiomBranch(f"{head[0]}-AXIOM-0", NIL, item.loc))
+    return Axiom(head[0], head, tuple(branches), item.loc)
+
+
+# ---------------------------------------------------------------------------------------
+# problems
+
+
+def _unquote(x):
+    while isinstance(x, SList) and len(x) == 2 and x[0] == QUOTE:
+        x = x[1]
+    return x
+
+
+def _problem_name(x, loc: Loc) -> str:
+    x = _unquote(x)
+    if isinstance(x, SList) and x:
+        x = x[0]
+    if not isinstance(x, str):
+        raise DomainError("problem name must be a symbol", loc)
+    return x
+
+
+def _state(x, loc: Loc) -> tuple:
+    x = _unquote(x)
+    if is_nil(x):
+        return ()
+    if not isinstance(x, SList):
+        raise DomainError("the initial state must be a list of facts", loc)
+    for j, fact in enumerate(x):
+        if not isinstance(fact, SList) or not fact or not isinstance(fact[0], str):
+            raise DomainError(f"a fact must be a list (predicate arg ...), got {fact!r}", x.item_loc(j))
+    return tuple(x)
+
+
+def parse_defproblem(form: SList) -> Problem:
+    args = form[1:]
+    if len(args) == 4:
+        name, dom, state, tasks = args
+        domain_name = _unquote(dom)
+        if isinstance(domain_name, SList):
+            domain_name = domain_name[0] if domain_name else None
+    elif len(args) == 3:
+        name, state, tasks = args
+        domain_name = None
+    else:
+        raise DomainError("defproblem expects (defproblem name domain state tasks) or (defproblem name state tasks)", form.loc)
+    return Problem(_problem_name(name, form.item_loc(1)), domain_name, _state(state, form.item_loc(len(args) - 1)),
+                   _unquote(tasks), form.loc)
+
+
+def parse_make_problem(form: SList) -> Problem:
+    args = form[1:]
+    if len(args) == 4:
+        name, dom, state, tasks = args
+        domain_name = _unquote(dom)
+    elif len(args) == 3:
+        name, state, tasks = args
+        domain_name = None
+    else:
+        raise DomainError("make-problem expects 'name 'domain 'state 'tasks", form.loc)
+    return Problem(_problem_name(name, form.item_loc(1)), domain_name if isinstance(domain_name, str) else None,
+                   _state(state, form.item_loc(3 if len(args) == 4 else 2)), _unquote(tasks), form.loc)

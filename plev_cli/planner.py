@@ -1,0 +1,49 @@
+"""Wiring of the stages: read → model → compile → plan.  Thin on purpose."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from .compiler import Program, compile_domain
+from .errors import DomainError, Loc
+from .model import Domain, Problem, SourceFile, load_source
+
+
+def load_domain(path: str | Path, name: str | None = None) -> tuple[Domain, SourceFile]:
+    src = load_source(path)
+    if not src.domains:
+        raise DomainError("no defdomain form in this file", Loc(str(path), 1, 1))
+    if name is None:
+        return src.domains[-1], src
+    for d in src.domains:
+        if d.name == name.upper():
+            return d, src
+    raise DomainError(f"no domain named {name} in this file", Loc(str(path), 1, 1))
+
+
+def select_problem(src: SourceFile, path, name: str | None, domain: Domain | None = None) -> Problem:
+    problems = src.problems
+    if not problems:
+        raise DomainError("no defproblem or make-problem form in this file", Loc(str(path), 1, 1))
+    if name is None:
+        if len(problems) > 1:
+            names = ", ".join(p.name for p in problems)
+            raise DomainError(f"this file defines {len(problems)} problems ({names}): choose one with --problem",
+                              Loc(str(path), 1, 1))
+        return problems[0]
+    for p in problems:
+        if p.name == name.upper():
+            return p
+    names = ", ".join(p.name for p in problems)
+    raise DomainError(f"no problem named {name.upper()} in this file (it has: {names})", Loc(str(path), 1, 1))
+
+
+def load(domain_path, problem_path, problem_name: str | None = None) -> tuple[Domain, Problem]:
+    """Read a domain file and a problem file (they may be the same file)."""
+    domain, dsrc = load_domain(domain_path)
+    psrc = dsrc if Path(problem_path).resolve() == Path(domain_path).resolve() else load_source(problem_path)
+    return domain, select_problem(psrc, problem_path, problem_name, domain)
+
+
+def compile_program(domain: Domain) -> Program:
+    return compile_domain(domain)

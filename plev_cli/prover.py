@@ -1,0 +1,629 @@
+"""The state and the theorem prover, with SHOP3's answer order.
+
+State: facts per predicate in insertion order (newest last), a second index on
+(predicate, first argument), and a change trail that is rolled back on backtracking.  The
+trail also holds variable bindings, so one ``undo(mark)`` restores both.
+
+Answer order (SEMANTICS.md 1–2, 5, read off SHOP3's theorem prover): a query asked for one
+answer takes the newest matching fact first; asked for all answers, SHOP3 collects each
+choice point's answers by prepending (``shop-union new old``), so every choice point comes out
+reversed — oldest fact first — and duplicate answers (same values of the query's variables)
+count once.  ``and``/``or`` sub-queries are solved completely and then iterated (reversed
+again when all answers are wanted); axioms commit to their first branch whose body holds.
+"""
+
+from __future__ import annotations
+
+from . import lisp
+from .compiler import C, S, EvalError, FuncRef, Goal, Pre
+from .errors import PlanningError
+
+
+class _Unbound:
+    __slots__ = ()
+
+    def __repr__(self):
+        return "<unbound>"
+
+
+UNB = _Unbound()
+
+
+class Var:
+    """A logic variable cell.  ``val`` is UNB, a value, or another Var (alias)."""
+
+    __slots__ = ("val", "name")
+
+    def __init__(self, name: str = "?"):
+        self.val = UNB
+        self.name = name
+
+    def __repr__(self):
+        return self.name if self.val is UNB else f"{self.name}={self.val!r}"
+
+
+def deref(x):
+    while type(x) is Var:
+        v = x.val
+        if v is UNB:
+            return x
+        x = v
+    return x
+
+
+def resolve(x):
+    """Deep dereference: a runtime term with every bound variable replaced by its value."""
+    x = deref(x)
+    if type(x) is tuple and x:
+        return tuple(resolve(e) for e in x)
+    return x
+
+
+def resolve_value(x):
+    """Like resolve, but None when the result still contains an unbound variable."""
+    r = resolve(x)
+    return None if has_var(r) else r
+
+
+def has_var(x) -> bool:
+    if type(x) is Var:
+        return True
+    if type(x) is tuple:
+        return any(has_var(e) for e in x)
+    return False
+
+
+def instantiate(t, env):
+    tt = type(t)
+    if tt is S:
+        return env[t.i]
+    if tt is C:
+        items = tuple(instantiate(e, env) for e in t.items)
+        if t.tail is None:
+            return items
+        tail = deref(instantiate(t.tail, env))
+        if type(tail) is tuple:
+            return items + tail
+        if type(tail) is Var:
+            return Dotted(items, tail)
+        return items + (".", tail)
+    return t
+
+
+class Dotted:
+    """A list pattern ``(a b . ?rest)`` whose tail is still an unbound variable."""
+
+    __slots__ = ("items", "tail")
+
+    def __init__(self, items, tail):
+        self.items, self.tail = items, tail
+
+
+def new_env(n: int) -> list:
+    return [Var() for _ in range(n)]
+
+
+# ---------------------------------------------------------------------------------------
+# the state
+
+
+class State:
+    """Facts by predicate, insertion-ordered (newest last), with a first-argument index."""
+
+    __slots__ = ("by_pred", "by_first", "trail")
+
+    def __init__(self, facts=()):
+        self.by_pred: dict[str, dict] = {}
+        self.by_first: dict[tuple, dict] = {}
+        self.trail: list = []
+        for f in facts:
+            self._insert(f)
+
+    def _insert(self, atom: tuple) -> None:
+        d = self.by_pred.get(atom[0])
+        if d is None:
+            d = self.by_pred[atom[0]] = {}
+        d[atom] = None
+        if len(atom) > 1:
+            k = (atom[0], atom[1]) if type(atom[1]) is not tuple else None
+            if k is not None:
+                d2 = self.by_first.get(k)
+                if d2 is None:
+                    d2 = self.by_first[k] = {}
+                d2[atom] = None
+
+    def _remove(self, atom: tuple) -> None:
+        del self.by_pred[atom[0]][atom]
+        if len(atom) > 1 and type(atom[1]) is not tuple:
+            del self.by_first[(atom[0], atom[1])][atom]
+
+    def contains(self, atom: tuple) -> bool:
+        d = self.by_pred.get(atom[0])
+        return d is not None and atom in d
+
+    def add(self, atom: tuple) -> None:
+        if not self.contains(atom):
+            self._insert(atom)
+            self.trail.append(("+", atom))
+
+    def delete(self, atom: tuple) -> None:
+        if self.contains(atom):
+            self._remove(atom)
+            self.trail.append(("-", atom))
+
+    def undo(self, mark: int) -> None:
+        trail = self.trail
+        while len(trail) > mark:
+            e = trail.pop()
+            if type(e) is Var:
+                e.val = UNB
+            elif e[0] == "+":
+                self._remove(e[1])
+            else:
+                self._insert(e[1])   # SHOP3 pushes a restored fact to the front: newest
+
+    def atoms(self) -> list[tuple]:
+        return [a for d in self.by_pred.values() for a in d]
+
+    def candidates(self, pred: str, first):
+        """Facts of ``pred``, newest first; narrowed by a bound atomic first argument."""
+        if first is not None:
+            d = self.by_first.get((pred, first))
+        else:
+            d = self.by_pred.get(pred)
+        return reversed(d) if d else ()
+
+
+def bind(v: Var, x, trail: list) -> None:
+    v.val = x
+    trail.append(v)
+
+
+def unify(a, b, trail: list) -> bool:
+    a = deref(a)
+    b = deref(b)
+    if a is b:
+        return True
+    if type(a) is Var:
+        bind(a, b, trail)
+        return True
+    if type(b) is Var:
+        bind(b, a, trail)
+        return True
+    if type(a) is Dotted or type(b) is Dotted:
+        if type(a) is not Dotted:
+            a, b = b, a
+        if type(b) is not tuple or len(b) < len(a.items):
+            return False
+        for x, y in zip(a.items, b):
+            if not unify(x, y, trail):
+                return False
+        return unify(a.tail, b[len(a.items):], trail)
+    if type(a) is tuple and type(b) is tuple:
+        if len(a) != len(b):
+            return False
+        for x, y in zip(a, b):
+            if not unify(x, y, trail):
+                return False
+        return True
+    return a == b and type(a) is not tuple
+
+
+def match_pattern(args: tuple, fact: tuple, env: list, trail: list) -> bool:
+    """Match compiled argument patterns against a ground fact's arguments."""
+    if len(args) != len(fact) - 1:
+        return False
+    i = 1
+    for p in args:
+        tp = type(p)
+        if tp is S:
+            x = deref(env[p.i])
+            if type(x) is Var:
+                x.val = fact[i]
+                trail.append(x)
+            elif x != fact[i]:
+                if not (type(x) is tuple and unify(x, fact[i], trail)):
+                    return False
+        elif tp is C:
+            if not unify(instantiate(p, env), fact[i], trail):
+                return False
+        elif p != fact[i]:
+            return False
+        i += 1
+    return True
+
+
+# ---------------------------------------------------------------------------------------
+# the prover
+
+
+class Proj:
+    """End of a query: snapshot the values of its variables."""
+
+    __slots__ = ("cells",)
+
+    def __init__(self, cells):
+        self.cells = cells
+
+    def snap(self) -> tuple:
+        return tuple(resolve(c) for c in self.cells)
+
+
+class Cont:
+    """Resume a caller's goal list after an axiom's body."""
+
+    __slots__ = ("goals", "i", "env", "k")
+
+    def __init__(self, goals, i, env, k):
+        self.goals, self.i, self.env, self.k = goals, i, env, k
+
+
+def dedup_rev(chunks: list[list]) -> list:
+    """SHOP3's repeated ``shop-union new old``: last chunk first, duplicates dropped."""
+    if len(chunks) == 1:
+        return chunks[0]
+    out, seen = [], set()
+    for chunk in reversed(chunks):
+        for a in chunk:
+            k = _key(a)
+            if k not in seen:
+                seen.add(k)
+                out.append(a)
+    return out
+
+
+def _key(a):
+    try:
+        hash(a)
+        return a
+    except TypeError:
+        return repr(a)
+
+
+def union(first: list, second: list) -> list:
+    if not second:
+        return first
+    if not first:
+        return second
+    seen = {_key(a) for a in first}
+    return first + [a for a in second if _key(a) not in seen]
+
+
+class Prover:
+    """Proves compiled goals against a State with a program's axioms."""
+
+    def __init__(self, state: State, axioms: dict):
+        self.state = state
+        self.axioms = axioms
+        self.trail = state.trail
+
+    # -- queries -------------------------------------------------------------------------
+    def find(self, pre: Pre, env: list, just1: bool) -> list[tuple]:
+        """SHOP3's find-satisfiers: the answers (values of ``pre.qv``) in SHOP3's order."""
+        proj = Proj([env[i] for i in pre.qv])
+        if pre.mode == "first":
+            just1 = True
+        answers = self.seek(pre.goals, 0, env, proj, just1)
+        if pre.mode == "sort" and answers:
+            answers = self._sort(pre, env, answers)
+        return answers
+
+    def _sort(self, pre: Pre, env, answers):
+        keyed = []
+        for a in answers:
+            mark = len(self.trail)
+            self.bind_answer(pre.qv, env, a)
+            try:
+                keyed.append((pre.key(env), a))
+            except EvalError as e:
+                raise PlanningError(f":sort-by key: {e}") from None
+            finally:
+                self.state.undo(mark)
+        cmp = pre.cmp(env) if pre.cmp is not None else None
+        name = cmp.name if isinstance(cmp, FuncRef) else "<"
+        if name in ("<", "<="):
+            keyed.sort(key=lambda p: p[0])
+        elif name in (">", ">="):
+            keyed.sort(key=lambda p: p[0], reverse=True)
+        else:
+            import functools
+            fn = cmp.fn
+
+            def c(p, q):
+                if lisp.truthy(fn(p[0], q[0])):
+                    return -1
+                if lisp.truthy(fn(q[0], p[0])):
+                    return 1
+                return 0
+            keyed.sort(key=functools.cmp_to_key(c))
+        return [a for _, a in keyed]
+
+    def bind_answer(self, qv, env, answer) -> None:
+        trail = self.trail
+        for i, v in zip(qv, answer):
+            cell = deref(env[i])
+            if type(cell) is Var and v is not cell:
+                if type(v) is Var and deref(v) is cell:
+                    continue
+                bind(cell, v, trail)
+
+    def sub(self, goals, env, qv, just1: bool) -> list[tuple]:
+        return self.seek(goals, 0, env, Proj([env[i] for i in qv]), just1)
+
+    def holds(self, goals, env) -> bool:
+        mark = len(self.trail)
+        r = self.seek(goals, 0, env, Proj(()), True)
+        self.state.undo(mark)
+        return bool(r)
+
+    # -- the workhorse -------------------------------------------------------------------
+    def seek(self, goals, i, env, k, just1):
+        while i == len(goals):
+            if type(k) is Proj:
+                return [k.snap()]
+            goals, i, env, k = k.goals, k.i, k.env, k.k
+        g = goals[i]
+        return SOLVERS[g.kind](self, g, goals, i, env, k, just1)
+
+    def _incorporate(self, qv, answers, goals, i, env, k, just1):
+        chunks = []
+        undo = self.state.undo
+        for a in answers:
+            mark = len(self.trail)
+            self.bind_answer(qv, env, a)
+            new = self.seek(goals, i + 1, env, k, just1)
+            undo(mark)
+            if new:
+                if just1:
+                    return new
+                chunks.append(new)
+        return dedup_rev(chunks) if chunks else []
+
+
+def _solve_atom(P: Prover, g: Goal, goals, i, env, k, just1):
+    state, trail, undo = P.state, P.trail, P.state.undo
+    args = g.args
+    pred = g.pred
+    # ground goal → membership; else candidates narrowed by a bound first argument
+    first = None
+    ground = True
+    vals = []
+    for a in args:
+        ta = type(a)
+        if ta is S:
+            x = deref(env[a.i])
+            if type(x) is Var:
+                ground = False
+            elif type(x) is tuple and has_var(x):
+                ground = False
+            vals.append(x)
+        elif ta is C:
+            x = resolve(instantiate(a, env))
+            if has_var(x):
+                ground = False
+            vals.append(x)
+        else:
+            vals.append(a)
+    if ground:
+        atom = (pred, *vals)
+        cands = (atom,) if state.contains(atom) else ()
+    else:
+        if vals and type(vals[0]) is not Var and type(vals[0]) is not tuple:
+            first = vals[0]
+        cands = state.candidates(pred, first)
+    chunks = []
+    for fact in cands:
+        mark = len(trail)
+        if match_pattern(args, fact, env, trail):
+            new = P.seek(goals, i + 1, env, k, just1)
+            undo(mark)
+            if new:
+                if just1:
+                    return new
+                chunks.append(new)
+        else:
+            undo(mark)
+    answers = dedup_rev(chunks) if chunks else []
+    axioms = P.axioms.get(pred)
+    if axioms:
+        ax_chunks = []
+        for ax in axioms:
+            r = _solve_axiom(P, ax, g, goals, i, env, k, just1)
+            if r:
+                if just1:
+                    return r
+                ax_chunks.append(r)
+        if ax_chunks:
+            answers = union(answers, dedup_rev(ax_chunks))
+    return answers
+
+
+def _solve_axiom(P: Prover, ax, g: Goal, goals, i, env, k, just1):
+    if len(ax.head) != len(g.args):
+        return []
+    trail, undo = P.trail, P.state.undo
+    aenv = new_env(ax.nvars)
+    mark = len(trail)
+    for hp, gp in zip(ax.head, g.args):
+        if not unify(instantiate(hp, aenv), instantiate(gp, env), trail):
+            undo(mark)
+            return []
+    cont = Cont(goals, i + 1, env, k)
+    cut = aenv[ax.cut_slot]
+    for br in ax.branches:
+        res = P.seek(br.goals, 0, aenv, cont, just1 or br.first)
+        if res:
+            undo(mark)
+            return res
+        if cut.val is not UNB:
+            break
+    undo(mark)
+    return []
+
+
+def _solve_cut(P, g, goals, i, env, k, just1):
+    env[g.slot].val = True   # commit: not trailed, the flag belongs to this activation
+    return P.seek(goals, i + 1, env, k, just1)
+
+
+def _solve_and(P, g, goals, i, env, k, just1):
+    answers = P.sub(g.sub[0], env, g.qv, False)
+    if not answers:
+        return []
+    return P._incorporate(g.qv, answers, goals, i, env, k, just1)
+
+
+def _solve_or(P, g, goals, i, env, k, just1):
+    chunks = []
+    undo = P.state.undo
+    for sub, qv in zip(g.sub, g.qv):
+        mgu = P.sub(sub, env, qv, False)
+        for a in mgu:
+            mark = len(P.trail)
+            P.bind_answer(qv, env, a)
+            new = P.seek(goals, i + 1, env, k, just1)
+            undo(mark)
+            if new:
+                if just1:
+                    return new
+                chunks.append(new)
+    return dedup_rev(chunks) if chunks else []
+
+
+def _solve_not(P, g, goals, i, env, k, just1):
+    if P.holds(g.sub[0], env):
+        return []
+    return P.seek(goals, i + 1, env, k, just1)
+
+
+def _solve_imply(P, g, goals, i, env, k, just1):
+    for s in g.extra:
+        if has_var(resolve(env[s])):
+            raise PlanningError(f"imply: the condition has an unbound variable {deref(env[s]).name}", g.loc)
+    return _solve_and(P, g, goals, i, env, k, just1)
+
+
+def _solve_forall(P, g, goals, i, env, k, just1):
+    bounds, conds = g.sub
+    undo = P.state.undo
+    for a in P.sub(bounds, env, g.qv, False):
+        mark = len(P.trail)
+        P.bind_answer(g.qv, env, a)
+        ok = P.holds(conds, env)
+        undo(mark)
+        if not ok:
+            return []
+    return P.seek(goals, i + 1, env, k, just1)
+
+
+def _solve_exists(P, g, goals, i, env, k, just1):
+    bounds, conds = g.sub
+    undo = P.state.undo
+    for a in P.sub(bounds, env, g.qv, False):
+        mark = len(P.trail)
+        P.bind_answer(g.qv, env, a)
+        ok = P.holds(conds, env)
+        undo(mark)
+        if ok:
+            return P.seek(goals, i + 1, env, k, just1)
+    return []
+
+
+def _evaluate(g: Goal, env):
+    try:
+        return g.expr(env)
+    except EvalError as e:
+        raise PlanningError(str(e), g.loc) from None
+
+
+def _solve_eval(P, g, goals, i, env, k, just1):
+    if lisp.truthy(_evaluate(g, env)):
+        return P.seek(goals, i + 1, env, k, just1)
+    return []
+
+
+def _solve_assign(P, g, goals, i, env, k, just1):
+    val = _evaluate(g, env)
+    cell = deref(env[g.slot])
+    if type(cell) is Var:
+        mark = len(P.trail)
+        bind(cell, val, P.trail)
+        r = P.seek(goals, i + 1, env, k, just1)
+        P.state.undo(mark)
+        return r
+    if lisp.equalp(resolve(cell), val):
+        return P.seek(goals, i + 1, env, k, just1)
+    return []
+
+
+def _solve_assign_star(P, g, goals, i, env, k, just1):
+    vals = _evaluate(g, env)
+    if not isinstance(vals, tuple):
+        raise PlanningError("assign*: the expression must give a list", g.loc)
+    chunks = []
+    for val in vals:
+        cell = deref(env[g.slot])
+        mark = len(P.trail)
+        if type(cell) is Var:
+            bind(cell, val, P.trail)
+        elif not lisp.equalp(resolve(cell), val):
+            continue
+        new = P.seek(goals, i + 1, env, k, just1)
+        P.state.undo(mark)
+        if new:
+            if just1:
+                return new
+            chunks.append(new)
+    return dedup_rev(chunks) if chunks else []
+
+
+def _solve_collect(P, g, goals, i, env, k, just1):
+    raw = P.sub(g.sub[0], env, g.qv, False)
+    if not raw:
+        return []
+    vals = []
+    undo = P.state.undo
+    for a in raw:
+        mark = len(P.trail)
+        P.bind_answer(g.qv, env, a)
+        v = resolve(instantiate(g.args[0], env))
+        undo(mark)
+        if g.kind == "SETOF" and v in vals:
+            continue
+        vals.append(v)
+    cell = deref(env[g.slot])
+    mark = len(P.trail)
+    if type(cell) is Var:
+        bind(cell, tuple(vals), P.trail)
+    elif resolve(cell) != tuple(vals):
+        return []
+    r = P.seek(goals, i + 1, env, k, just1)
+    undo(mark)
+    return r
+
+
+_META_CACHE: dict = {}
+
+
+def _solve_meta(P, g, goals, i, env, k, just1):
+    from .compiler import Ctx, goal_list, to_form
+    v = resolve(env[g.slot])
+    if type(v) is Var or has_var(v):
+        raise PlanningError("a condition variable is unbound (or not ground) when it is proved", g.loc)
+    if v == ():
+        return P.seek(goals, i + 1, env, k, just1)
+    compiled = _META_CACHE.get(v)
+    if compiled is None:
+        ctx = Ctx("condition")
+        gl = goal_list(to_form(v, g.loc), ctx, g.loc)
+        compiled = _META_CACHE[v] = (gl, ctx.nvars)
+    gl, n = compiled
+    return P.seek(gl, 0, new_env(n), Cont(goals, i + 1, env, k), just1)
+
+
+SOLVERS = {
+    "META": _solve_meta,
+    "ATOM": _solve_atom, "AND": _solve_and, "OR": _solve_or, "NOT": _solve_not, "IMPLY": _solve_imply,
+    "FORALL": _solve_forall, "EXISTS": _solve_exists, "EVAL": _solve_eval, "ASSIGN": _solve_assign,
+    "ASSIGN*": _solve_assign_star, "SETOF": _solve_collect, "BAGOF": _solve_collect, "CUT": _solve_cut,
+}

@@ -1,0 +1,283 @@
+"""A small Common Lisp reader for SHOP2 files, with positions.
+
+Why not sexpdata (the design card's first choice): sexpdata 1.0.2 gives no positions, reads
+``#|c|#`` as a symbol and a dotted pair as a ``.`` symbol.  SHOP2 needs all three, so this is
+our own ~200-line reader.
+
+What it reads: lists ``( … )`` with dotted tails ``(a . b)``, symbols (folded to upper case and
+interned, as the Lisp reader does; ``|Foo|`` keeps case), keywords ``:foo`` (``":FOO"``),
+strings ``"…"`` (kept as :class:`LispString`), integers, floats (``1.5``, ``1e3``, ``1.0d0``),
+ratios (``1/3``), ``'x`` → ``(QUOTE x)``, ``#'f`` → ``(FUNCTION f)``, backquote/comma →
+``(QUASIQUOTE x)``/``(UNQUOTE x)``, ``;`` and nested ``#| … |#`` comments.
+
+Every list is an :class:`SList` that knows its own location and the location of each item.
+"""
+
+from __future__ import annotations
+
+import sys
+from fractions import Fraction
+from pathlib import Path
+
+from .errors import Loc, ReadError
+
+QUOTE = sys.intern("QUOTE")
+FUNCTION = sys.intern("FUNCTION")
+QUASIQUOTE = sys.intern("QUASIQUOTE")
+UNQUOTE = sys.intern("UNQUOTE")
+NIL = sys.intern("NIL")
+
+_DELIMS = set("()'`,\";")
+_WS = set(" \t\r\n\f\v")
+
+
+class LispString(str):
+    """A string literal (symbols are plain interned ``str``)."""
+
+    __slots__ = ()
+
+
+class SList(list):
+    """A Lisp list with positions: ``loc`` of the opening parenthesis, ``locs`` of each item,
+    and ``tail`` for a dotted list ``(a b . tail)`` (``None`` for a proper list)."""
+
+    __slots__ = ("loc", "locs", "tail")
+
+    def __init__(self, items=(), loc: Loc | None = None, locs=None, tail=None):
+        super().__init__(items)
+        self.loc = loc
+        self.locs = list(locs) if locs is not None else [loc] * len(self)
+        self.tail = tail
+
+    def item_loc(self, i: int) -> Loc | None:
+        return self.locs[i] if 0 <= i < len(self.locs) else self.loc
+
+
+class _Reader:
+    def __init__(self, text: str, filename: str):
+        self.text = text
+        self.filename = filename
+        self.pos = 0
+        self.line = 1
+        self.col = 1
+
+    # -- low level -------------------------------------------------------------------
+    def loc(self) -> Loc:
+        return Loc(self.filename, self.line, self.col)
+
+    def error(self, msg: str, loc: Loc | None = None):
+        raise ReadError(msg, loc or self.loc())
+
+    def peek(self) -> str:
+        return self.text[self.pos] if self.pos < len(self.text) else ""
+
+    def advance(self, n: int = 1) -> None:
+        for _ in range(n):
+            if self.text[self.pos] == "\n":
+                self.line += 1
+                self.col = 1
+            else:
+                self.col += 1
+            self.pos += 1
+
+    def skip_ws(self) -> None:
+        text = self.text
+        while self.pos < len(text):
+            c = text[self.pos]
+            if c in _WS:
+                self.advance()
+            elif c == ";":
+                while self.pos < len(text) and text[self.pos] != "\n":
+                    self.advance()
+            elif text.startswith("#|", self.pos):
+                self.block_comment()
+            else:
+                return
+
+    def block_comment(self) -> None:
+        start = self.loc()
+        self.advance(2)
+        depth = 1
+        text = self.text
+        while depth:
+            if self.pos >= len(text):
+                self.error("unterminated #| comment", start)
+            if text.startswith("|#", self.pos):
+                depth -= 1
+                self.advance(2)
+            elif text.startswith("#|", self.pos):
+                depth += 1
+                self.advance(2)
+            else:
+                self.advance()
+
+    # -- forms -----------------------------------------------------------------------
+    def read_all(self) -> SList:
+        forms, locs = [], []
+        self.skip_ws()
+        while self.pos < len(self.text):
+            locs.append(self.loc())
+            forms.append(self.read_form())
+            self.skip_ws()
+        return SList(forms, Loc(self.filename, 1, 1), locs)
+
+    def read_form(self):
+        self.skip_ws()
+        start = self.loc()
+        c = self.peek()
+        if c == "":
+            self.error("unexpected end of file")
+        if c == "(":
+            return self.read_list()
+        if c == ")":
+            self.error("unbalanced ')'")
+        if c == "'":
+            self.advance()
+            return self.wrap(QUOTE, start)
+        if c == "`":
+            self.advance()
+            return self.wrap(QUASIQUOTE, start)
+        if c == ",":
+            self.advance()
+            if self.peek() == "@":
+                self.advance()
+            return self.wrap(UNQUOTE, start)
+        if c == '"':
+            return self.read_string()
+        if self.text.startswith("#'", self.pos):
+            self.advance(2)
+            return self.wrap(FUNCTION, start)
+        return self.read_atom()
+
+    def wrap(self, head: str, start: Loc) -> SList:
+        inner_loc = self.loc()
+        form = self.read_form()
+        return SList([head, form], start, [start, inner_loc])
+
+    def read_list(self) -> SList:
+        start = self.loc()
+        self.advance()  # (
+        items, locs, tail = [], [], None
+        while True:
+            self.skip_ws()
+            c = self.peek()
+            if c == "":
+                self.error("unbalanced '(': no matching ')' before end of file", start)
+            if c == ")":
+                self.advance()
+                return SList(items, start, locs, tail)
+            if c == "." and self._lone_dot():
+                if not items:
+                    self.error("a dotted list needs an item before '.'")
+                self.advance()
+                tail = self.read_form()
+                self.skip_ws()
+                if self.peek() != ")":
+                    self.error("a dotted list takes exactly one item after '.'")
+                continue
+            locs.append(self.loc())
+            items.append(self.read_form())
+
+    def _lone_dot(self) -> bool:
+        nxt = self.text[self.pos + 1] if self.pos + 1 < len(self.text) else " "
+        return nxt in _WS or nxt in _DELIMS
+
+    def read_string(self) -> LispString:
+        start = self.loc()
+        self.advance()
+        out = []
+        while True:
+            c = self.peek()
+            if c == "":
+                self.error("unterminated string", start)
+            self.advance()
+            if c == '"':
+                return LispString("".join(out))
+            if c == "\\":
+                c = self.peek()
+                if c == "":
+                    self.error("unterminated string", start)
+                self.advance()
+            out.append(c)
+
+    def read_atom(self):
+        start = self.loc()
+        text = self.text
+        chars = []
+        escaped = False
+        while self.pos < len(text):
+            c = text[self.pos]
+            if c == "|":
+                escaped = True
+                self.advance()
+                while self.peek() != "|":
+                    if self.peek() == "":
+                        self.error("unterminated |symbol|", start)
+                    chars.append(self.peek())
+                    self.advance()
+                self.advance()
+                continue
+            if c in _WS or c in _DELIMS:
+                break
+            chars.append(c if escaped else c.upper())
+            self.advance()
+        token = "".join(chars)
+        if not token:
+            self.error(f"unexpected character {self.peek()!r}")
+        if not escaped:
+            number = parse_number(token)
+            if number is not None:
+                return number
+        return sys.intern(token)
+
+
+def parse_number(token: str):
+    """Lisp number syntax, or None.  ``1.0d0`` → float; ``1/3`` → Fraction; ``+5`` → 5."""
+    t = token
+    try:
+        return int(t)
+    except ValueError:
+        pass
+    if "/" in t:
+        num, _, den = t.partition("/")
+        try:
+            n, d = int(num), int(den)
+        except ValueError:
+            return None
+        if d == 0:
+            return None
+        f = Fraction(n, d)
+        return f.numerator if f.denominator == 1 else f
+    if not any(ch.isdigit() for ch in t):
+        return None
+    for marker in "DFSLE":
+        if marker in t and marker != "E":
+            t = t.replace(marker, "E")
+    if t.endswith("."):  # "5." is an integer in CL
+        try:
+            return int(t[:-1])
+        except ValueError:
+            return None
+    try:
+        return float(t)
+    except ValueError:
+        return None
+
+
+def read_string(text: str, filename: str = "<string>") -> SList:
+    """All top-level forms of ``text`` as an SList (with their locations)."""
+    return _Reader(text, filename).read_all()
+
+
+def read_file(path: str | Path) -> SList:
+    """All top-level forms of a file.  A missing or unreadable file is a ReadError."""
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ReadError("no such file", Loc(str(path), 1, 1)) from None
+    except IsADirectoryError:
+        raise ReadError("is a directory, not a file", Loc(str(path), 1, 1)) from None
+    except (OSError, UnicodeDecodeError) as e:
+        raise ReadError(f"cannot read file: {e}", Loc(str(path), 1, 1)) from None
+    return read_string(text, str(path))
