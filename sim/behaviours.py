@@ -264,21 +264,25 @@ class MoveTorso(Behaviour):
 
 
 def _arm_moves(b: Behaviour, sides: tuple[str, ...], waypoints: list[dict[str, str]], slow: float = 1.0,
-               start=None) -> list[Phase]:
+               start=None, planned: bool = True) -> list[Phase]:
     """Phases that move the given arms through named postures (waypoint i maps side → posture).
 
-    From the arms' current joints after the start latency, or, for a later stretch of one command, from
-    ``start`` without a latency."""
+    From the arms' current joints after the start latency (a motion planner's planning time for a planned
+    motion, which then runs at the planner's velocity scaling), or, for a later stretch of one command,
+    from ``start`` without a latency."""
     w, dt = b.ctx.world, b.ctx.dt
     a = w.robot.arms
     joints = tuple(j for s in sides for j in ARM_JOINTS[s])
     phases = []
     if start is None:
         q = b.current(joints)
-        phases.append(hold_phase(joints, q, b.latency(a.latency), dt))
+        wait = (b.ctx.jitter(b.rng, a.planning_time, w.robot.noise.arm_planning_time) if planned
+                else b.latency(a.latency))
+        phases.append(hold_phase(joints, q, wait, dt))
     else:
         q = np.asarray(start, float)
-    speeds = [v * b.speed_scale * slow for v in a.joint_speed] * len(sides)
+    scale = a.planned_speed if planned else 1.0
+    speeds = [v * b.speed_scale * slow * scale for v in a.joint_speed] * len(sides)
     accels = list(a.joint_accel) * len(sides)
     for wp in waypoints:
         goal = q.copy()
@@ -317,7 +321,7 @@ class TuckArms(Behaviour):
             waypoints = [{s: "TUCK_CLEAR" for s in moving}] + [{s: TUCKED} for s in ("r", "l") if s in moving]
         else:
             waypoints = [{s: self.goal[s] for s in moving}]
-        return _arm_moves(self, ("r", "l"), waypoints)
+        return _arm_moves(self, ("r", "l"), waypoints, planned=False)
 
     def succeed(self) -> None:
         self.ctx.state.arms.update(self.goal)

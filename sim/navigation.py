@@ -198,7 +198,8 @@ class Navigator:
             xy = line.at(s_at)
             for k, s in enumerate(s_at):
                 if turn:
-                    desired = line.heading(s) if s < line.length - 1e-6 else yaw
+                    desired = line.heading(s) if s < line.length - max(drive.turn_blend, 1e-6) else \
+                        yaw + wrap(goal.yaw - yaw)
                 else:
                     desired = start.yaw + wrap(goal.yaw - start.yaw) * (s / line.length)
                 yaw += max(-w * dt, min(w * dt, wrap(desired - yaw)))

@@ -68,6 +68,7 @@ class Drive:
     turn_speed: float
     turn_accel: float
     turn_min_path: float  # shorter paths are driven holonomically, without turning to face the path
+    turn_blend: float  # over the last metres of a path the heading turns towards the goal's while driving
     door_speed: float  # speed cap inside a door zone
     door_zone: float  # half length of the zone on either side of a door's wall
     planning_time: float
@@ -97,7 +98,9 @@ class Arms:
     radius: float
     joint_speed: tuple[float, ...]
     joint_accel: tuple[float, ...]
-    latency: float
+    latency: float  # before a tuck (the tuck action needs no motion planning)
+    planning_time: float  # before a planned arm motion (carry posture, to the side, pick, place)
+    planned_speed: float  # velocity scaling of planned arm motions
     postures: Mapping[str, tuple[float, ...]]  # right arm; the left arm mirrors the pan joint
     gripper_time: float
     place_slowdown: float
@@ -110,6 +113,7 @@ class Noise:
     speed: float
     joint_speed: float
     latency: float
+    arm_planning_time: float
 
 
 @dataclass(frozen=True, slots=True)
@@ -240,6 +244,10 @@ def _vec(obj, key, n, w: _Where, *ctx) -> tuple[float, ...]:
     return tuple(float(v) for v in value)
 
 
+def _nonneg_or_positive(obj, key, w: _Where, *ctx) -> float:
+    return _nonneg(obj, key, w, *ctx) if key == "turn_blend" else _positive(obj, key, w, *ctx)
+
+
 def _positive(obj, key, w: _Where, *ctx) -> float:
     value = _get(obj, key, w, *ctx, kind=float)
     if value <= 0:
@@ -324,6 +332,7 @@ def _robot(r, w: _Where) -> RobotSpec:
     arms = Arms(_vec(a, "shoulder", 3, w, "arms"), _positive(a, "upper", w, "arms"), _positive(a, "fore", w, "arms"),
                 _positive(a, "radius", w, "arms"), _vec(a, "joint_speed", 3, w, "arms"),
                 _vec(a, "joint_accel", 3, w, "arms"), _nonneg(a, "latency", w, "arms"),
+                _nonneg(a, "planning_time", w, "arms"), _positive(a, "planned_speed", w, "arms"),
                 MappingProxyType(postures), _nonneg(a, "gripper_time", w, "arms"),
                 _positive(a, "place_slowdown", w, "arms"))
     for needed in ("TUCKED", "TUCK_CLEAR", "SIDE", "CARRY", "TRAY_ABOVE", "TRAY_GRASP"):
@@ -334,12 +343,12 @@ def _robot(r, w: _Where) -> RobotSpec:
     for mode in ("SLOW", "FAST", "BLIND"):
         m = _get(d, mode, w, "drive", kind=dict)
         modes[mode] = Speed(_positive(m, "speed", w, "drive", mode), _positive(m, "accel", w, "drive", mode))
-    drive = Drive(MappingProxyType(modes), *(_positive(d, k, w, "drive") for k in (
-        "turn_speed", "turn_accel", "turn_min_path", "door_speed", "door_zone", "planning_time", "blind_settle",
+    drive = Drive(MappingProxyType(modes), *(_nonneg_or_positive(d, k, w, "drive") for k in (
+        "turn_speed", "turn_accel", "turn_min_path", "turn_blend", "door_speed", "door_zone", "planning_time", "blind_settle",
         "clearance", "grid", "goal_tolerance")))
     n = _get(r, "noise", w, "robot", kind=dict)
     noise = Noise(*(_nonneg(n, k, w, "noise") for k in ("planning_time", "blind_settle", "speed", "joint_speed",
-                                                          "latency")))
+                                                          "latency", "arm_planning_time")))
     return RobotSpec((_positive(_get(r, "base", w, "robot", kind=dict), "radius", w, "base"),
                       _positive(r["base"], "height", w, "base")),
                      _vec(tray, "size", 3, w, "tray"), _vec(tray, "center", 3, w, "tray"),
