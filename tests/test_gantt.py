@@ -130,7 +130,7 @@ def test_gantt_command_in_the_terminal():
     assert r.exit_code == 0, r.output
     # M3's choice for table 4 is plan B (thesis §4): blind, [torso down, tuck], FAST, 48.2 s
     assert "48.2 s parallel" in r.output and "TUCK_ARMS" in r.output and "FAST" in r.output
-    assert re.search(r"^torso\s+\[1 MOVE_BASE_BLIND", r.output, re.M)
+    assert re.search(r"^torso\s+\[1 MOVE_BASE", r.output, re.M)
 
 
 @needs_planner

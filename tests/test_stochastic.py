@@ -120,7 +120,9 @@ def gantt_json(*args):
     r = CliRunner().invoke(main, ["gantt", *WARM, *args, "--format", "json"])
     assert r.exit_code == 0, r.output
     doc = json.loads(r.output)
-    return doc, [b["label"] for b in doc["charts"][0]["bars"] if not b["measured"]]
+    bars = doc["charts"][0]["bars"]
+    first_lane = bars[0]["lane"]  # an action appears in every lane it holds; one lane lists each once
+    return doc, [b["label"] for b in bars if b["lane"] == first_lane and not b["measured"]]
 
 
 @needs_planner
