@@ -12,7 +12,8 @@ from functools import lru_cache
 
 import pytest
 
-from plev_cli import interpreter, paths, planner
+from plev_cli import interpreter, parallel, paths, planner
+from plev_cli.schedule import Par, Seq
 
 # --------------------------------------------------------------------------- vocabulary of the listings
 
@@ -310,6 +311,50 @@ def test_fast_only_after_lowering_and_every_drive_with_arms_in(problem):
 @pytest.mark.parametrize("problem", ALL_PROBLEMS)
 def test_every_problem_file_plans_and_decompositions_are_at_least_the_plans(problem):
     assert len(decompositions(problem)) >= len(distinct(problem)) >= 1
+
+
+# --------------------------------------------------------------------------- what the parallelizer sees
+# The operators' preconditions and effects must let the dependency analysis find exactly the parallel
+# blocks of the listings (thesis-results §3): nested structures written out from the listings, with
+# the actions numbered in plan order.
+
+
+def structure(problem: str, plan: tuple):
+    domain, prob = planner.load(paths.DEFAULT_DOMAIN, paths.PROBLEMS / f"{problem}.lisp")
+    effects = interpreter.step_effects(domain, prob, plan)
+    graph = parallel.build_graph(plan, effects, parallel.load_resources())
+    return parallel.nested_structure(graph)
+
+
+PARALLEL_LISTINGS = [
+    # B.19 / 6.2: ( BLIND ( [TORSO TUCK] FAST ) )
+    ("attend_table4", attend_plans(4)["B"], Seq((0, Seq((Par((1, 2)), 3))))),
+    # B.20: ( BLIND TUCK SLOW )
+    ("attend_table4", attend_plans(4)["A"], Seq((0, 1, 2))),
+    # B.25 / 6.3: ( BLIND ( [TORSO TUCK] FAST FAST FAST ) )
+    ("door", LISTING_6_3, Seq((0, Seq((Par((1, 2)), 3, 4, 5))))),
+    # B.35: category 2, nothing parallel
+    ("door", LISTING_B_35, Seq((0, 1, 2, 3, 4, 5))),
+    # B.56: ( BLIND PICK ( [CARRY TORSO] FAST ( [SIDE TORSO_UP] PLACE TUCK ) ) )
+    ("pepper_mill1", pepper_b(1), Seq((0, 1, Seq((Par((2, 3)), 4, Seq((Par((5, 6)), 7, 8))))))),
+    # 7.1: ( BLIND TUCK SLOW SIDE PICK )
+    ("serve_pepper_mill4", LISTING_7_1, Seq((0, 1, 2, 3, 4))),
+    # 7.2: ( BLIND PICK ( [CARRY TORSO] FAST ( [SIDE TORSO_UP] ) ) )
+    ("serve_pepper_mill4", serve_b(), Seq((0, 1, Seq((Par((2, 3)), 4, Seq((Par((5, 6)),))))))),
+]
+
+
+@pytest.mark.parametrize("problem,plan,expected", PARALLEL_LISTINGS,
+                         ids=["B.19", "B.20", "B.25", "B.35", "B.56", "7.1", "7.2"])
+def test_effects_give_the_parallel_blocks_of_the_listings(problem, plan, expected):
+    assert structure(problem, plan) == expected
+
+
+def test_door_category_2_and_3_plans_have_nothing_parallel():
+    # 6.2: "This is the only category with parallel execution potential" (category 1).
+    for plan in distinct("door"):
+        flat = structure("door", plan) == Seq(tuple(range(len(plan))))
+        assert flat == (door_category(plan) not in ("1.1", "1.2")), plan
 
 
 # --------------------------------------------------------------------------- the README example
