@@ -527,7 +527,8 @@ PLOT_METRICS = ("sequential", "parallel")
 def plot_range(a: Analysis) -> tuple[Fraction, Fraction]:
     """What to draw: the switch points and present values with some room, inside the domain."""
     pts = [p for m in PLOT_METRICS if m in a.envelopes for p in switch_points(a.envelopes[m])]
-    pts += list(a.current) + [b for b in (a.lo, a.hi) if b is not None]
+    pts += list(a.current)
+    pts = pts or [b for b in (a.lo, a.hi) if b is not None] or [Fraction(0)]
     lo_pt, hi_pt = min(pts), max(pts)
     pad = max((hi_pt - lo_pt) * Fraction(3, 10), Fraction(1))
     lo = lo_pt - pad if a.lo is None else max(a.lo, lo_pt - pad)
@@ -559,8 +560,8 @@ def plot(a: Analysis, path, names: Mapping[int, str], title: str = "") -> None:
                     xs, ys = polyline(a.function(metric, plan), lo, hi)
                     ax.plot(xs, ys, style, color=cmap(k % 10), label=f"{names.get(plan, plan)} {metric}")
         _mark_switches(ax, a)
-        for x in a.current:
-            ax.axvline(float(x), color="grey", linewidth=0.8, alpha=0.6)
+        for k, x in enumerate(a.current):
+            ax.axvline(float(x), color="grey", linewidth=0.8, alpha=0.6, label=None if k else "present value")
         ax.set_xlim(float(lo), float(hi))
         ax.set_xlabel(a.spec.label)
         ax.set_ylabel("plan duration (s)")

@@ -200,8 +200,8 @@ def sensitivity_command(problem, domain, durations, store, unknown, fmt, resourc
     a = sens.analyse(_shapes(ev), spec, table.get, _drives(spec, table, world, fit_pattern),
                      metrics or METRICS, schedule, bounds, unknown)
     if plot_path:
-        names = {i: f"#{i + 1}" for i in a.plans}
-        sens.plot(a, plot_path, names, f"{ev.problem}: {a.spec.label}")
+        names = {p.index: f"#{p.index + 1} ({p.n_steps} steps)" for p in ev.plans}
+        sens.plot(a, plot_path, names, f"{ev.problem}: plan durations and exact switch points")
     if fmt == "json":
         click.echo(json.dumps(_analysis_json(a, ev, estimated), indent=2))
         return
