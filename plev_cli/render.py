@@ -22,6 +22,7 @@ An action without a known duration gets `` (unknown)`` after its duration, and t
 
 from __future__ import annotations
 
+from rich import box
 from rich.table import Table
 
 from .evaluate import METRIC_NAMES, METRICS, Action, Evaluation, PlanResult
@@ -99,8 +100,8 @@ def choices_table(ev: Evaluation) -> Table:
     mode = ev.settings.schedule
     table = Table(title=f"Choices for {ev.problem} ({len(ev.plans)} distinct plans, "
                         f"unknown actions: {ev.settings.unknown}, schedule: {mode})",
-                  caption="saves = M1's choice minus this choice, in seconds (sequential, parallel)")
-    for col in ("metric", "plan", "steps", "seq (s)", "par (s)", "saves seq", "saves par", "known"):
+                  caption="durations in seconds; saves = M1's choice minus this choice", box=box.SIMPLE_HEAD)
+    for col in ("metric", "plan", "steps", "seq", "par", "saves seq", "saves par", "known"):
         table.add_column(col, justify="left" if col in ("metric", "plan") else "right", no_wrap=True)
     for metric in METRICS:
         plan = ev.chosen(metric)
@@ -118,8 +119,9 @@ def choices_table(ev: Evaluation) -> Table:
 def plans_table(ev: Evaluation) -> Table:
     """One row per distinct plan, sorted by parallel duration."""
     mode = ev.settings.schedule
-    table = Table(title=f"{ev.problem}: {len(ev.plans)} distinct plans from {ev.decompositions} decompositions")
-    for col in ("rank", "plan", "steps", "par (s)", "seq (s)", "earliest", "decomp.", "note"):
+    table = Table(title=f"{ev.problem}: {len(ev.plans)} distinct plans from {ev.decompositions} decompositions",
+                  caption="durations in seconds", box=box.SIMPLE_HEAD)
+    for col in ("rank", "plan", "steps", "par", "seq", "earliest", "decomp.", "note"):
         table.add_column(col, justify="right" if col != "note" else "left", no_wrap=col != "note")
     for rank, p in enumerate(ev.ranking(), start=1):
         notes = [f"{METRIC_NAMES[m]}" for m in METRICS if ev.choices[m] == p.index]
