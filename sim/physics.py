@@ -7,12 +7,35 @@ the simulated clock by one physics step.
 
 from __future__ import annotations
 
+import contextlib
+import ctypes
 import math
 import os
+import sys
 import tempfile
 from dataclasses import dataclass
 
+
 import pybullet as p
+
+
+@contextlib.contextmanager
+def _quiet_stderr():
+    """Silence the C-level stderr (pybullet prints its build time on connect)."""
+    try:
+        sys.stderr.flush()
+        saved, devnull = os.dup(2), os.open(os.devnull, os.O_WRONLY)
+    except (OSError, ValueError, AttributeError):
+        yield
+        return
+    os.dup2(devnull, 2)
+    try:
+        yield
+    finally:
+        ctypes.CDLL(None).fflush(None)
+        os.dup2(saved, 2)
+        os.close(saved)
+        os.close(devnull)
 
 from .urdf import GRIPPER_LINKS, JOINTS, robot_urdf
 from .world import Box, World
@@ -32,7 +55,8 @@ class Scene:
 
     def __init__(self, world: World, dt: float, gui: bool = False):
         self.world, self.dt, self.gui = world, dt, gui
-        self.client = p.connect(p.GUI if gui else p.DIRECT)
+        with _quiet_stderr():
+            self.client = p.connect(p.GUI if gui else p.DIRECT)
         c = self.client
         p.resetSimulation(physicsClientId=c)
         p.setGravity(0, 0, -9.81, physicsClientId=c)
