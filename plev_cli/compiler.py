@@ -563,14 +563,47 @@ class Program:
     task_locs: dict = field(default_factory=dict)
 
 
+def _effect_vars(x, out: list) -> list:
+    """Variables of an effect list that must be bound before it applies (forall-local ones excluded)."""
+    if is_var(x):
+        out.append(x)
+    elif isinstance(x, SList):
+        if x and x[0] == "FORALL" and len(x) == 4:
+            local = set(term_vars(x[1], [])) | set(term_vars(x[2], []))
+            out.extend(v for v in _effect_vars(x[3], []) if v not in local)
+            return out
+        for e in x:
+            _effect_vars(e, out)
+    return out
+
+
 def compile_operator(op: Operator) -> COperator:
     ctx = Ctx(op.name)
     head = tuple(cterm(a, ctx) for a in op.head[1:])
     pre = precondition(op.pre, ctx, op.loc) if op.pre != NIL and not (isinstance(op.pre, SList) and not op.pre) else None
+    known = set(term_vars(op.head, [])) | _all_vars(op.pre)
+    for part in (op.dels, op.adds):
+        for v in _effect_vars(part, []):
+            if v not in known:
+                raise DomainError(f"operator {op.name.lower()}: variable {v.lower()} in its effects is bound neither "
+                                  f"by the head nor by the precondition", _loc(part, op.loc))
     dels = effects(op.dels, ctx, op.loc)
     adds = effects(op.adds, ctx, op.loc)
     cost = expr(op.cost, ctx, op.loc) if op.cost is not None else None
     return COperator(op.name, ctx.nvars, head, pre, dels, adds, cost, op.loc)
+
+
+def _all_vars(x) -> set:
+    if is_var(x):
+        return {x}
+    if isinstance(x, SList):
+        out = set()
+        for e in x:
+            out |= _all_vars(e)
+        if x.tail is not None:
+            out |= _all_vars(x.tail)
+        return out
+    return set()
 
 
 def compile_method(m: Method, task_locs: dict) -> CMethod:

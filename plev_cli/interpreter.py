@@ -14,6 +14,7 @@ by value, like SHOP3's ``equal``.
 
 from __future__ import annotations
 
+import sys
 import time
 from dataclasses import dataclass
 
@@ -24,6 +25,9 @@ from .model import Problem
 from .prover import Prover, State, Var, instantiate, new_env, resolve, unify
 
 DEFAULT_DEPTH_LIMIT = 100_000
+# Proofs through recursive axioms recurse in Python (CPython 3.11+ keeps such calls off the C
+# stack); the search itself is iterative.
+PROOF_RECURSION_LIMIT = 200_000
 
 
 # ---------------------------------------------------------------------------------------
@@ -390,7 +394,7 @@ class Planner:
         return []
 
     # -- operators -----------------------------------------------------------------------
-    def apply_operator(self, op, task, prots):
+    def apply_operator(self, op, task, prots, keep_env: list | None = None):
         args = task[3]
         if len(args) != len(op.head):
             raise PlanningError(f"task ({op.name.lower()} ...) has {len(args)} argument(s) but the operator "
@@ -435,6 +439,8 @@ class Planner:
                     raise PlanningError(f"operator {op.name.lower()} adds a protection of {lisp.fmt(p)}, "
                                         f"which does not hold", op.loc)
                 prots1 = _add_protection(prots1, p)
+        if keep_env is not None:
+            keep_env.append(env)
         return step, cost, prots1
 
     def _provable(self, atom) -> bool:
@@ -538,15 +544,98 @@ def find_plans(program_or_domain, problem: Problem, which: str = "all", plan_lim
     """Generator of plans in SHOP3's order.  ``which="first"`` stops after the first plan."""
     from .compiler import compile_domain
     program = program_or_domain if isinstance(program_or_domain, Program) else compile_domain(program_or_domain)
+    if sys.getrecursionlimit() < PROOF_RECURSION_LIMIT:
+        sys.setrecursionlimit(PROOF_RECURSION_LIMIT)
     planner = Planner(program, problem, record_tree=tree)
     limit = 1 if which == "first" else plan_limit
     gen = planner.plans(depth_limit=depth_limit or DEFAULT_DEPTH_LIMIT, time_limit=time_limit, plan_limit=limit)
     try:
         yield from gen
+    except RecursionError:
+        raise PlanningError(f"a proof recursed deeper than {PROOF_RECURSION_LIMIT} calls (an axiom that never "
+                            f"ends?)", problem.loc) from None
     finally:
         if stats is not None:
             for f in SearchStats.__slots__:
                 setattr(stats, f, getattr(planner.stats, f))
+
+
+@dataclass(frozen=True, slots=True)
+class StepEffects:
+    """What one plan step read and changed, for the parallelizer.
+
+    ``reads``: ground atoms its precondition matched; ``absent``: atoms or patterns (variables as
+    ``"?"``) its precondition required to be absent, and patterns it read under a quantifier;
+    ``adds``/``dels``: the ground atoms the step actually added/deleted in the replayed state."""
+
+    step: tuple
+    reads: frozenset
+    absent: frozenset
+    adds: frozenset
+    dels: frozenset
+
+
+def step_effects(program_or_domain, problem: Problem, steps) -> list[StepEffects]:
+    """Replay ``steps`` from the problem's initial state and report each step's effects."""
+    from .compiler import compile_domain
+    program = program_or_domain if isinstance(program_or_domain, Program) else compile_domain(program_or_domain)
+    planner = Planner(program, problem)
+    state = planner.state
+    out, prots = [], ()
+    for n, step in enumerate(steps):
+        op = program.operators.get(step[0])
+        if op is None:
+            raise PlanningError(f"step {n + 1} ({step[0].lower()} ...) has no operator", problem.loc)
+        envs: list = []
+        before = len(state.trail)
+        r = planner.apply_operator(op, (TASK, False, step[0], tuple(step[1:])), prots, keep_env=envs)
+        if r is None:
+            raise PlanningError(f"step {n + 1} ({lisp.fmt(step)}) is not applicable when the plan is replayed",
+                                problem.loc)
+        prots = r[2]
+        changes = [e for e in state.trail[before:] if type(e) is tuple]
+        reads: set = set()
+        absent: set = set()
+        if op.pre is not None:
+            _collect_reads(op.pre.goals, envs[0], reads, absent, False)
+        out.append(StepEffects(r[0], frozenset(reads), frozenset(absent),
+                               frozenset(a for sign, a in changes if sign == "+"),
+                               frozenset(a for sign, a in changes if sign == "-")))
+    return out
+
+
+def _pattern(x):
+    x = resolve(x)
+    if type(x) is Var:
+        return "?"
+    if type(x) is tuple:
+        return tuple(_pattern(e) for e in x)
+    return x
+
+
+def _collect_reads(goals, env, reads: set, absent: set, negated: bool) -> None:
+    for g in goals:
+        kind = g.kind
+        if kind == "ATOM":
+            atom = (g.pred,) + tuple(_pattern(instantiate(a, env)) for a in g.args)
+            ground = "?" not in _flat(atom)
+            if negated or not ground:
+                absent.add(atom)
+            else:
+                reads.add(atom)
+        elif kind == "NOT":
+            _collect_reads(g.sub[0], env, reads, absent, not negated)
+        elif kind in ("AND", "OR", "IMPLY", "FORALL", "EXISTS", "SETOF", "BAGOF"):
+            for sub in g.sub:
+                _collect_reads(sub, env, reads, absent, negated)
+
+
+def _flat(x):
+    if type(x) is tuple:
+        for e in x:
+            yield from _flat(e)
+    else:
+        yield x
 
 
 def plan_tree(plan: Plan, problem_top: list | None = None) -> list:

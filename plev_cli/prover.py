@@ -108,13 +108,18 @@ def new_env(n: int) -> list:
 
 
 class State:
-    """Facts by predicate, insertion-ordered (newest last), with a first-argument index."""
+    """Facts by predicate, insertion-ordered (newest last), with per-argument indexes.
 
-    __slots__ = ("by_pred", "by_first", "trail")
+    ``by_arg[(pred, position, key)]`` holds the facts whose argument at ``position`` (1–3) has
+    that key: the argument itself, or for a list argument ``("#", head)`` and
+    ``("#", head, second)``.  Every index dict sees the same inserts and removals as
+    ``by_pred``, so any of them lists its facts in state order."""
+
+    __slots__ = ("by_pred", "by_arg", "trail")
 
     def __init__(self, facts=()):
         self.by_pred: dict[str, dict] = {}
-        self.by_first: dict[tuple, dict] = {}
+        self.by_arg: dict[tuple, dict] = {}
         self.trail: list = []
         for f in facts:
             self._insert(f)
@@ -124,18 +129,18 @@ class State:
         if d is None:
             d = self.by_pred[atom[0]] = {}
         d[atom] = None
-        if len(atom) > 1:
-            k = (atom[0], atom[1]) if type(atom[1]) is not tuple else None
-            if k is not None:
-                d2 = self.by_first.get(k)
-                if d2 is None:
-                    d2 = self.by_first[k] = {}
-                d2[atom] = None
+        by_arg = self.by_arg
+        for k in _arg_keys(atom):
+            d2 = by_arg.get(k)
+            if d2 is None:
+                d2 = by_arg[k] = {}
+            d2[atom] = None
 
     def _remove(self, atom: tuple) -> None:
         del self.by_pred[atom[0]][atom]
-        if len(atom) > 1 and type(atom[1]) is not tuple:
-            del self.by_first[(atom[0], atom[1])][atom]
+        by_arg = self.by_arg
+        for k in _arg_keys(atom):
+            del by_arg[k][atom]
 
     def contains(self, atom: tuple) -> bool:
         d = self.by_pred.get(atom[0])
@@ -165,13 +170,62 @@ class State:
     def atoms(self) -> list[tuple]:
         return [a for d in self.by_pred.values() for a in d]
 
-    def candidates(self, pred: str, first):
-        """Facts of ``pred``, newest first; narrowed by a bound atomic first argument."""
-        if first is not None:
-            d = self.by_first.get((pred, first))
-        else:
-            d = self.by_pred.get(pred)
-        return reversed(d) if d else ()
+    def candidates(self, pred: str, keys):
+        """Facts of ``pred``, newest first, from the smallest index among ``keys``."""
+        best = None
+        if keys:
+            by_arg = self.by_arg
+            for k in keys:
+                d = by_arg.get(k)
+                if not d:
+                    return ()
+                if best is None or len(d) < len(best):
+                    best = d
+        if best is None:
+            best = self.by_pred.get(pred)
+        return reversed(best) if best else ()
+
+
+INDEXED_POSITIONS = 3
+
+
+def _arg_keys(atom: tuple):
+    pred = atom[0]
+    for pos in range(1, min(len(atom), INDEXED_POSITIONS + 1)):
+        a = atom[pos]
+        if type(a) is not tuple:
+            yield (pred, pos, a)
+        elif a and type(a[0]) is str:
+            yield (pred, pos, "#", a[0])
+            for j in (1, 2):
+                if j < len(a) and type(a[j]) is not tuple:
+                    yield (pred, pos, "#", a[0], j, a[j])
+
+
+def _goal_keys(pred: str, vals: list, env) -> list:
+    """Index keys that every fact matching the (partially bound) goal arguments must have."""
+    keys = []
+    for pos in range(1, min(len(vals), INDEXED_POSITIONS) + 1):
+        f = vals[pos - 1]
+        tf = type(f)
+        if tf is C or tf is tuple:
+            items = f.items if tf is C else f
+            if not items or type(items[0]) is not str:
+                continue
+            head = items[0]
+            sub = None
+            for j in (1, 2):
+                if j < len(items):
+                    x = items[j]
+                    if type(x) is S:
+                        x = deref(env[x.i])
+                    if type(x) not in (tuple, Var, C, Dotted):
+                        sub = (pred, pos, "#", head, j, x)
+                        break
+            keys.append(sub or (pred, pos, "#", head))
+        elif tf is not Var and tf is not Dotted:
+            keys.append((pred, pos, f))
+    return keys
 
 
 def bind(v: Var, x, trail: list) -> None:
@@ -215,22 +269,39 @@ def match_pattern(args: tuple, fact: tuple, env: list, trail: list) -> bool:
         return False
     i = 1
     for p in args:
-        tp = type(p)
-        if tp is S:
-            x = deref(env[p.i])
-            if type(x) is Var:
-                x.val = fact[i]
-                trail.append(x)
-            elif x != fact[i]:
-                if not (type(x) is tuple and unify(x, fact[i], trail)):
-                    return False
-        elif tp is C:
-            if not unify(instantiate(p, env), fact[i], trail):
-                return False
-        elif p != fact[i]:
+        if not match_term(p, fact[i], env, trail):
             return False
         i += 1
     return True
+
+
+def match_term(p, v, env: list, trail: list) -> bool:
+    """Match one compiled pattern against a ground value, binding the pattern's variables."""
+    tp = type(p)
+    if tp is S:
+        x = deref(env[p.i])
+        if type(x) is Var:
+            x.val = v
+            trail.append(x)
+            return True
+        if x == v:
+            return True
+        return type(x) in (tuple, Dotted) and unify(x, v, trail)
+    if tp is C:
+        if type(v) is not tuple:
+            return False
+        items = p.items
+        n = len(items)
+        if p.tail is None:
+            if len(v) != n:
+                return False
+        elif len(v) < n:
+            return False
+        for j in range(n):
+            if not match_term(items[j], v[j], env, trail):
+                return False
+        return p.tail is None or match_term(p.tail, v[n:], env, trail)
+    return p == v
 
 
 # ---------------------------------------------------------------------------------------
@@ -384,33 +455,26 @@ def _solve_atom(P: Prover, g: Goal, goals, i, env, k, just1):
     state, trail, undo = P.state, P.trail, P.state.undo
     args = g.args
     pred = g.pred
-    # ground goal → membership; else candidates narrowed by a bound first argument
-    first = None
+    # a ground goal is a membership test; otherwise candidates come from the smallest index
     ground = True
     vals = []
     for a in args:
         ta = type(a)
         if ta is S:
             x = deref(env[a.i])
-            if type(x) is Var:
-                ground = False
-            elif type(x) is tuple and has_var(x):
+            if type(x) is Var or (type(x) is tuple and has_var(x)):
                 ground = False
             vals.append(x)
         elif ta is C:
-            x = resolve(instantiate(a, env))
-            if has_var(x):
-                ground = False
-            vals.append(x)
+            ground = False
+            vals.append(a)
         else:
             vals.append(a)
     if ground:
         atom = (pred, *vals)
         cands = (atom,) if state.contains(atom) else ()
     else:
-        if vals and type(vals[0]) is not Var and type(vals[0]) is not tuple:
-            first = vals[0]
-        cands = state.candidates(pred, first)
+        cands = state.candidates(pred, _goal_keys(pred, vals, env))
     chunks = []
     for fact in cands:
         mark = len(trail)

@@ -7,6 +7,7 @@ import importlib
 
 # module name → attribute names of click commands in it
 COMMANDS: dict[str, tuple[str, ...]] = {
+    "find_plans": ("find_plans",),
     "txx": ("txx",),
     "plev_cmds": ("plan_command", "evaluate_command"),
     "beyond": ("sensitivity_command", "gantt_command"),

@@ -1,0 +1,101 @@
+"""``plev find-plans``: run a SHOP2 domain and problem, print the plans like SHOP3 does."""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+
+import click
+
+from .. import lisp
+from ..compiler import compile_domain
+from ..errors import LimitReached, Loc
+from ..interpreter import DEFAULT_DEPTH_LIMIT, SearchStats, cost_json, find_plans as search, plan_tree, step_json
+from ..planner import load
+from ..options import format_option
+
+
+def _fmt_step(step) -> str:
+    return "(" + " ".join(lisp.fmt(x) for x in step) + ")"
+
+
+def _fmt_cost(c) -> str:
+    return lisp.fmt(c)
+
+
+@click.command("find-plans")
+@click.argument("domain_file", type=click.Path(dir_okay=False))
+@click.argument("problem_file", type=click.Path(dir_okay=False))
+@click.option("--problem", "problem_name", default=None, metavar="NAME",
+              help="Which problem of PROBLEM_FILE (needed when the file defines several).")
+@click.option("--which", type=click.Choice(["first", "all"]), default="first", show_default=True,
+              help="The first plan, or every plan in SHOP3's order.")
+@format_option
+@click.option("--tree", is_flag=True, help="Include each plan's decomposition tree (task, method, branch) in JSON.")
+@click.option("--plan-limit", type=click.IntRange(min=1), default=None, help="Stop after this many plans.")
+@click.option("--depth-limit", type=click.IntRange(min=1), default=DEFAULT_DEPTH_LIMIT, show_default=True,
+              help="Cut decompositions deeper than this (a domain that recurses forever ends here).")
+@click.option("--time-limit", type=click.FloatRange(min=0, min_open=True), default=None, metavar="SECONDS",
+              help="Stop planning after this many seconds.")
+def find_plans(domain_file, problem_file, problem_name, which, fmt, tree, plan_limit, depth_limit, time_limit):
+    """Find plans for a SHOP2 problem with SHOP3's semantics and plan order.
+
+    \b
+    Examples:
+      plev find-plans shop2_domains/basic.lisp shop2_domains/basic.lisp --which all
+      plev find-plans shop2_domains/race_restaurant.lisp problems/door.lisp --which all --format json
+    """
+    domain, problem = load(domain_file, problem_file, problem_name)
+    program = compile_domain(domain)
+    stats = SearchStats()
+    start = time.perf_counter()
+    plans = list(search(program, problem, which=which, plan_limit=plan_limit, depth_limit=depth_limit,
+                        time_limit=time_limit, tree=tree, stats=stats))
+    elapsed = time.perf_counter() - start
+    if fmt == "json":
+        out = {
+            "domain": domain.name, "problem": problem.name,
+            "plans": [_plan_json(p, tree) for p in plans],
+            "plan_count": len(plans),
+            "timing_s": {which: round(elapsed, 6)},
+        }
+        if stats.stopped or stats.depth_cutoffs:
+            out["stopped"] = stats.stopped or "depth-limit"
+        click.echo(json.dumps(out))
+    else:
+        _print_text(domain.name, problem.name, plans, elapsed, which)
+    _report_limits(stats, depth_limit, time_limit, plan_limit, problem_file, problem, plans)
+
+
+def _plan_json(p, tree: bool) -> dict:
+    d = {"steps": [step_json(s) for s in p.steps], "costs": [cost_json(c) for c in p.costs],
+         "total_cost": cost_json(p.total_cost)}
+    if tree:
+        d["tree"] = plan_tree(p)
+    return d
+
+
+def _print_text(domain, problem, plans, elapsed, which) -> None:
+    click.echo(f"Problem {problem} in domain {domain}: {len(plans)} plan(s) ({which}), "
+               f"{elapsed:.3f} s planning")
+    for n, p in enumerate(plans, 1):
+        click.echo(f"Plan {n}, cost {_fmt_cost(p.total_cost)}, {len(p.steps)} step(s):")
+        body = " ".join(f"{_fmt_step(s)} {_fmt_cost(c)}" for s, c in zip(p.steps, p.costs))
+        click.echo(f"({body})" if p.steps else "NIL")
+
+
+def _report_limits(stats, depth_limit, time_limit, plan_limit, problem_file, problem, plans) -> None:
+    loc = problem.loc or Loc(str(problem_file))
+    if stats.stopped == "time-limit":
+        click.echo(f"{loc}: note: stopped at the time limit of {time_limit} s after {len(plans)} plan(s); "
+                   f"the list is incomplete", err=True)
+    elif stats.stopped == "plan-limit" and plan_limit:
+        click.echo(f"{loc}: note: stopped after --plan-limit {plan_limit} plan(s)", err=True)
+    if stats.depth_cutoffs:
+        msg = (f"the search reached the depth limit of {depth_limit} {stats.depth_cutoffs} time(s); "
+               f"deeper decompositions were not explored (--depth-limit)")
+        if not plans:
+            raise LimitReached(msg + ": no plan found (does a method recurse forever?)", loc)
+        click.echo(f"{loc}: note: {msg}", err=True)
+    sys.stdout.flush()
