@@ -382,3 +382,64 @@ def test_fast_as_slow_door(fast_as_slow):
     # what the choices save against S: 102.2372398 - 74.8005753049 = 27.4366644951 in parallel
     assert ev.saving("parallel").parallel == pytest.approx(s.sequential - narrow_par)
     assert math.isclose(s.sequential, 102.2372397942, abs_tol=1e-9)
+
+
+# --------------------------------------------------------------------------- the commands, end to end
+
+
+def test_make_demo_command_chooses_listing_6_3():
+    from click.testing import CliRunner
+
+    from plev_cli.cli import main
+
+    r = CliRunner().invoke(main, ["evaluate", "--problem", "door", "--metric", "parallel"])
+    assert r.exit_code == 0, r.output
+    lines = [line.strip() for line in r.stdout.splitlines()]
+    expected = expand(*DOOR["A"])  # Listing 6.3
+    start = lines.index(expected[0])
+    assert lines[start:start + len(expected)] == expected
+
+
+def test_plan_command_json_from_another_directory(tmp_path, monkeypatch):
+    import json
+
+    from click.testing import CliRunner
+
+    from plev_cli.cli import main
+
+    monkeypatch.chdir(tmp_path)
+    r = CliRunner().invoke(main, ["plan", "--format", "json"])
+    assert r.exit_code == 0, r.output
+    assert "using the shipped 'door' scenario" in r.stderr
+    doc = json.loads(r.stdout)
+    assert doc["problem"] == "door" and len(doc["plans"]) == 27
+    ranked = sorted(doc["plans"], key=lambda p: p["rank"])
+    assert [(p["steps"], round(p["parallel"], 1), round(p["sequential"], 1)) for p in ranked] == DOOR_TABLE
+    best = doc["plans"][doc["best"]["parallel"]]
+    assert round(best["parallel"], 1) == 63.8 and best["steps"] == 6
+    assert doc["plans"][doc["best"]["steps"]]["steps"] == 5
+
+
+def test_unknown_problem_is_one_line_and_exit_2():
+    from click.testing import CliRunner
+
+    from plev_cli.cli import main
+
+    r = CliRunner().invoke(main, ["plan", "--problem", "no_such_problem"])
+    assert r.exit_code == 2
+    assert r.stdout == ""
+    assert len(r.stderr.strip().splitlines()) == 1
+    assert r.stderr.startswith("no_such_problem:1:1: no such problem file")
+
+
+def test_bad_resource_model_is_one_line_and_exit_2(tmp_path):
+    from click.testing import CliRunner
+
+    from plev_cli.cli import main
+
+    bad = tmp_path / "res.json"
+    bad.write_text('{"resources": ["base"], "default": "all",\n "operators": {"!MOVE_TORSO": {"uses": ["torsoo"]}}}')
+    r = CliRunner().invoke(main, ["evaluate", "--problem", "door", "--resources", str(bad)])
+    assert r.exit_code == 2 and r.stdout == ""
+    # line 2, column 32: the "uses" key of !MOVE_TORSO
+    assert r.stderr.strip() == f"{bad}:2:32: unknown resource 'torsoo'; the model declares base"
