@@ -16,9 +16,6 @@ import tempfile
 from dataclasses import dataclass
 
 
-import pybullet as p
-
-
 @contextlib.contextmanager
 def _quiet_stderr():
     """Silence the C-level stderr (pybullet prints its build time on connect)."""
@@ -36,6 +33,10 @@ def _quiet_stderr():
         os.dup2(saved, 2)
         os.close(saved)
         os.close(devnull)
+
+
+with _quiet_stderr():
+    import pybullet as p
 
 from .urdf import GRIPPER_LINKS, JOINTS, robot_urdf
 from .world import Box, World

@@ -314,13 +314,14 @@ def learn_command(runs, explore, metric, problem, domain, durations, store, unkn
             ev = pipe.evaluate(_table(durations, store))
             chosen = _pick(ev, metric, None)
             todo = list(ev.plans) if explore == "all" else [chosen]
-            measured = {}
+            measured, round_rows = {}, []
             for plan in todo:
                 done = _execute(sim, pipe, plan, schedule, seed, run, noise)
-                durations_mod.TxxStore(store).record(_log_rows(done.rows))
-                all_rows.extend(done.rows)
+                round_rows.extend(done.rows)
                 measured[plan.index] = done.result
                 progress.advance(task)
+            durations_mod.TxxStore(store).record(_log_rows(round_rows))  # one transaction per round
+            all_rows.extend(round_rows)
             res = measured[chosen.index]
             rounds.append(Round(run + 1, chosen.index + 1, chosen.value(metric, schedule) if metric != "steps"
                                 else chosen.parallel(schedule), res.total, len(chosen.unknown_actions),
