@@ -107,3 +107,49 @@ def test_held_out_against_later_measurements(tmp_path):
     assert [(r.action, r.estimated, r.error) for r in rows] == [(key("S"), pytest.approx(11), pytest.approx(-1))]
     assert median_abs_error(rows) == pytest.approx(1)
     assert median_abs_error(()) is None
+
+
+# --------------------------------------------------------------------------- through the CLI
+
+
+def _planner_ready() -> bool:
+    try:
+        from plev_cli import interpreter, planner  # noqa: F401
+    except ImportError:
+        return False
+    return hasattr(interpreter, "step_effects") and hasattr(interpreter, "find_plans")
+
+
+@pytest.mark.skipif(not _planner_ready(), reason="the interpreter has not landed yet")
+def test_cli_estimates_the_drives_to_table_2(tmp_path):
+    import math
+    import statistics
+    from click.testing import CliRunner
+    from plev_cli.cli import main
+
+    # the thesis's durations without the two drives counter 1 → table 2
+    lines = paths.DEFAULT_DURATIONS.read_text().splitlines()
+    csv = tmp_path / "no_table2.csv"
+    csv.write_text("\n".join(l for l in lines if "SOUTHTABLE2" not in l) + "\n")
+    world = DATA / "tables_world.json"
+    args = ["gantt", "--problem", "attend_table2", "--durations", str(csv), "--world", str(world), "--format", "json"]
+    plain = json.loads(CliRunner().invoke(main, args).output)
+    r = CliRunner().invoke(main, args + ["--estimate-unknown"])
+    assert r.exit_code == 0, r.output
+    doc = json.loads(r.output)
+    assert doc["estimated"] == [f"!MOVE_BASE_PARAM PREMANIPULATIONAREASOUTHTABLE2 {s} PREMANIPULATIONAREAEASTCOUNTER1"
+                                for s in ("FAST", "SLOW")]
+    # the expected SLOW estimate, by stdlib regression over tables 1, 3, 4 (straight lines in one room)
+    poses = {k: v["pose"] for k, v in json.loads(world.read_text())["areas"].items()}
+    c1 = poses["PREMANIPULATIONAREAEASTCOUNTER1"]
+    dist = {t: math.dist(c1[:2], poses[f"PREMANIPULATIONAREASOUTHTABLE{t}"][:2]) for t in (1, 2, 3, 4)}
+    slow = {1: 9.8302608696, 3: 21.361, 4: 26.9018636364}
+    fit = statistics.linear_regression([dist[t] for t in slow], list(slow.values()))
+    want = fit.intercept + fit.slope * dist[2]
+    chart = doc["charts"][0]
+    drives = [b for b in chart["bars"] if b["lane"] == "base" and "SOUTHTABLE2" in b["label"]]
+    # M3 chooses plan A (blind, tuck, SLOW), as for table 2 in the thesis (§4); its drive is the estimate
+    assert len(drives) == 1 and " SLOW " in drives[0]["label"] + " "
+    assert drives[0]["duration"] == pytest.approx(want, abs=1e-9)
+    # without estimates the two drives are unknown and cost 0: nothing is flagged estimated
+    assert plain["estimated"] == []
