@@ -1,0 +1,79 @@
+"""plev's planning time beside SHOP3's recorded timing_s (blocks, logistics, depots).
+
+SHOP3's times were recorded on this machine kind in another run, so the ratio is a rough
+guide; plev's own time is the median of --runs runs in this process (planning only, reading
+and compiling excluded, as SHOP3's timing_s).  Gate: median ratio ≤ 3 over the problems where
+SHOP3 takes ≥ 5 ms.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import sys
+import time
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(REPO))
+
+from plev_cli.compiler import compile_domain  # noqa: E402
+from plev_cli.interpreter import find_plans  # noqa: E402
+from plev_cli.model import load_source  # noqa: E402
+from plev_cli.planner import load_domain  # noqa: E402
+
+CONF = Path(os.environ.get("PLEV_CONFORMANCE", REPO.parent / "shared" / "conformance"))
+SUITES = ("blocks", "logistic", "depots")
+GATE = 3.0
+MIN_SHOP3_S = 0.005
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--runs", type=int, default=3)
+    ap.add_argument("--suite", choices=SUITES, action="append")
+    args = ap.parse_args()
+    if not CONF.is_dir():
+        print(f"no conformance data at {CONF}: nothing to compare with")
+        return 0
+    rows = []
+    for suite in args.suite or SUITES:
+        programs = {}
+        for ef in sorted((CONF / suite / "expected").glob("*.json")):
+            exp = json.loads(ef.read_text())
+            which = exp["which"]
+            shop3 = exp["timing_s"].get(which)
+            dfile = CONF / suite / exp["domain_file"]
+            if dfile not in programs:
+                programs[dfile] = compile_domain(load_domain(dfile)[0])
+            problem = next(p for p in load_source(CONF / suite / exp["problem_file"]).problems
+                           if p.name == exp["problem"])
+            times = []
+            for _ in range(args.runs):
+                t0 = time.perf_counter()
+                plans = list(find_plans(programs[dfile], problem, which=which))
+                times.append(time.perf_counter() - t0)
+            ok = len(plans) == exp["plan_count"]
+            rows.append((suite, exp["problem"], which, statistics.median(times), shop3, ok))
+    print(f"{'suite':9} {'problem':16} {'which':5} {'plev s':>9} {'SHOP3 s':>9} {'ratio':>7}")
+    gated = []
+    for suite, name, which, t, shop3, ok in rows:
+        ratio = t / shop3 if shop3 else float("nan")
+        mark = "" if ok else "  PLAN COUNT MISMATCH"
+        print(f"{suite:9} {name:16} {which:5} {t:9.4f} {shop3:9.3f} {ratio:7.2f}{mark}")
+        if shop3 and shop3 >= MIN_SHOP3_S:
+            gated.append(ratio)
+    med = statistics.median(gated) if gated else float("nan")
+    for suite in args.suite or SUITES:
+        rs = [t / s for su, _, _, t, s, _ in rows if su == suite and s and s >= MIN_SHOP3_S]
+        if rs:
+            print(f"median ratio {suite}: {statistics.median(rs):.2f} over {len(rs)} problems")
+    print(f"median ratio plev/SHOP3 over {len(gated)} problems with SHOP3 >= {MIN_SHOP3_S * 1000:.0f} ms: "
+          f"{med:.2f} (gate <= {GATE})")
+    return 0 if med <= GATE else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

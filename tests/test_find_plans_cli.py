@@ -1,0 +1,72 @@
+"""``plev find-plans`` through click's CliRunner: output shapes and one-line errors."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+from click.testing import CliRunner
+
+from plev_cli.cli import main
+from plev_cli.paths import DOMAINS
+
+BASIC = str(DOMAINS / "basic.lisp")
+
+
+def run(*args):
+    return CliRunner().invoke(main, list(args))
+
+
+def test_json_has_the_conformance_shape():
+    r = run("find-plans", BASIC, BASIC, "--which", "all", "--format", "json")
+    assert r.exit_code == 0, r.output
+    d = json.loads(r.output)
+    assert set(d) >= {"plans", "plan_count", "timing_s"}
+    assert d["plan_count"] == len(d["plans"]) >= 1
+    assert set(d["timing_s"]) == {"all"}
+    for p in d["plans"]:
+        assert set(p) >= {"steps", "costs", "total_cost"}
+        assert all(s[0].startswith("!") and s[0] == s[0].upper() for s in p["steps"])
+        assert p["total_cost"] == pytest.approx(sum(p["costs"]))
+
+
+def test_tree_names_task_method_and_branch():
+    r = run("find-plans", BASIC, BASIC, "--format", "json", "--tree")
+    tree = json.loads(r.output)["plans"][0]["tree"]
+    assert tree and {"task", "method", "branch", "children"} <= set(tree[0])
+
+
+def test_text_output_lists_plans():
+    r = run("find-plans", BASIC, BASIC)
+    assert r.exit_code == 0
+    assert "Plan 1, cost" in r.output
+
+
+@pytest.mark.parametrize("content, message", [
+    ("(defdomain x ((:operator (!a) () () ()))", "unbalanced '('"),
+    ("(defdomain x ((:oprator (!a) () () ())))\n(defproblem p x () ((!a)))", "unknown domain item keyword"),
+    ("(defdomain x ((:operator (!a ?x) () () ())))\n(defproblem p x () ((!a)))", "argument"),
+    ("(defdomain x ((:operator (!a) () () ())))\n(defproblem p x () ((b)))", "has no method or operator"),
+    ("(defdomain x ((:method (m) ((call system \"ls\")) ())))\n(defproblem p x () ((m)))", "not allowed"),
+])
+def test_user_errors_are_one_line_with_location_and_exit_2(tmp_path, content, message):
+    f = tmp_path / "bad.lisp"
+    f.write_text(content)
+    r = run("find-plans", str(f), str(f))
+    assert r.exit_code == 2
+    lines = [ln for ln in r.output.splitlines() if ln.strip()]
+    assert len(lines) == 1, r.output
+    assert lines[0].startswith(str(f) + ":") and message in lines[0]
+    assert "Traceback" not in r.output
+
+
+def test_missing_file(tmp_path):
+    r = run("find-plans", str(tmp_path / "nope.lisp"), str(tmp_path / "nope.lisp"))
+    assert r.exit_code == 2 and "no such file" in r.output
+
+
+def test_recursion_forever_ends_at_depth_limit(tmp_path):
+    f = tmp_path / "loop.lisp"
+    f.write_text("(defdomain r ((:method (loop) () ((loop)))))\n(defproblem p r () ((loop)))")
+    r = run("find-plans", str(f), str(f), "--depth-limit", "300")
+    assert r.exit_code == 2 and "depth limit of 300" in r.output
