@@ -26,7 +26,7 @@ from rich import box
 from rich.table import Table
 
 from .evaluate import METRIC_NAMES, METRICS, Action, Evaluation, PlanResult
-from .schedule import Node, Par, Seq, to_json
+from .schedule import Node, Seq, to_json
 
 INDENT = "  "
 

@@ -186,3 +186,26 @@ def test_settings_reject_unknown_values():
     with pytest.raises(ValueError):
         Settings(schedule="random")
 
+
+
+def test_internal_operators_are_dropped_but_orderings_through_them_kept():
+    # blind, !!note (reads what blind added, adds a marker), torso (reads the marker): torso must still
+    # follow blind although the only link ran through the internal operator.  Resources would order them
+    # anyway, so give the torso a model entry that holds nothing in common with the base: use a model
+    # where the base motion holds only "base".
+    from plev_cli.parallel import _Locator, parse_resources
+    import json as _json
+    data = {"resources": ["base", "torso", "left_arm", "right_arm", "tray"], "default": "all", "internal": [],
+            "operators": {"!MOVE_BASE_BLIND": {"uses": ["base"]}, "!MOVE_TORSO": {"uses": ["torso"]},
+                          "!TUCK_ARMS": {"uses": ["left_arm", "right_arm"]}}}
+    model = parse_resources(data, _Locator("m.json", _json.dumps(data)))
+    note = ("!!NOTE", "X")
+    effects = {BLIND: EFFECTS[BLIND], note: Eff(reads=(AT_PRE,), adds=(("MARK",),)),
+               TORSO: Eff(reads=(TORSO_UP, ("MARK",)), dels=(TORSO_UP,), adds=(TORSO_DOWN,)), TUCK: Eff()}
+    plans = distinct_plans([(BLIND, note, TORSO, TUCK)])
+    ev = evaluate_plans("p", "d", plans, lambda s: [effects[tuple(t)] for t in s], table(), model)
+    p = ev.plans[0]
+    assert p.steps == (BLIND, TORSO, TUCK)
+    assert p.graph.edges == {(0, 1)}  # blind → torso (through !!NOTE); tuck is free
+    # ( ( [BLIND TUCK] TORSO ) ): max(11.6365, 10.7535128205) + 19.0144878049 = 30.6509878049
+    assert p.parallel() == pytest.approx(30.6509878049)

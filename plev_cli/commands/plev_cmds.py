@@ -44,7 +44,7 @@ def _console() -> Console:
     return Console(highlight=False, soft_wrap=True)
 
 
-def _print_plan(console: Console, plan, ev) -> None:
+def _print_plan(plan, ev) -> None:
     click.echo(listing(plan, ev.settings.schedule))
     note = difference_note(plan)
     if note:
@@ -67,14 +67,14 @@ def plan_command(problem, domain, durations, store, unknown, fmt, resources, sch
     if fmt == "json":
         click.echo(json.dumps(evaluation_json(ev), indent=2))
         return
-    console = _console()
     for plan in ev.ranking():
-        _print_plan(console, plan, ev)
+        _print_plan(plan, ev)
         click.echo("")
-    console.print(plans_table(ev))
+    _console().print(plans_table(ev))
 
 
-def _check_metric(ctx, param, value):
+def _check_metric(value: str) -> str:
+    """steps|sequential|parallel, or M1|M2|M3, any case."""
     name = value.lower()
     aliases = {METRIC_NAMES[m].lower(): m for m in METRICS}
     name = aliases.get(name, name)
@@ -94,18 +94,17 @@ def evaluate_command(problem, domain, durations, store, unknown, fmt, resources,
       plev evaluate --problem door --metric parallel
       plev evaluate --problem serve_pepper_mill4 --unknown skip --format json
     """
-    metric = _check_metric(None, None, metric)
+    metric = _check_metric(metric)
     ev = _run(problem, domain, durations, store, unknown, resources, schedule)
     if fmt == "json":
         click.echo(json.dumps(evaluation_json(ev, metric), indent=2))
         return
-    console = _console()
     chosen = ev.chosen(metric)
     if chosen is None:
         click.echo(f"No plan is eligible for {METRIC_NAMES[metric]} ({metric}): every plan uses an action "
                    f"without a duration (--unknown skip).")
     else:
         click.echo(f"{METRIC_NAMES[metric]} ({metric}) chooses plan #{chosen.index + 1} of {len(ev.plans)}:")
-        _print_plan(console, chosen, ev)
+        _print_plan(chosen, ev)
     click.echo("")
-    console.print(choices_table(ev))
+    _console().print(choices_table(ev))
