@@ -309,3 +309,29 @@ def test_cli_door_both_doors_at_the_same_distance():
         assert doc["metrics"][m]["switch_points"] == pytest.approx([x0], abs=1e-9)
         assert all(len(plan_ops(doc, s["plan"])) == 6 for s in doc["metrics"][m]["segments"])
     assert sorted(doc["current"]) == [4.6, 9.5]
+
+
+@needs_planner
+@pytest.mark.parametrize("args,start", [
+    (["--vary", "warp:x"], "--vary:1:1: unknown kind"),
+    (["--vary", "!MOVE_TORSO", "--range", "5:1"], "--range:1:1: empty range"),
+    (["--vary", "!MOVE_TORSO", "--plot", "x.jpg"], "--plot:1:1: cannot write jpg"),
+    (["--vary", "length:!MOVE_BASE_PARAM", "--world", "/nonexistent/w.json"], "/nonexistent/w.json:1:1: no such file"),
+    (["--vary", "!FLY"], "--vary:1:1: !FLY matches no action"),
+])
+def test_cli_errors_are_one_line_exit_2(args, start, tmp_path):
+    from click.testing import CliRunner
+    from plev_cli.cli import main
+    r = CliRunner().invoke(main, ["sensitivity", "--problem", "attend_table4", *args])
+    assert r.exit_code == 2 and r.output.startswith(start) and r.output.count("\n") == 1, r.output
+
+
+@needs_planner
+def test_cli_text_output_names_the_switch_points():
+    from click.testing import CliRunner
+    from plev_cli.cli import main
+    r = CliRunner().invoke(main, ["sensitivity", "--problem", "attend_table1", "--vary", DIFF])
+    assert r.exit_code == 0, r.output
+    assert "M3 (parallel) — switch points: 8.26 s" in r.output
+    assert "M2 (sequential) — switch points: 19.01 s" in r.output
+    assert "M1 (steps) — switch points: none" in r.output

@@ -61,7 +61,8 @@ def _evaluate(problem, domain, durations, store, unknown, resources, schedule, e
     problem_path = paths.resolve_problem(problem or paths.DEFAULT_PROBLEM)
     for what, p in (("domain", domain_path), ("problem", problem_path)):
         if not Path(p).is_file():
-            raise DataError(f"no such {what} file", Loc(str(p)))
+            hint = f"; known problems: {', '.join(paths.available_problems())}" if what == "problem" else ""
+            raise DataError(f"no such {what} file{hint}", Loc(str(p)))
     dom, prob = planner.load(domain_path, problem_path)
     raw = [plan.steps for plan in interpreter.find_plans(dom, prob, which="all")]
     if not raw:
