@@ -5,13 +5,14 @@ The fixtures here are reused by tests/test_render.py."""
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass
 
 import pytest
 
 from plev_cli.durations import DurationTable, Estimate
 from plev_cli.evaluate import Settings, distinct_plans, evaluate_plans
-from plev_cli.parallel import load_resources
+from plev_cli.parallel import _Locator, load_resources, parse_resources
 from plev_cli.schedule import Par, Seq
 
 
@@ -190,15 +191,12 @@ def test_settings_reject_unknown_values():
 
 def test_internal_operators_are_dropped_but_orderings_through_them_kept():
     # blind, !!note (reads what blind added, adds a marker), torso (reads the marker): torso must still
-    # follow blind although the only link ran through the internal operator.  Resources would order them
-    # anyway, so give the torso a model entry that holds nothing in common with the base: use a model
-    # where the base motion holds only "base".
-    from plev_cli.parallel import _Locator, parse_resources
-    import json as _json
+    # follow blind although the only link ran through the internal operator.  The shipped model would
+    # order them anyway (a base motion holds every resource), so here the base motion holds only "base".
     data = {"resources": ["base", "torso", "left_arm", "right_arm", "tray"], "default": "all", "internal": [],
             "operators": {"!MOVE_BASE_BLIND": {"uses": ["base"]}, "!MOVE_TORSO": {"uses": ["torso"]},
                           "!TUCK_ARMS": {"uses": ["left_arm", "right_arm"]}}}
-    model = parse_resources(data, _Locator("m.json", _json.dumps(data)))
+    model = parse_resources(data, _Locator("m.json", json.dumps(data)))
     note = ("!!NOTE", "X")
     effects = {BLIND: EFFECTS[BLIND], note: Eff(reads=(AT_PRE,), adds=(("MARK",),)),
                TORSO: Eff(reads=(TORSO_UP, ("MARK",)), dels=(TORSO_UP,), adds=(TORSO_DOWN,)), TUCK: Eff()}
