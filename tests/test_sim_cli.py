@@ -120,3 +120,11 @@ def test_execute_errors_exit_2():
     assert len(res.output.strip().splitlines()) == 1 and "no such problem file" in res.output
     res = _plev("execute", "--no-sim", "--problem", "door")
     assert res.exit_code == 2
+
+
+def test_record_writes_a_top_down_png_and_a_gantt(tmp_path):
+    res = _plev("execute", "--problem", "attend_table2", "--dt", DT, "--record", str(tmp_path / "rec"))
+    assert res.exit_code == 0, res.output
+    for name in ("world.png", "gantt.png"):
+        data = (tmp_path / "rec" / name).read_bytes()
+        assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 10_000
