@@ -22,7 +22,7 @@ from . import lisp
 from .compiler import INOP, ORDERED, TASK, UNORDERED, Ctx, EvalError, Program, TaskT, tasklist, value
 from .errors import PlanningError
 from .model import Problem
-from .prover import Prover, State, Var, instantiate, new_env, resolve, unify
+from .prover import STATE_ENCODINGS, Prover, Var, has_var, instantiate, new_env, resolve, unify
 
 DEFAULT_DEPTH_LIMIT = 100_000
 # Proofs through recursive axioms recurse in Python (CPython 3.11+ keeps such calls off the C
@@ -238,10 +238,10 @@ def _events(ev) -> tuple:
 class Planner:
     """One planning run: a program, a problem's state, and the choice-point stack."""
 
-    def __init__(self, program: Program, problem: Problem, record_tree: bool = False):
+    def __init__(self, program: Program, problem: Problem, record_tree: bool = False, encoding: str = "indexed"):
         self.program = program
         self.problem = problem
-        self.state = State(_facts(problem))
+        self.state = STATE_ENCODINGS[encoding](_facts(problem))
         self.prover = Prover(self.state, program.axioms)
         self.trail = self.state.trail
         self.record_tree = record_tree
@@ -424,7 +424,7 @@ class Planner:
                 state.delete(d)
         for a in adds:
             if a[0] != ":PROTECTION":
-                if _has_var(a):
+                if has_var(a):
                     raise PlanningError(f"operator {op.name.lower()} would add the non-ground atom "
                                         f"{lisp.fmt(_show(a))}: a variable in its effects is unbound", op.loc)
                 state.add(a)
@@ -494,14 +494,6 @@ class Planner:
         return 1
 
 
-def _has_var(x) -> bool:
-    if type(x) is Var:
-        return True
-    if type(x) is tuple:
-        return any(_has_var(e) for e in x)
-    return False
-
-
 def _show(x):
     if type(x) is Var:
         return x.name
@@ -540,13 +532,15 @@ def _facts(problem: Problem) -> list:
 
 
 def find_plans(program_or_domain, problem: Problem, which: str = "all", plan_limit=None,
-               depth_limit=None, time_limit=None, tree: bool = False, stats: SearchStats | None = None):
-    """Generator of plans in SHOP3's order.  ``which="first"`` stops after the first plan."""
+               depth_limit=None, time_limit=None, tree: bool = False, stats: SearchStats | None = None,
+               encoding: str = "indexed"):
+    """Generator of plans in SHOP3's order.  ``which="first"`` stops after the first plan.
+    ``encoding`` picks the state representation ("indexed" or "plain"); plans are the same."""
     from .compiler import compile_domain
     program = program_or_domain if isinstance(program_or_domain, Program) else compile_domain(program_or_domain)
     if sys.getrecursionlimit() < PROOF_RECURSION_LIMIT:
         sys.setrecursionlimit(PROOF_RECURSION_LIMIT)
-    planner = Planner(program, problem, record_tree=tree)
+    planner = Planner(program, problem, record_tree=tree, encoding=encoding)
     limit = 1 if which == "first" else plan_limit
     gen = planner.plans(depth_limit=depth_limit or DEFAULT_DEPTH_LIMIT, time_limit=time_limit, plan_limit=limit)
     try:

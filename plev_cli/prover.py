@@ -186,6 +186,28 @@ class State:
         return reversed(best) if best else ()
 
 
+class PlainState(State):
+    """The second state encoding: one insertion-ordered list per predicate, no argument index
+    (like SHOP3's list state).  Tests demand the same plans from both encodings."""
+
+    __slots__ = ()
+
+    def _insert(self, atom: tuple) -> None:
+        d = self.by_pred.get(atom[0])
+        if d is None:
+            d = self.by_pred[atom[0]] = {}
+        d[atom] = None
+
+    def _remove(self, atom: tuple) -> None:
+        del self.by_pred[atom[0]][atom]
+
+    def candidates(self, pred: str, keys):
+        d = self.by_pred.get(pred)
+        return reversed(d) if d else ()
+
+
+STATE_ENCODINGS = {"indexed": State, "plain": PlainState}
+
 INDEXED_POSITIONS = 3
 
 
@@ -436,10 +458,12 @@ class Prover:
         g = goals[i]
         return SOLVERS[g.kind](self, g, goals, i, env, k, just1)
 
-    def _incorporate(self, qv, answers, goals, i, env, k, just1):
+    def _incorporate(self, pairs, goals, i, env, k, just1):
+        """SHOP3's incorporate-unifiers: for each (variables, answer) bind and prove the rest;
+        the first success when one answer is wanted, else every chunk, reversed."""
         chunks = []
         undo = self.state.undo
-        for a in answers:
+        for qv, a in pairs:
             mark = len(self.trail)
             self.bind_answer(qv, env, a)
             new = self.seek(goals, i + 1, env, k, just1)
@@ -531,27 +555,13 @@ def _solve_cut(P, g, goals, i, env, k, just1):
 
 
 def _solve_and(P, g, goals, i, env, k, just1):
-    answers = P.sub(g.sub[0], env, g.qv, False)
-    if not answers:
-        return []
-    return P._incorporate(g.qv, answers, goals, i, env, k, just1)
+    qv = g.qv
+    return P._incorporate(((qv, a) for a in P.sub(g.sub[0], env, qv, False)), goals, i, env, k, just1)
 
 
 def _solve_or(P, g, goals, i, env, k, just1):
-    chunks = []
-    undo = P.state.undo
-    for sub, qv in zip(g.sub, g.qv):
-        mgu = P.sub(sub, env, qv, False)
-        for a in mgu:
-            mark = len(P.trail)
-            P.bind_answer(qv, env, a)
-            new = P.seek(goals, i + 1, env, k, just1)
-            undo(mark)
-            if new:
-                if just1:
-                    return new
-                chunks.append(new)
-    return dedup_rev(chunks) if chunks else []
+    pairs = ((qv, a) for sub, qv in zip(g.sub, g.qv) for a in P.sub(sub, env, qv, False))
+    return P._incorporate(pairs, goals, i, env, k, just1)
 
 
 def _solve_not(P, g, goals, i, env, k, just1):
