@@ -1,0 +1,55 @@
+"""The calibrated world reproduces the inequalities behind the thesis's choices (thesis-results.md §4,
+arithmetic in sim/CALIBRATION.md), noise-free, and stays near the thesis's durations."""
+
+from __future__ import annotations
+
+import statistics
+
+import pytest
+
+from plev_cli import paths
+from plev_cli.durations import load_csv
+from sim.calibrate import measure
+from sim.world import load_world
+
+C1 = "PREMANIPULATIONAREAEASTCOUNTER1"
+
+
+@pytest.fixture(scope="module")
+def sim():
+    m = measure(load_world(), dt=0.05, noise=False)
+    return {k: statistics.mean(v) for k, v in m.items()}
+
+
+def _d(sim, op, *args):
+    return sim[(op, tuple(args))]
+
+
+def _slow_minus_fast(sim, table):
+    goal = f"PREMANIPULATIONAREASOUTHTABLE{table}"
+    return _d(sim, "!MOVE_BASE_PARAM", goal, "SLOW", C1) - _d(sim, "!MOVE_BASE_PARAM", goal, "FAST", C1)
+
+
+def test_attend_table_switch(sim):
+    # B (blind, [torso, tuck], FAST) beats A (blind, tuck, SLOW) in parallel iff SLOW - FAST > torso - tuck,
+    # sequentially iff SLOW - FAST > torso (thesis-results §5: the switch at 8.26 s and 19.01 s).
+    torso = _d(sim, "!MOVE_TORSO", "TORSODOWNPOSTURE")
+    tuck = _d(sim, "!TUCK_ARMS", "ARMTUCKEDPOSTURE", "ARMTUCKEDPOSTURE")
+    for table in (1, 2, 3):
+        assert _slow_minus_fast(sim, table) < torso - tuck - 1.0
+    assert _slow_minus_fast(sim, 4) > torso - tuck + 1.0
+    assert _slow_minus_fast(sim, 4) < torso
+
+
+def test_tables_farther_take_longer(sim):
+    for speed in ("SLOW", "FAST"):
+        times = [_d(sim, "!MOVE_BASE_PARAM", f"PREMANIPULATIONAREASOUTHTABLE{t}", speed, C1) for t in range(1, 5)]
+        assert times == sorted(times)
+
+
+def test_every_thesis_action_within_20_percent(sim):
+    thesis = load_csv(paths.DEFAULT_DURATIONS)
+    for key, value in sim.items():
+        est = thesis.get(*key)
+        if est.known and est.mean:
+            assert value == pytest.approx(est.mean, rel=0.2), key
