@@ -23,7 +23,7 @@ from .state import (ARM_POSTURE_SYMBOLS, ARM_SYMBOLS, CARRY, SIDE, TORSO_DOWN, T
 from .urdf import ARM_JOINTS, BASE_JOINTS, GRIPPER_LINKS, TORSO_JOINT
 from .world import Pose, World
 
-SETTLE_TOLERANCE = 0.02  # rad or m
+SETTLE_TOLERANCE = 0.05  # rad or m (an arm holding an object sags a little)
 SETTLE_LIMIT = 2.0  # seconds a behaviour may take to settle after its last sample
 
 

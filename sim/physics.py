@@ -188,7 +188,7 @@ class Scene:
         col = p.createCollisionShape(p.GEOM_CYLINDER, radius=radius, height=height, physicsClientId=c)
         vis = p.createVisualShape(p.GEOM_CYLINDER, radius=radius, length=height, rgbaColor=[0.2, 0.1, 0.05, 1],
                                   physicsClientId=c) if self.gui else -1
-        body = p.createMultiBody(0.2, col, vis, [0, 0, 1], physicsClientId=c)
+        body = p.createMultiBody(0.05, col, vis, [0, 0, 1], physicsClientId=c)
         p.setCollisionFilterPair(body, self.robot, -1, -1, 0, physicsClientId=c)
         for i in self.link_names:
             p.setCollisionFilterPair(body, self.robot, -1, i, 0, physicsClientId=c)
@@ -205,7 +205,7 @@ class Scene:
         parent = self.link_index[link]
         self.constraints[name] = p.createConstraint(self.robot, parent, body, -1, p.JOINT_FIXED, [0, 0, 0],
                                                     list(offset), [0, 0, 0], physicsClientId=c)
-        p.changeConstraint(self.constraints[name], maxForce=1.0e4, physicsClientId=c)
+        p.changeConstraint(self.constraints[name], maxForce=100.0, physicsClientId=c)
         state = p.getLinkState(self.robot, parent, computeForwardKinematics=1, physicsClientId=c)
         pos, orn = p.multiplyTransforms(state[4], state[5], list(offset), [0, 0, 0, 1])
         p.resetBasePositionAndOrientation(body, pos, orn, physicsClientId=c)

@@ -170,3 +170,14 @@ def test_unknown_operator_or_area_is_a_data_error(sim):
         sim.validate((("!FLY", "HOME"),), Loc("plan"))
     with pytest.raises(DataError, match="KITCHENAREA is not a known area"):
         sim.validate((("!MOVE_BASE_PARAM", "KITCHENAREA", "SLOW", C2),), Loc("plan"))
+
+
+def test_left_arm_picks_from_the_right_tray_area_at_a_coarse_step():
+    # the serve/pepper-mill plan sets contain left-arm variants (thesis 7.3); with a 0.1 s step and noise
+    # the loaded arm sags a little but still settles
+    c1 = "PREMANIPULATIONAREAEASTCOUNTER1"
+    init = InitialState("MANIPULATIONAREAEASTCOUNTER1", tray=MappingProxyType({"TRAYAREARIGHT1": "PEPPERMILL"}))
+    plan = (("!MOVE_BASE_BLIND", c1, "MANIPULATIONAREAEASTCOUNTER1"), ("!PICK_FROM_TRAY", "PEPPERMILL", "LEFTARM1"))
+    with Simulator(load_world(), dt=0.1) as coarse:
+        res = coarse.run(plan, sequential_predecessors(2), init, seed=0)
+    assert res.succeeded, res.failure
