@@ -47,7 +47,8 @@ def main() -> int:
     wall_total = time.perf_counter() - t0
     ratio = sim_total / wall_total
     print(f"{'total':<22} {sim_total:9.1f} {wall_total:8.3f} {ratio:7.0f}  (scene setup {setup:.3f} s included)")
-    print(f"simulated/wall ratio {ratio:.0f}x at dt={args.dt} s; gate >= {GATE:.0f}x: {'ok' if ratio >= GATE else 'FAIL'}")
+    verdict = "ok" if ratio >= GATE else "FAIL"
+    print(f"simulated/wall ratio {ratio:.0f}x at dt={args.dt} s; gate >= {GATE:.0f}x: {verdict}")
     return 0 if ratio >= GATE else 1
 
 

@@ -18,8 +18,7 @@ from plev_cli.errors import DataError, Loc
 
 from .motion import sample_joint_move, sample_trapezoid
 from .navigation import NoPath
-from .state import (ARM_POSTURE_SYMBOLS, ARM_SYMBOLS, CARRY, SIDE, TORSO_DOWN, TUCKED, RunContext, arm_posture,
-                    near)
+from .state import ARM_POSTURE_SYMBOLS, ARM_SYMBOLS, CARRY, SIDE, TUCKED, RunContext, arm_posture, near
 from .urdf import ARM_JOINTS, BASE_JOINTS, GRIPPER_LINKS, TORSO_JOINT
 from .world import Pose, World
 
@@ -496,4 +495,4 @@ def make_behaviour(step: tuple, index: int, ctx: RunContext) -> Behaviour:
     return BEHAVIOURS[str(step[0]).upper()](step, index, ctx)
 
 
-__all__ = ["BEHAVIOURS", "Behaviour", "Phase", "Status", "make_behaviour", "validate_step", "TORSO_DOWN"]
+__all__ = ["BEHAVIOURS", "Behaviour", "Phase", "Status", "make_behaviour", "validate_step"]

@@ -48,8 +48,8 @@ def scenarios() -> list[Scenario]:
     out = []
     for t in range(1, 5):
         goal = f"PREMANIPULATIONAREASOUTHTABLE{t}"
-        out.append(Scenario(f"table{t}-A", c1, (_blind(1), TUCK, _drive(goal, "SLOW", "PREMANIPULATIONAREAEASTCOUNTER1")),
-                            Seq((0, 1, 2))))
+        steps = (_blind(1), TUCK, _drive(goal, "SLOW", "PREMANIPULATIONAREAEASTCOUNTER1"))
+        out.append(Scenario(f"table{t}-A", c1, steps, Seq((0, 1, 2))))
         out.append(Scenario(f"table{t}-B", c1, (_blind(1), DOWN, TUCK,
                                                  _drive(goal, "FAST", "PREMANIPULATIONAREAEASTCOUNTER1")),
                             Seq((0, Seq((Par((1, 2)), 3))))))
@@ -58,7 +58,8 @@ def scenarios() -> list[Scenario]:
             hall, rest = f"NEARAREADOOR{door}HALLWAY", f"NEARAREADOOR{door}RESTAURANT"
             steps = (_blind(2), DOWN, TUCK, _drive(hall, speed, "PREMANIPULATIONAREAEASTCOUNTER2"),
                      _drive(rest, speed, hall), _drive("PREMANIPULATIONAREASOUTHTABLE4", speed, rest))
-            out.append(Scenario(f"door-{door.lower()}-{speed.lower()}", c2, steps, Seq((0, Seq((Par((1, 2)), 3, 4, 5))))))
+            nested = Seq((0, Seq((Par((1, 2)), 3, 4, 5))))
+            out.append(Scenario(f"door-{door.lower()}-{speed.lower()}", c2, steps, nested))
     mill = InitialState("MANIPULATIONAREAEASTCOUNTER1", tray=MappingProxyType({"TRAYAREARIGHT1": "PEPPERMILL"}))
     steps = (_blind(1), ("!PICK_FROM_TRAY", "PEPPERMILL", "RIGHTARM1"), ("!MOVE_ARMS_TO_CARRYPOSTURE",), DOWN,
              _drive("PREMANIPULATIONAREASOUTHTABLE1", "FAST", "PREMANIPULATIONAREAEASTCOUNTER1"),

@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 from typing import Callable, Sequence
 
 from plev_cli.errors import Loc
-from plev_cli.schedule import Node, Par, Seq
+from plev_cli.schedule import Node, Seq
 
 from .behaviours import Behaviour, Status, make_behaviour, validate_step
 from .navigation import Navigator
@@ -56,6 +56,7 @@ class ExecutionResult:
     sim_time: float
     wall_time: float
     paths: tuple[tuple[tuple[float, float], ...], ...]  # the planned paths of the base motions, in order
+    trace: tuple[tuple[float, float, float], ...] = ()  # (t, x, y) of the base as driven, when asked for
 
     @property
     def total(self) -> float:
@@ -122,16 +123,18 @@ class Simulator:
         return state
 
     def run(self, steps: Sequence[tuple], preds: Sequence[frozenset[int]], init: InitialState, seed: int = 0,
-            run: int = 0, noise: bool = True, on_tick: Callable[[float], None] | None = None) -> ExecutionResult:
-        """Execute ``steps`` with the given predecessor sets from ``init``."""
+            run: int = 0, noise: bool = True, on_tick: Callable[[float], None] | None = None,
+            trace_every: int = 0) -> ExecutionResult:
+        """Execute ``steps`` with the given predecessor sets from ``init``; with ``trace_every`` = k the base's
+        position is sampled every k physics steps."""
         wall0 = time.perf_counter()
         state = self.reset(init)
         ctx = RunContext(self.world, self.scene, self.navigator, state, seed, run, self.dt, noise)
-        loop = _Loop(steps, preds, ctx, self.realtime, on_tick)
+        loop = _Loop(steps, preds, ctx, self.realtime, on_tick, trace_every)
         loop.go()
         records = tuple(sorted(loop.records, key=lambda r: (r.start, r.index)))
         return ExecutionResult(records, loop.failure is None, loop.failure, loop.tick * self.dt,
-                               time.perf_counter() - wall0, tuple(ctx.driven))
+                               time.perf_counter() - wall0, tuple(ctx.driven), tuple(loop.trace))
 
 
 @dataclass(slots=True)
@@ -141,6 +144,8 @@ class _Loop:
     ctx: RunContext
     realtime: bool = False
     on_tick: Callable[[float], None] | None = None
+    trace_every: int = 0
+    trace: list = field(default_factory=list)
     tick: int = 0
     done: set = field(default_factory=set)
     running: dict = field(default_factory=dict)  # index → (behaviour, start time)
@@ -169,6 +174,9 @@ class _Loop:
                 time.sleep(self.ctx.dt)
             if self.on_tick is not None:
                 self.on_tick(self.now())
+            if self.trace_every and self.tick % self.trace_every == 0:
+                q = self.ctx.scene.positions()
+                self.trace.append((self.now(), q["base_x"], q["base_y"]))
             self._check_collision()
             if self.tick > limit:
                 self._stop(None, "failure", f"the plan did not finish within {MAX_SIM_TIME:.0f} s")

@@ -53,11 +53,16 @@ def _top_down(plt, world: World, result: ExecutionResult):
         ax.text(d.center[0], d.center[1] - 0.45, f"{d.name.lower()} ({d.property.lower()})", ha="center", fontsize=7)
     for a in world.areas.values():
         ax.plot(a.pose.x, a.pose.y, marker="o", markersize=3, color="#2a9d8f")
-    for k, path in enumerate(result.paths):
+    for k, path in enumerate(result.paths):  # what the path planner planned, dashed
         xs, ys = [p[0] for p in path], [p[1] for p in path]
-        ax.plot(xs, ys, "-", linewidth=2, color=plt.cm.viridis(k / max(1, len(result.paths) - 1)))
-        ax.annotate("", xy=(xs[-1], ys[-1]), xytext=(xs[-2], ys[-2]) if len(xs) > 1 else (xs[-1], ys[-1]),
-                    arrowprops={"arrowstyle": "->", "color": "black"})
+        ax.plot(xs, ys, "--", linewidth=1, color=plt.cm.viridis(k / max(1, len(result.paths) - 1)))
+        if len(xs) > 1:
+            ax.annotate("", xy=(xs[-1], ys[-1]), xytext=(xs[-2], ys[-2]),
+                        arrowprops={"arrowstyle": "->", "color": "black"})
+    if result.trace:  # where the base actually went
+        ax.plot([q[1] for q in result.trace], [q[2] for q in result.trace], "-", linewidth=2.5, color="#e76f51",
+                alpha=0.8, label="driven")
+        ax.legend(loc="upper right", fontsize=8)
     ax.set_xlim(x0 - 0.5, x1 + 0.5)
     ax.set_ylim(y0 - 0.5, y1 + 0.5)
     ax.set_aspect("equal")

@@ -320,7 +320,8 @@ def _robot(r, w: _Where) -> RobotSpec:
     areas = {str(k).upper(): tuple(float(c) for c in v) for k, v in
              sorted(_get(tray, "areas", w, "robot", "tray", kind=dict).items())}
     t = _get(r, "torso", w, "robot", kind=dict)
-    torso = Torso(_vec(t, "column", 3, w, "torso"), _vec(t, "head", 3, w, "torso"), _get(t, "x", w, "torso", kind=float),
+    torso = Torso(_vec(t, "column", 3, w, "torso"), _vec(t, "head", 3, w, "torso"),
+                  _get(t, "x", w, "torso", kind=float),
                   MappingProxyType({str(k).upper(): float(v) for k, v in
                                     sorted(_get(t, "postures", w, "torso", kind=dict).items())}),
                   _positive(t, "speed_down", w, "torso"), _positive(t, "speed_up", w, "torso"),
@@ -344,8 +345,8 @@ def _robot(r, w: _Where) -> RobotSpec:
         m = _get(d, mode, w, "drive", kind=dict)
         modes[mode] = Speed(_positive(m, "speed", w, "drive", mode), _positive(m, "accel", w, "drive", mode))
     drive = Drive(MappingProxyType(modes), *(_nonneg_or_positive(d, k, w, "drive") for k in (
-        "turn_speed", "turn_accel", "turn_min_path", "turn_blend", "door_speed", "door_zone", "planning_time", "blind_settle",
-        "clearance", "grid", "goal_tolerance")))
+        "turn_speed", "turn_accel", "turn_min_path", "turn_blend", "door_speed", "door_zone", "planning_time",
+        "blind_settle", "clearance", "grid", "goal_tolerance")))
     n = _get(r, "noise", w, "robot", kind=dict)
     noise = Noise(*(_nonneg(n, k, w, "noise") for k in ("planning_time", "blind_settle", "speed", "joint_speed",
                                                           "latency", "arm_planning_time")))

@@ -181,3 +181,24 @@ def test_left_arm_picks_from_the_right_tray_area_at_a_coarse_step():
     with Simulator(load_world(), dt=0.1) as coarse:
         res = coarse.run(plan, sequential_predecessors(2), init, seed=0)
     assert res.succeeded, res.failure
+
+
+def test_the_base_drives_along_the_planned_path_without_jumps(sim):
+    import math
+
+    res = sim.run(PLAN_A, nested_predecessors(SCHED_A, 6), AT_C2, seed=2, trace_every=1)
+    assert res.succeeded and len(res.trace) > 100
+    fast = load_world().robot.drive.modes["FAST"].speed * 1.1  # + 10 % for the speed jitter
+    for (t0, x0, y0), (t1, x1, y1) in zip(res.trace, res.trace[1:]):
+        assert math.hypot(x1 - x0, y1 - y0) <= fast * (t1 - t0) + 1e-6  # never faster than FAST: no teleport
+    segments = [(a, b) for path in res.paths for a, b in zip(path, path[1:])]
+
+    def distance(px, py):
+        best = math.inf
+        for (ax, ay), (bx, by) in segments:
+            dx, dy = bx - ax, by - ay
+            f = max(0.0, min(1.0, ((px - ax) * dx + (py - ay) * dy) / (dx * dx + dy * dy or 1.0)))
+            best = min(best, math.hypot(px - ax - f * dx, py - ay - f * dy))
+        return best
+
+    assert max(distance(x, y) for _, x, y in res.trace) < 0.05

@@ -128,14 +128,15 @@ def _predecessors(plan: PlanResult, mode: str):
 
 
 def _execute(sim, pipe: Pipeline, plan: PlanResult, mode: str, seed: int, run: int, noise: bool,
-             on_tick=None) -> Execution:
+             on_tick=None, trace_every: int = 0) -> Execution:
     from sim import log as simlog
     from sim.scenario import initial_state
 
     where = Loc(str(pipe.problem_path))
     sim.validate(plan.steps, Loc(sim.world.source))
     init = initial_state(pipe.atoms(), sim.world, where)
-    result = sim.run(plan.steps, _predecessors(plan, mode), init, seed=seed, run=run, noise=noise, on_tick=on_tick)
+    result = sim.run(plan.steps, _predecessors(plan, mode), init, seed=seed, run=run, noise=noise, on_tick=on_tick,
+                     trace_every=trace_every)
     run_id = f"{pipe.problem_path.stem}/seed{seed}/run{run}/plan{plan.index + 1}"
     return Execution(plan, result, run_id, tuple(simlog.rows(result.records, run_id)))
 
@@ -192,7 +193,8 @@ def execute_command(use_sim, plan_no, gui, record, metric, problem, domain, dura
         with _progress(err) as progress:
             task = progress.add_task("executing", total=max(plan.parallel(schedule), 1.0))
             done = _execute(sim, pipe, plan, schedule, seed, 0, noise,
-                            on_tick=lambda t: progress.update(task, completed=t))
+                            on_tick=lambda t: progress.update(task, completed=t),
+                            trace_every=max(1, round(0.1 / dt)) if record else 0)
     _save(done, log, store)
     if record:
         from sim.record import write_record
@@ -278,7 +280,8 @@ class Round:
 
 
 @click.command("learn")
-@click.option("--runs", "runs", type=click.IntRange(1), default=20, show_default=True, help="Rounds of plan → execute → learn.")
+@click.option("--runs", "runs", type=click.IntRange(1), default=20, show_default=True,
+              help="Rounds of plan → execute → learn.")
 @click.option("--explore", "explore", type=click.Choice(["chosen", "all"]), default="chosen", show_default=True,
               help="'chosen': execute the metric's choice each round (unknown actions cost 0, so the robot "
               "explores them first); 'all': execute every distinct plan each round.")
