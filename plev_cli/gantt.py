@@ -72,13 +72,15 @@ def lanes_of(holds: frozenset[str], resources: Sequence[str]) -> list[str]:
 
 def build_chart(title: str, actions: Sequence[tuple[str, tuple[str, ...], float]], starts: Sequence[float],
                 holds: Callable[[tuple], frozenset[str]], resources: Sequence[str],
-                measured: Sequence[tuple[float, float] | None] | None = None) -> Chart:
+                measured: Sequence[tuple[float, float] | None] | None = None,
+                notes: Sequence[str] | None = None) -> Chart:
     """``actions``: (op, args, predicted duration); ``starts``: predicted starts; ``holds(step)``: the
-    resources a step holds; ``measured``: per action (start, duration) or None."""
+    resources a step holds; ``measured``: per action (start, duration) or None; ``notes``: per action a
+    flag appended to its label (e.g. "estimated", "unknown"), or ""."""
     bars: list[Bar] = []
     used: set[str] = set()
     for i, (op, args, dur) in enumerate(actions):
-        label = short_label(op, args)
+        label = short_label(op, args) + (f" ({notes[i]})" if notes and notes[i] else "")
         for lane in lanes_of(holds((op, *args)), resources):
             used.add(lane)
             bars.append(Bar(lane, i, label, float(starts[i]), float(dur)))

@@ -162,3 +162,33 @@ def test_sensitivity_plot_png_and_svg(tmp_path):
     # 8 × 5 in at 100 dpi; in the SVG 576 × 360 pt
     assert png_size(tmp_path / "attend.png") == (800, 500)
     assert svg_size(tmp_path / "attend.svg") == ("576", "360")
+
+
+@needs_planner
+def test_gantt_command_with_a_log_and_flags(tmp_path):
+    import json
+    log = tmp_path / "run.csv"
+    log.write_text("operator,arguments,start,end,outcome\n"
+                   "!MOVE_BASE_BLIND,PREMANIPULATIONAREAEASTCOUNTER1 MANIPULATIONAREAEASTCOUNTER1,5,17.5,success\n"
+                   "!TUCK_ARMS,ARMTUCKEDPOSTURE ARMTUCKEDPOSTURE,17.5,29,success\n")
+    r = CliRunner().invoke(main, ["gantt", "--problem", "attend_table1", "--log", str(log), "--format", "json"])
+    assert r.exit_code == 0, r.output
+    bars = [b for b in json.loads(r.output)["charts"][0]["bars"] if b["lane"] == "left_arm"]
+    measured = [(b["label"], b["start"], b["duration"]) for b in bars if b["measured"]]
+    # plan A for table 1 (blind, tuck, SLOW); the log's times shifted so its first start (5 s) is 0
+    assert measured == [("MOVE_BASE_BLIND EASTCOUNTER1 EASTCOUNTER1", 0.0, 12.5),
+                        ("TUCK_ARMS ARMTUCKEDPOSTURE ARMTUCKEDPOSTURE", 12.5, 11.5)]
+    bad = CliRunner().invoke(main, ["gantt", "--problem", "attend_table1", "--log", str(tmp_path / "none.csv")])
+    assert bad.exit_code == 2 and "no such file" in bad.output
+
+
+@needs_planner
+def test_gantt_flags_unknown_actions(tmp_path):
+    import json
+    lines = paths.DEFAULT_DURATIONS.read_text().splitlines()
+    csv = tmp_path / "no_tuck.csv"
+    csv.write_text("\n".join(l for l in lines if "TUCK_ARMS" not in l) + "\n")
+    r = CliRunner().invoke(main, ["gantt", "--problem", "attend_table1", "--durations", str(csv), "--format", "json"])
+    assert r.exit_code == 0, r.output
+    labels = {b["label"] for b in json.loads(r.output)["charts"][0]["bars"]}
+    assert "TUCK_ARMS ARMTUCKEDPOSTURE ARMTUCKEDPOSTURE (unknown, costed 0)" in labels
