@@ -9,6 +9,7 @@ import json
 import pytest
 from click.testing import CliRunner
 
+from plev_cli import paths
 from plev_cli.cli import main
 from plev_cli.durations import TxxStore
 from plev_cli.evaluate import Settings, Sources, evaluate_problem
@@ -128,3 +129,39 @@ def test_record_writes_a_top_down_png_and_a_gantt(tmp_path):
     for name in ("world.png", "gantt.png"):
         data = (tmp_path / "rec" / name).read_bytes()
         assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 10_000
+
+
+def test_same_seed_same_log_through_the_cli(tmp_path):
+    logs = []
+    for name, seed in (("a", "5"), ("b", "5"), ("c", "6")):
+        log = tmp_path / f"{name}.csv"
+        res = _plev("execute", "--problem", "attend_table3", "--dt", DT, "--seed", seed, "--log", str(log))
+        assert res.exit_code == 0, res.output
+        logs.append(log.read_text())
+    assert logs[0] == logs[1] != logs[2]
+    assert logs[0].splitlines()[0] == "operator,arguments,start,end,outcome,duration,run"
+
+
+def test_earliest_start_schedule_through_the_cli():
+    res = _plev("execute", "--problem", "door", "--schedule", "earliest", "--dt", DT, "--format", "json",
+                "--durations", str(paths.DEFAULT_DURATIONS))
+    assert res.exit_code == 0, res.output
+    out = json.loads(res.output)
+    assert out["schedule"] == "earliest" and out["succeeded"]
+
+
+def test_learning_the_chosen_plan_explores_unseen_actions_then_settles(tmp_path):
+    store = tmp_path / "exp.sqlite"
+    res = _plev("learn", "--problem", "door", "--runs", "8", "--store", str(store), "--dt", DT, "--seed", "5",
+                "--format", "json")
+    assert res.exit_code == 0, res.output
+    rounds = json.loads(res.output)["rounds"]
+    assert rounds[0]["predicted"] == 0.0 and rounds[0]["unknown_actions"] == 6  # nothing known: all cost 0
+    assert all(r["outcome"] == "success" for r in rounds)
+    last = rounds[-3:]
+    assert len({r["plan"] for r in last}) == 1 and all(r["unknown_actions"] == 0 for r in last)
+    for r in last:
+        assert abs(r["measured"] - r["predicted"]) <= 0.05 * r["predicted"]
+    ev = evaluate_problem(Sources(problem="door", store=str(store)), Settings())
+    settled = ev.plans[last[-1]["plan"] - 1].steps
+    assert any("NEARAREADOORNARROWHALLWAY" in step for step in settled)

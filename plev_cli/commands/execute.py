@@ -258,8 +258,11 @@ def _report_execution(done: Execution, plan: PlanResult, ev: Evaluation, metric:
             table.add_row(str(i + 1), " ".join((a.op,) + a.args), pred, f"{r.start:.2f}", f"{r.end:.2f}",
                           f"{r.duration:.2f}", r.outcome)
     console.print(table)
-    diff = (res.total - predicted_total) / predicted_total * 100 if predicted_total > 0 else float("nan")
-    console.print(f"Total: predicted {predicted_total:.2f} s, measured {res.total:.2f} s ({diff:+.1f} %); "
+    diff = (f"{(res.total - predicted_total) / predicted_total * 100:+.1f} %" if predicted_total > 0
+            else "nothing predicted yet")
+    unknown = len(plan.unknown_actions)
+    note = f", {unknown} action(s) without a duration counted as 0 s" if unknown else ""
+    console.print(f"Total: predicted {predicted_total:.2f} s{note}, measured {res.total:.2f} s ({diff}); "
                   f"{res.sim_time / max(res.wall_time, 1e-9):.0f}x real time")
     if res.failure:
         console.print(f"FAILED: {res.failure}")
