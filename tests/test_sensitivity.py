@@ -31,6 +31,12 @@ def test_sum_of_maxima_is_convex_and_exact():
     assert [f.at(F(x)) for x in (-2, 0, F(1, 2), 3)] == [3, 1, 1, 3]
 
 
+def test_nested_schedule_function():
+    # ( 0 [ 1 2 ] ) with durations 2, x, 3: 2 + max(x, 3)
+    f = nested_function(Seq((0, Par((1, 2)))), [line(2), line(0, 1), line(3)])
+    assert f.breaks == (F(3),) and f.at(F(0)) == 5 and f.at(F(7)) == 9
+
+
 def test_crossing_of_parallel_lines_is_none():
     assert crossing(line(0, 2), line(5, 2)) is None
     assert crossing(line(0, 2), line(6, -1)) == 2

@@ -17,7 +17,7 @@ from .. import paths
 from .. import sensitivity as sens
 from .. import stochastic as sto
 from ..errors import DataError, Loc, PlanningError
-from ..evaluate import METRIC_NAMES, METRICS, Evaluation, Settings, Sources, distinct_plans, evaluate_plans
+from ..evaluate import METRIC_NAMES, METRICS, Evaluation, Settings, distinct_plans, evaluate_plans
 from ..options import (domain_option, durations_option, format_option, problem_option, seed_option,
                        store_option, unknown_option)
 from ..parallel import load_resources, structure_starts
@@ -340,14 +340,18 @@ def gantt_command(problem, domain, durations, store, unknown, fmt, resources, sc
         console.print(f"Gantt chart written to {out}")
         return
     for chart in charts:
-        for line in gantt_mod.render_text(chart, width=max(40, min(100, console.width - 14))):
-            console.print(line)
-        table = Table()
-        for col in ("#", "action", "start (s)", "predicted (s)", "measured (s)"):
-            table.add_column(col)
-        for row in gantt_mod.legend_rows(chart):
-            table.add_row(*row)
-        console.print(table)
+        _print_chart(console, chart)
     note = _estimated_note(estimated)
     if note:
         console.print(note)
+
+
+def _print_chart(console: Console, chart: gantt_mod.Chart) -> None:
+    for line in gantt_mod.render_text(chart, width=max(40, min(100, console.width - 14))):
+        console.print(line)
+    table = Table()
+    for col in ("#", "action", "start (s)", "predicted (s)", "measured (s)"):
+        table.add_column(col)
+    for row in gantt_mod.legend_rows(chart):
+        table.add_row(*row)
+    console.print(table)
