@@ -38,6 +38,8 @@ def _quiet_stderr():
 with _quiet_stderr():
     import pybullet as p
 
+from plev_cli.errors import Loc, PlevError
+
 from .urdf import GRIPPER_LINKS, JOINTS, robot_urdf
 from .world import Box, World
 
@@ -56,8 +58,16 @@ class Scene:
 
     def __init__(self, world: World, dt: float, gui: bool = False):
         self.world, self.dt, self.gui = world, dt, gui
+        if gui and sys.platform.startswith("linux") and not os.environ.get("DISPLAY"):
+            # pybullet's GUI would end the process without a display
+            raise PlevError("cannot open the PyBullet GUI: no display (DISPLAY is not set); run without --gui",
+                            Loc(world.source))
+        self.client = None
         with _quiet_stderr():
             self.client = p.connect(p.GUI if gui else p.DIRECT)
+        if self.client < 0:
+            self.client = None
+            raise PlevError("cannot open the PyBullet " + ("GUI" if gui else "simulator"), Loc(world.source))
         c = self.client
         p.resetSimulation(physicsClientId=c)
         p.setGravity(0, 0, -9.81, physicsClientId=c)

@@ -165,3 +165,9 @@ def test_learning_the_chosen_plan_explores_unseen_actions_then_settles(tmp_path)
     ev = evaluate_problem(Sources(problem="door", store=str(store)), Settings())
     settled = ev.plans[last[-1]["plan"] - 1].steps
     assert any("NEARAREADOORNARROWHALLWAY" in step for step in settled)
+
+
+def test_gui_without_a_display_is_a_one_line_error(monkeypatch):
+    monkeypatch.delenv("DISPLAY", raising=False)
+    res = _plev("execute", "--problem", "attend_table1", "--gui", "--dt", DT)
+    assert res.exit_code == 2 and "no display" in res.output
