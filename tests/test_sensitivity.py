@@ -341,3 +341,19 @@ def test_cli_text_output_names_the_switch_points():
     assert "M3 (parallel) — switch points: 8.26 s" in r.output
     assert "M2 (sequential) — switch points: 19.01 s" in r.output
     assert "M1 (steps) — switch points: none" in r.output
+
+
+@needs_planner
+def test_cli_door_torso_shift_is_piecewise_linear():
+    # Shift x on !MOVE_TORSO TORSODOWNPOSTURE.  Plan A (narrow door, all FAST, Listing 6.3) runs the torso in
+    # parallel with the tuck: A_par(x) = blind + max(down + x, tuck) + 18.3392 + 9.4315 + 6.0564, with a break
+    # at x = tuck − down = −8.2609749844.  S (no torso) stays 102.2372397942.  For x ≥ −8.26,
+    # A_par = 63.7627753049 + x, so S wins from x = 102.2372397942 − 63.7627753049 = 38.4744644893 s.
+    doc = run_json("--problem", "door", "--metric", "parallel", "--vary", "!MOVE_TORSO TORSODOWNPOSTURE")
+    blind = mean(("!MOVE_BASE_BLIND", "PREMANIPULATIONAREAEASTCOUNTER2", "MANIPULATIONAREAEASTCOUNTER2"))
+    s = blind + mean(TUCK) + F(44.06175) + F(10.1771052632) + F(26.3236842105)
+    a = blind + mean(DOWN) + F(18.3392) + F(9.4315) + F(6.0564)
+    assert doc["metrics"]["parallel"]["switch_points"] == [float(s - a)]
+    last = doc["metrics"]["parallel"]["segments"][-1]["plan"]
+    assert len(plan_ops(doc, last)) == 5  # S
+    assert doc["domain"] == [float(-mean(DOWN)), None]
