@@ -21,6 +21,7 @@ test: install
 
 bench: install
 	$(BIN)/python bench/bench_planner.py
+	$(BIN)/python bench/bench_sim.py
 
 clean:
 	rm -rf $(VENV) build *.egg-info
