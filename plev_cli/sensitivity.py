@@ -14,6 +14,7 @@ switch point is exact, not sampled or regressed.
 
 from __future__ import annotations
 
+import textwrap
 from bisect import bisect_right
 from dataclasses import dataclass
 from fnmatch import fnmatchcase
@@ -563,7 +564,7 @@ def plot(a: Analysis, path, names: Mapping[int, str], title: str = "") -> None:
         for k, x in enumerate(a.current):
             ax.axvline(float(x), color="grey", linewidth=0.8, alpha=0.6, label=None if k else "present value")
         ax.set_xlim(float(lo), float(hi))
-        ax.set_xlabel(a.spec.label)
+        ax.set_xlabel("\n".join(textwrap.wrap(a.spec.label, 90)), fontsize=9)
         ax.set_ylabel("plan duration (s)")
         ax.set_title(title, fontsize=10)
         ax.grid(linestyle=":", linewidth=0.5)
