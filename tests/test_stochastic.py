@@ -149,3 +149,26 @@ def test_warm_dish_text_shows_scores():
     assert "0.8413" in r.output and "0.6554" in r.output and "← chosen" in r.output
     bad = CliRunner().invoke(main, ["gantt", *WARM, "--metric", "quantile:2"])
     assert bad.exit_code == 2 and bad.output.startswith("--metric:1:10: ")
+
+
+@needs_planner
+def test_monte_carlo_through_the_cli_is_seeded_and_reports_its_error(tmp_path):
+    import json
+    from click.testing import CliRunner
+    from plev_cli import paths
+    from plev_cli.cli import main
+    # the thesis's means with a 1 s std everywhere: plan B of attend table 4 is ( BLIND ( [DOWN TUCK] FAST ) ),
+    # a normal plus a maximum — no closed form
+    lines = paths.DEFAULT_DURATIONS.read_text().splitlines()
+    rows = [lines[0]] + [l.rsplit(",", 2)[0] + ",1,10" for l in lines[1:]]
+    csv = tmp_path / "std1.csv"
+    csv.write_text("\n".join(rows) + "\n")
+    args = ["gantt", "--problem", "attend_table4", "--durations", str(csv), "--metric", "quantile:0.9",
+            "--plans", "2", "--samples", "20000", "--format", "json"]
+    runs = [CliRunner().invoke(main, args + ["--seed", str(s)]) for s in (3, 3, 4)]
+    assert all(r.exit_code == 0 for r in runs), runs[0].output
+    scores = [json.loads(r.output)["charts"][0]["score"] for r in runs]
+    assert scores[0]["method"] == "monte-carlo" and scores[0]["samples"] == 20000 and scores[0]["stderr"] > 0
+    assert scores[0] == scores[1] and scores[0]["value"] != scores[2]["value"]
+    # two seeds agree within a few standard errors
+    assert abs(scores[0]["value"] - scores[2]["value"]) < 6 * scores[0]["stderr"]
