@@ -202,6 +202,7 @@ class Node:
     depth: int
     prots: tuple
     events: object        # linked list of decomposition events or None
+    acc: object = None    # the caller's bound accumulator (see find_plans' ``extend``)
 
 
 @dataclass(slots=True)
@@ -210,6 +211,7 @@ class SearchStats:
     depth_cutoffs: int = 0
     max_depth: int = 0
     plans: int = 0
+    pruned: int = 0
     elapsed: float = 0.0
     stopped: str = ""     # "", "plan-limit", "time-limit"
 
@@ -238,7 +240,9 @@ def _events(ev) -> tuple:
 class Planner:
     """One planning run: a program, a problem's state, and the choice-point stack."""
 
-    def __init__(self, program: Program, problem: Problem, record_tree: bool = False, encoding: str = "indexed"):
+    def __init__(self, program: Program, problem: Problem, record_tree: bool = False, encoding: str = "indexed",
+                 extend=None, acc0=None):
+        self.extend = extend
         self.program = program
         self.problem = problem
         self.state = STATE_ENCODINGS[encoding](_facts(problem))
@@ -249,7 +253,7 @@ class Planner:
         ctx = Ctx(problem.name)
         template = tasklist(problem.tasks, ctx, problem.loc, program.task_locs)
         net = build(template, new_env(ctx.nvars))
-        self.root = Node(net, get_top(net), None, 0, 0, (), None)
+        self.root = Node(net, get_top(net), None, 0, 0, (), None, acc0)
 
     # -- the loop ------------------------------------------------------------------------
     def plans(self, depth_limit=DEFAULT_DEPTH_LIMIT, time_limit=None, plan_limit=None):
@@ -332,10 +336,16 @@ class Planner:
         if r is None:
             return
         step, cost, prots = r
+        acc = node.acc
+        if self.extend is not None:
+            acc = self.extend(acc, step)
+            if acc is None:   # the caller's bound says no completion of this plan can be better
+                self.stats.pruned += 1
+                return
         top1 = _remove_first(node.top, task) + find_next(task, node.net)[0]
         net1, _ = delete_main(node.net, task)
         events = (("P", task, step), node.events) if self.record_tree else None
-        yield Node(net1, top1, (step, cost, node.plan), node.cost + cost, node.depth + 1, prots, events)
+        yield Node(net1, top1, (step, cost, node.plan), node.cost + cost, node.depth + 1, prots, events, acc)
 
     def expand_method(self, node: Node, task):
         methods = self.program.methods.get(task[2])
@@ -360,7 +370,7 @@ class Planner:
                 top1 = _remove_first(node.top, task) + get_top(red)
                 net1, _ = replace_main(node.net, task, red)
                 events = (("M", task, label, red), node.events) if self.record_tree else None
-                yield Node(net1, top1, node.plan, node.cost, node.depth + 1, node.prots, events)
+                yield Node(net1, top1, node.plan, node.cost, node.depth + 1, node.prots, events, node.acc)
 
     def _unify_head(self, head, args, env) -> bool:
         trail = self.trail
@@ -533,14 +543,19 @@ def _facts(problem: Problem) -> list:
 
 def find_plans(program_or_domain, problem: Problem, which: str = "all", plan_limit=None,
                depth_limit=None, time_limit=None, tree: bool = False, stats: SearchStats | None = None,
-               encoding: str = "indexed"):
+               encoding: str = "indexed", extend=None, acc0=None):
     """Generator of plans in SHOP3's order.  ``which="first"`` stops after the first plan.
-    ``encoding`` picks the state representation ("indexed" or "plain"); plans are the same."""
+    ``encoding`` picks the state representation ("indexed" or "plain"); plans are the same.
+
+    Branch and bound: ``extend(acc, step)`` is called for every step as it is added to a partial
+    plan, with the parent's accumulator (``acc0`` at the root); it returns the child's
+    accumulator, or None to prune the partial plan and everything below it.  Plans are yielded
+    as usual, so a caller can tighten its bound between plans."""
     from .compiler import compile_domain
     program = program_or_domain if isinstance(program_or_domain, Program) else compile_domain(program_or_domain)
     if sys.getrecursionlimit() < PROOF_RECURSION_LIMIT:
         sys.setrecursionlimit(PROOF_RECURSION_LIMIT)
-    planner = Planner(program, problem, record_tree=tree, encoding=encoding)
+    planner = Planner(program, problem, record_tree=tree, encoding=encoding, extend=extend, acc0=acc0)
     limit = 1 if which == "first" else plan_limit
     gen = planner.plans(depth_limit=depth_limit or DEFAULT_DEPTH_LIMIT, time_limit=time_limit, plan_limit=limit)
     try:

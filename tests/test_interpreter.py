@@ -165,3 +165,23 @@ def test_reader_keeps_positions_for_domain_errors():
     with pytest.raises(DomainError) as e:
         parse_domain(forms[0])
     assert str(e.value).startswith("x.lisp:2:4: unknown domain item keyword :BOGUS")
+
+
+def test_branch_and_bound_hook_prunes_partial_plans():
+    # four plans (two choices, twice); the bound allows at most one (!go b), so (b b) is pruned
+    # and (a a), (a b), (b a) remain, in planner order
+    text = """(defdomain bb ((:operator (!go ?x) () () ())
+      (:method (pick) () ((!go a)))
+      (:method (pick) () ((!go b)))))
+    (defproblem p bb () ((pick) (pick)))"""
+    import tempfile
+    with tempfile.NamedTemporaryFile("w", suffix=".lisp", delete=False) as f:
+        f.write(text)
+    s = load_source(f.name)
+    prog = compile_domain(s.domains[0])
+
+    def extend(acc, step):
+        n = acc + (step[1] == "B")
+        return n if n <= 1 else None
+    plans = [p.steps for p in find_plans(prog, s.problems[0], extend=extend, acc0=0)]
+    assert plans == [(("!GO", "A"), ("!GO", "A")), (("!GO", "A"), ("!GO", "B")), (("!GO", "B"), ("!GO", "A"))]
