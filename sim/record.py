@@ -29,7 +29,7 @@ def write_record(directory: Path, world: World, result: ExecutionResult, plan) -
     fig.savefig(out[0], dpi=120)
     plt.close(fig)
     fig = _gantt(plt, result, plan)
-    fig.savefig(out[1], dpi=120)
+    fig.savefig(out[1], dpi=120, bbox_inches="tight")
     plt.close(fig)
     return out
 
