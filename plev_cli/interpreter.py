@@ -354,7 +354,7 @@ class Planner:
                 return
             self._missing(task[2], "method or operator")
         args = task[3]
-        for m in methods:
+        for m_index, m in enumerate(methods):
             if len(m.head) != len(args):
                 raise PlanningError(f"task ({task[2].lower()} ...) has {len(args)} argument(s) but method "
                                     f"{m.name.lower()} takes {len(m.head)}", m.loc)
@@ -369,7 +369,7 @@ class Planner:
                 self._unify_head(m.head, args, env)
                 top1 = _remove_first(node.top, task) + get_top(red)
                 net1, _ = replace_main(node.net, task, red)
-                events = (("M", task, label, red), node.events) if self.record_tree else None
+                events = (("M", task, label, red, m_index), node.events) if self.record_tree else None
                 yield Node(net1, top1, node.plan, node.cost, node.depth + 1, node.prots, events, node.acc)
 
     def _unify_head(self, head, args, env) -> bool:
@@ -656,9 +656,10 @@ def plan_tree(plan: Plan, problem_top: list | None = None) -> list:
     children_of: dict[int, list] = {}
     for e in plan.tree:
         if e[0] == "M":
-            _, task, label, red = e
+            _, task, label, red, m_index = e
             node = nodes.setdefault(id(task), {"task": task_json(task)})
             node["method"] = task[2]
+            node["method_index"] = m_index   # which of the task's :method forms, in file order
             node["branch"] = label
             kids = []
             for leaf in task_leaves(red):
