@@ -124,7 +124,7 @@ def term_vars(x, out: list[str]) -> list[str]:
 # goals
 
 
-@dataclass(slots=True)
+@dataclass(frozen=True, slots=True)
 class Goal:
     kind: str
     loc: Loc | None
@@ -137,7 +137,7 @@ class Goal:
     extra: object = None
 
 
-@dataclass(slots=True)
+@dataclass(frozen=True, slots=True)
 class Pre:
     """A compiled precondition: plain goal list, ``:first`` or ``:sort-by``."""
 
@@ -435,7 +435,7 @@ def _special(head, x, ctx, loc):
 # effects, task lists, clauses
 
 
-@dataclass(slots=True)
+@dataclass(frozen=True, slots=True)
 class Effects:
     var: object = None                      # a term standing for the whole list
     items: tuple = ()                        # ("ATOM", term) | ("PROT", term) | ("FORALL", qv, goals, terms)
@@ -472,7 +472,7 @@ def effects(x, ctx: Ctx, loc: Loc) -> Effects:
     return Effects(items=tuple(items))
 
 
-@dataclass(slots=True)
+@dataclass(frozen=True, slots=True)
 class TaskT:
     """A task template: name, immediate flag, compiled arguments."""
 
@@ -507,7 +507,7 @@ def tasklist(x, ctx: Ctx, loc: Loc, task_locs: dict):
     return (ORDERED,) + tuple(tasklist(c, ctx, x.item_loc(i), task_locs) for i, c in enumerate(x))
 
 
-@dataclass(slots=True)
+@dataclass(frozen=True, slots=True)
 class COperator:
     name: str
     nvars: int
@@ -519,7 +519,7 @@ class COperator:
     loc: Loc
 
 
-@dataclass(slots=True)
+@dataclass(frozen=True, slots=True)
 class CBranch:
     label: str
     pre: Pre
@@ -527,7 +527,7 @@ class CBranch:
     loc: Loc
 
 
-@dataclass(slots=True)
+@dataclass(frozen=True, slots=True)
 class CMethod:
     name: str
     nvars: int
@@ -536,7 +536,7 @@ class CMethod:
     loc: Loc
 
 
-@dataclass(slots=True)
+@dataclass(frozen=True, slots=True)
 class CAxBranch:
     label: str
     first: bool
@@ -544,7 +544,7 @@ class CAxBranch:
     loc: Loc
 
 
-@dataclass(slots=True)
+@dataclass(frozen=True, slots=True)
 class CAxiom:
     pred: str
     nvars: int
