@@ -187,17 +187,36 @@ def estimate(op: str, args: Sequence[str], fits: Mapping[tuple[str, ...], Fit], 
     return Estimate(max(0.0, fit.predict(geo.length(*key.ends))), fit.residual_std, fit.n, "estimated")
 
 
+@dataclass(frozen=True, slots=True)
+class Estimator:
+    """A duration lookup (``get`` as DurationTable's) that estimates unknown drives on demand:
+    known actions from the table, unknown drives the world can place from the per-speed fits,
+    everything else as the table says (unknown)."""
+
+    table: DurationTable
+    geo: Geometry
+    fits: Mapping[tuple[str, ...], Fit]
+
+    @classmethod
+    def build(cls, table: DurationTable, geo: Geometry) -> "Estimator":
+        return cls(table, geo, MappingProxyType(fit_groups(table, geo)))
+
+    def get(self, op: str, args: tuple) -> Estimate:
+        est = self.table.get(op, args)
+        if est.known:
+            return est
+        return estimate(op, args, self.fits, self.geo) or est
+
+
 def with_estimates(table: DurationTable, actions: Iterable[tuple[str, tuple[str, ...]]], geo: Geometry
                    ) -> tuple[DurationTable, tuple[tuple[str, tuple[str, ...]], ...]]:
     """The table plus an estimate for every unknown drive among ``actions`` the fits cover;
     also the actions that were estimated (sorted)."""
-    fits = fit_groups(table, geo)
+    lookup = Estimator.build(table, geo)
     added = {}
     for op, args in actions:
-        if table.get(op, args).known:
-            continue
-        est = estimate(op, args, fits, geo)
-        if est is not None:
+        est = lookup.get(op, tuple(args))
+        if est.source == "estimated":
             added[(op, tuple(args))] = est
     return table.overlay(DurationTable(added)), tuple(sorted(added))
 

@@ -14,10 +14,10 @@ plans whose actions all have durations.  Either way every plan with an unknown a
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from types import MappingProxyType
-from typing import Iterable, Mapping, Sequence
+from typing import Iterable, Iterator, Mapping, Sequence
 
 from . import durations as durations_mod
 from . import paths
@@ -106,12 +106,19 @@ class PlanResult:
 class Settings:
     unknown: str = "zero"  # zero | skip
     schedule: str = "nested"  # which schedule the parallel metric uses: nested (thesis) | earliest
+    prune: tuple[str, ...] = ()  # branch and bound for these metrics (empty: every plan, exhaustively)
 
     def __post_init__(self):
         if self.unknown not in UNKNOWN_POLICIES:
             raise ValueError(f"unknown policy {self.unknown!r}")
         if self.schedule not in SCHEDULE_MODES:
             raise ValueError(f"schedule mode {self.schedule!r}")
+        if not set(self.prune) <= set(METRICS):
+            raise ValueError(f"prune metrics {self.prune!r}")
+
+    def computed(self, metric: str) -> bool:
+        """Whether the metric's choice is known: always when exhaustive, else only the pruned-for metrics."""
+        return not self.prune or metric in self.prune
 
 
 @dataclass(frozen=True, slots=True)
@@ -129,7 +136,10 @@ class Evaluation:
     plans: tuple[PlanResult, ...]
     decompositions: int  # plans the planner returned before merging identical ones
     settings: Settings
-    choices: Mapping[str, int | None]  # metric → index into plans (None: no plan eligible)
+    choices: Mapping[str, int | None]  # metric → index into plans (None: no plan eligible, or not computed)
+    search: "Search | None" = None  # how the plans were found (None: plans given by the caller)
+    durations: object = None  # the duration table used, estimates included (None: given by the caller)
+    estimated: tuple = ()  # (op, args) of the actions whose durations were estimated, sorted
 
     def chosen(self, metric: str) -> PlanResult | None:
         i = self.choices[metric]
@@ -173,21 +183,35 @@ def visible(steps: Iterable[tuple]) -> tuple[tuple, ...]:
     return tuple(tuple(s) for s in steps if not is_internal(s))
 
 
-def distinct_plans(plans: Iterable[Sequence[tuple]]) -> list[DistinctPlan]:
-    """Merge plans with identical (visible) step sequences; first occurrence, planner order."""
-    first: dict[tuple, int] = {}
-    kept: list[tuple[tuple, ...]] = []
-    counts: list[int] = []
-    for steps in plans:
+class _Merger:
+    """Distinct plans as they arrive: identical (visible) step sequences merged, first occurrence kept."""
+
+    __slots__ = ("first", "kept", "counts")
+
+    def __init__(self):
+        self.first: dict[tuple, int] = {}
+        self.kept: list[tuple[tuple, ...]] = []
+        self.counts: list[int] = []
+
+    def add(self, steps: Sequence[tuple]) -> tuple[tuple, ...] | None:
+        """The plan's steps when it is new, None when it repeats an earlier plan (counted)."""
         steps = tuple(tuple(s) for s in steps)
         key = visible(steps)
-        if key in first:
-            counts[first[key]] += 1
-            continue
-        first[key] = len(kept)
-        kept.append(steps)
-        counts.append(1)
-    return [DistinctPlan(s, c) for s, c in zip(kept, counts)]
+        if key in self.first:
+            self.counts[self.first[key]] += 1
+            return None
+        self.first[key] = len(self.kept)
+        self.kept.append(steps)
+        self.counts.append(1)
+        return steps
+
+
+def distinct_plans(plans: Iterable[Sequence[tuple]]) -> list[DistinctPlan]:
+    """Merge plans with identical (visible) step sequences; first occurrence, planner order."""
+    merger = _Merger()
+    for steps in plans:
+        merger.add(steps)
+    return [DistinctPlan(s, c) for s, c in zip(merger.kept, merger.counts)]
 
 
 # --------------------------------------------------------------------------- one plan
@@ -225,9 +249,10 @@ def evaluate_plan(index: int, plan: DistinctPlan, effects: Sequence, table, mode
 
 
 def choose(plans: Sequence[PlanResult], metric: str, settings: Settings) -> int | None:
-    """The plan with the smallest metric value; ties (within TIE) to the earlier plan in planner order."""
+    """The plan with the smallest metric value; ties (within TIE) to the earlier plan in planner order.
+    None when no plan is eligible, or when the search was pruned for other metrics only."""
     pool = [p for p in plans if p.known or settings.unknown == "zero"]
-    if not pool:
+    if not pool or not settings.computed(metric):
         return None
     values = [p.value(metric, settings.schedule) for p in pool]
     best = min(values)
@@ -240,9 +265,113 @@ def evaluate_plans(problem: str, domain: str, plans: Sequence[DistinctPlan], eff
                    ) -> Evaluation:
     """Algorithm 2 over distinct plans; ``effects_of(steps)`` replays a plan into its StepEffects."""
     results = tuple(evaluate_plan(i, p, effects_of(p.steps), table, model) for i, p in enumerate(plans))
-    choices = MappingProxyType({m: choose(results, m, settings) for m in METRICS})
     total = decompositions if decompositions is not None else sum(p.count for p in plans)
-    return Evaluation(problem, domain, results, total, settings, choices)
+    return Evaluation(problem, domain, results, total, settings, _choices(results, settings))
+
+
+def _choices(results: Sequence[PlanResult], settings: Settings) -> Mapping[str, int | None]:
+    return MappingProxyType({m: choose(results, m, settings) for m in METRICS})
+
+
+# --------------------------------------------------------------------------- branch and bound
+
+SLACK = 1e-12  # bounds on float sums are lowered by this relative amount (see Partial.bound)
+
+
+@dataclass(frozen=True, slots=True)
+class Partial:
+    """A partial plan's accumulator (the interpreter's ``extend``/``acc0``): what every completion of it
+    has at least.  All fields only grow as steps are added, because durations are ≥ 0.
+
+    Lower bounds, for every completion of the partial plan:
+
+    - M1 (steps): the non-internal steps so far;
+    - M2 (sequential): the sum of their durations;
+    - M3 (parallel): the largest *resource load* — per resource, the summed durations of the steps that
+      hold it — and the longest single duration.  Why it never exceeds the parallel duration of a
+      completion, under either schedule mode: two steps holding the same resource are ordered in the
+      dependency graph (the resource rule orders each user after the last one; resources are exclusive
+      and a base motion holds them all), and projecting internal operators away keeps orderings.  So the
+      steps holding a resource form a chain of the graph, and in the earliest-start schedule each starts
+      after the previous one has finished: the makespan is at least the chain's summed durations.  The
+      nested schedule respects every edge of the graph (``check_structure``), so it is a feasible schedule
+      too and can only be longer than the earliest-start one.  Steps added later only add to the loads,
+      and the edges among the earlier steps do not change (they depend on the earlier steps alone).
+    - Float sums: the accumulators are plain running sums, the evaluator's values fsum/max/critical-path
+      sums of the same durations; each differs from the exact real value by less than n·2⁻⁵³ relative for
+      n steps, so the bounds are lowered by SLACK (1e-12 covers plans of up to 4000 steps) and stay below
+      the computed values.  M1 is an integer and exact.
+    """
+
+    steps: int = 0
+    total: float = 0.0
+    loads: tuple[float, ...] = ()  # per resource of the model, in its order
+    longest: float = 0.0
+
+    def add(self, duration: float, held: frozenset[int]) -> "Partial":
+        loads = tuple(x + duration if k in held else x for k, x in enumerate(self.loads))
+        return Partial(self.steps + 1, self.total + duration, loads, max(self.longest, duration))
+
+    def bound(self, metric: str) -> float:
+        if metric == "steps":
+            return float(self.steps)
+        if metric == "sequential":
+            return self.total * (1 - SLACK)
+        return max(max(self.loads, default=0.0), self.longest) * (1 - SLACK)
+
+
+class Incumbent:
+    """Per pruned metric the best value of an eligible plan found so far (None: none yet).
+
+    Mutable on purpose — the bound tightens between the plans the planner yields; one per evaluation.
+    A partial plan is pruned when for every pruned metric its lower bound is ≥ the best value: ties go to
+    the earlier plan in planner order, and every completion of the partial plan comes later than the plan
+    that set the best value.  A plan that is not eligible (``--unknown skip`` and an unknown action) never
+    sets a best value."""
+
+    __slots__ = ("best", "mode", "unknown")
+
+    def __init__(self, settings: Settings):
+        self.best: dict[str, float | None] = dict.fromkeys(settings.prune)
+        self.mode = settings.schedule
+        self.unknown = settings.unknown
+
+    def offer(self, plan: PlanResult) -> None:
+        if not (plan.known or self.unknown == "zero"):
+            return
+        for m, b in self.best.items():
+            v = plan.value(m, self.mode)
+            if b is None or v < b:
+                self.best[m] = v
+
+    def beaten(self, partial: Partial) -> bool:
+        return all(b is not None and partial.bound(m) >= b for m, b in self.best.items())
+
+
+def bound_extender(lookup, model: ResourceModel, incumbent: Incumbent):
+    """The interpreter's ``extend(acc, step)``: the child's Partial, or None to prune.  Internal operators
+    add nothing; under ``--unknown skip`` a step without a duration prunes at once (no completion is
+    eligible)."""
+    index = {r: k for k, r in enumerate(model.resources)}
+    costs: dict[tuple, tuple[float, frozenset[int]] | None] = {}  # per ground step, for this run only
+
+    def cost(step: tuple):
+        est = lookup.get(str(step[0]).upper(), tuple(str(a).upper() for a in step[1:]))
+        if not est.known and incumbent.unknown == "skip":
+            return None
+        return float(est.mean), frozenset(index[r] for r in model.holds(step) if r in index)
+
+    def extend(acc: Partial, step: tuple) -> Partial | None:
+        if is_internal(step):
+            return acc
+        if step not in costs:
+            costs[step] = cost(step)
+        c = costs[step]
+        if c is None:
+            return None
+        child = acc.add(*c)
+        return None if incumbent.beaten(child) else child
+    return extend
 
 
 # --------------------------------------------------------------------------- the whole pipeline
@@ -259,12 +388,47 @@ class Sources:
     resources: str | None = None
 
 
-def evaluate_problem(sources: Sources, settings: Settings = Settings()) -> Evaluation:
-    """Plan, cost, parallelize and choose, for a problem name or path."""
-    from . import interpreter, planner  # the lead's modules; imported here so the rest works without them
+@dataclass(frozen=True, slots=True)
+class Search:
+    """How the plans were found."""
 
-    table = durations_mod.load_table(sources.durations, sources.store)
-    model = load_resources(sources.resources)
+    plans: int  # plans the planner returned (before merging identical ones)
+    pruned: int  # partial plans the bound cut (interpreter stats ``pruned``)
+    expansions: int  # search nodes the planner expanded
+    prune: tuple[str, ...]  # metrics the bound was kept for (empty: exhaustive)
+
+    def to_json(self) -> dict:
+        return {"plans": self.plans, "pruned": self.pruned, "expansions": self.expansions,
+                "prune": list(self.prune)}
+
+
+@dataclass(frozen=True, slots=True)
+class Loaded:
+    """A domain and a problem, read and compiled."""
+
+    domain_path: Path
+    problem_path: Path
+    domain: object  # model.Domain
+    problem: object  # model.Problem
+    program: object  # compiler.Program
+
+    @property
+    def problem_name(self) -> str:
+        return _name(self.problem, self.problem_path)
+
+    @property
+    def domain_name(self) -> str:
+        return _name(self.domain, self.domain_path)
+
+    def effects(self, steps) -> list:
+        from . import interpreter
+        return interpreter.step_effects(self.program, self.problem, steps)
+
+
+def load_problem(sources: Sources) -> Loaded:
+    """Read the domain and problem files (names resolved as in ``--problem door``)."""
+    from . import planner  # the lead's module; imported here so the rest works without it
+
     domain_path = Path(sources.domain) if sources.domain else paths.DEFAULT_DOMAIN
     problem_path = paths.resolve_problem(sources.problem or paths.DEFAULT_PROBLEM)
     for what, p in (("domain", domain_path), ("problem", problem_path)):
@@ -272,13 +436,97 @@ def evaluate_problem(sources: Sources, settings: Settings = Settings()) -> Evalu
             hint = f"; known problems: {', '.join(paths.available_problems())}" if what == "problem" else ""
             raise DataError(f"no such {what} file{hint}", Loc(str(p)))
     domain, problem = planner.load(domain_path, problem_path)
-    raw = [plan.steps for plan in interpreter.find_plans(domain, problem, which="all")]
-    if not raw:
-        raise PlanningError("the planner found no plan for this problem", Loc(str(problem_path)))
-    plans = distinct_plans(raw)
-    return evaluate_plans(_name(problem, problem_path), _name(domain, domain_path), plans,
-                          lambda steps: interpreter.step_effects(domain, problem, steps),
-                          table, model, settings, decompositions=len(raw))
+    return Loaded(domain_path, problem_path, domain, problem, planner.compile_program(domain))
+
+
+@dataclass(frozen=True, slots=True)
+class Planned:
+    """A problem's plans, found once and exhaustively, to be costed again with other durations."""
+
+    loaded: Loaded
+    raw: tuple[tuple[tuple, ...], ...]  # the planner's plans in its order
+    effects: Mapping[tuple, Sequence]  # steps of each distinct plan → its StepEffects
+    search: Search
+
+
+def plan_problem(sources: Sources) -> Planned:
+    from . import interpreter
+
+    loaded = load_problem(sources)
+    stats = interpreter.SearchStats()
+    raw = tuple(_plans(loaded, stats))
+    merger = _Merger()
+    effects = {steps: loaded.effects(steps) for steps in map(merger.add, raw) if steps is not None}
+    return Planned(loaded, raw, MappingProxyType(effects), _search(stats, ()))
+
+
+def _plans(loaded: Loaded, stats, extend=None, acc0=None) -> Iterator[tuple[tuple, ...]]:
+    """The planner's plans (step tuples) in its order, lazily: a bound may tighten between them."""
+    from . import interpreter
+
+    for plan in interpreter.find_plans(loaded.program, loaded.problem, which="all", stats=stats, extend=extend,
+                                       acc0=acc0):
+        yield plan.steps
+
+
+def _search(stats, prune: tuple[str, ...]) -> Search:
+    return Search(stats.plans, stats.pruned, stats.expansions, prune)
+
+
+def evaluate_problem(sources: Sources, settings: Settings = Settings(), *, table=None, world=None,
+                     planned: Planned | None = None) -> Evaluation:
+    """Plan, cost, parallelize and choose, for a problem name or path — the pipeline every command uses.
+
+    ``table``: a prepared duration table (default: ``sources.durations`` / ``sources.store``);
+    ``world``: an ``estimate.Geometry``; unknown drives get durations estimated from it
+    (``--estimate-unknown``); ``planned``: plans ``plan_problem`` found earlier (no planning again);
+    ``settings.prune``: branch and bound for those metrics (class Partial): every plan is evaluated as
+    the planner yields it and tightens the bound for the rest of the search.  The choices for the pruned
+    metrics equal the exhaustive ones; plans that cannot win them are not listed."""
+    from . import estimate as est_mod
+    from . import interpreter
+
+    base = table if table is not None else durations_mod.load_table(sources.durations, sources.store)
+    lookup = est_mod.Estimator.build(base, world) if world is not None else base
+    model = load_resources(sources.resources)
+    if planned is not None:
+        if settings.prune:
+            raise ValueError("plans found earlier cannot be pruned")
+        loaded, search, incumbent = planned.loaded, planned.search, None
+        plans, effects_of = iter(planned.raw), planned.effects.__getitem__
+    else:
+        loaded = load_problem(sources)
+        stats = interpreter.SearchStats()
+        incumbent = Incumbent(settings) if settings.prune else None
+        extend = bound_extender(lookup, model, incumbent) if incumbent is not None else None
+        acc0 = Partial(loads=(0.0,) * len(model.resources))
+        plans, effects_of = _plans(loaded, stats, extend, acc0), loaded.effects
+    results, decompositions = _evaluate_stream(plans, effects_of, lookup, model, incumbent)
+    if planned is None:
+        search = _search(stats, settings.prune)
+    if not results:
+        why = "" if not settings.prune else " (with --prune and --unknown skip: none whose actions all have durations)"
+        raise PlanningError(f"the planner found no plan for this problem{why}", Loc(str(loaded.problem_path)))
+    estimated = tuple(sorted({(a.op, a.args) for p in results for a in p.actions if a.source == "estimated"}))
+    used = base.overlay(durations_mod.DurationTable({k: lookup.get(*k) for k in estimated})) if estimated else base
+    return Evaluation(loaded.problem_name, loaded.domain_name, results, decompositions, settings,
+                      _choices(results, settings), search, used, estimated)
+
+
+def _evaluate_stream(plans: Iterable[Sequence[tuple]], effects_of, table, model: ResourceModel,
+                     incumbent: Incumbent | None) -> tuple[tuple[PlanResult, ...], int]:
+    """Evaluate each distinct plan as it arrives (so a bound can tighten before the next one)."""
+    merger = _Merger()
+    results: list[PlanResult] = []
+    for steps in plans:
+        new = merger.add(steps)
+        if new is None:
+            continue
+        result = evaluate_plan(len(results), DistinctPlan(new, 1), effects_of(new), table, model)
+        results.append(result)
+        if incumbent is not None:
+            incumbent.offer(result)
+    return (tuple(replace(r, decompositions=c) for r, c in zip(results, merger.counts)), sum(merger.counts))
 
 
 def _name(obj, path: Path) -> str:

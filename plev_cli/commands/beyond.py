@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import json
 from fractions import Fraction
-from pathlib import Path
 
 import click
 from rich.console import Console
@@ -17,7 +16,7 @@ from .. import paths
 from .. import sensitivity as sens
 from .. import stochastic as sto
 from ..errors import DataError, Loc, PlanningError
-from ..evaluate import METRIC_NAMES, METRICS, Evaluation, Settings, distinct_plans, evaluate_plans
+from ..evaluate import METRIC_NAMES, METRICS, Evaluation, Settings, Sources, evaluate_problem
 from ..options import (domain_option, durations_option, format_option, problem_option, seed_option,
                        store_option, unknown_option)
 from ..parallel import load_resources, structure_starts
@@ -52,31 +51,12 @@ def _world(path) -> est_mod.Geometry:
 
 def _evaluate(problem, domain, durations, store, unknown, resources, schedule, estimate_unknown, world
               ) -> tuple[Evaluation, durations_mod.DurationTable, tuple]:
-    """evaluate.evaluate_problem, with the table extended by drive estimates when asked."""
-    from .. import interpreter, planner  # the lead's modules
-
-    table = durations_mod.load_table(durations, store)
-    model = load_resources(resources)
-    domain_path = Path(domain) if domain else paths.DEFAULT_DOMAIN
-    problem_path = paths.resolve_problem(problem or paths.DEFAULT_PROBLEM)
-    for what, p in (("domain", domain_path), ("problem", problem_path)):
-        if not Path(p).is_file():
-            hint = f"; known problems: {', '.join(paths.available_problems())}" if what == "problem" else ""
-            raise DataError(f"no such {what} file{hint}", Loc(str(p)))
-    dom, prob = planner.load(domain_path, problem_path)
-    raw = [plan.steps for plan in interpreter.find_plans(dom, prob, which="all")]
-    if not raw:
-        raise PlanningError("the planner found no plan for this problem", Loc(str(problem_path)))
-    plans = distinct_plans(raw)
-    estimated: tuple = ()
-    if estimate_unknown:
-        actions = {(str(s[0]).upper(), tuple(str(a).upper() for a in s[1:])) for p in plans for s in p.steps}
-        table, estimated = est_mod.with_estimates(table, sorted(actions), _world(world))
-    name = str(getattr(prob, "name", "") or problem_path.stem).lower()
-    ev = evaluate_plans(name, str(getattr(dom, "name", "") or domain_path.stem).lower(), plans,
-                        lambda steps: interpreter.step_effects(dom, prob, steps), table, model,
-                        Settings(unknown=unknown, schedule=schedule), decompositions=len(raw))
-    return ev, table, estimated
+    """evaluate.evaluate_problem, with drive estimates when asked; also the table used and the estimated
+    actions."""
+    ev = evaluate_problem(Sources(problem, domain, durations, store, resources),
+                          Settings(unknown=unknown, schedule=schedule),
+                          world=_world(world) if estimate_unknown else None)
+    return ev, ev.durations, ev.estimated
 
 
 def _plan_text(plan) -> str:

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import json
 import sys
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import click
@@ -14,13 +14,11 @@ from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
 from .. import durations as durations_mod
-from .. import paths
-from ..errors import DataError, Loc, PlanningError
-from ..evaluate import METRIC_NAMES, METRICS, SCHEDULE_MODES, Evaluation, PlanResult, Settings, distinct_plans, \
-    evaluate_plans
+from ..errors import Loc, PlanningError
+from ..evaluate import (METRIC_NAMES, METRICS, SCHEDULE_MODES, Evaluation, Planned, PlanResult, Settings, Sources,
+                        evaluate_problem, plan_problem)
 from ..options import domain_option, durations_option, format_option, metric_option, problem_option, seed_option, \
     store_option, unknown_option
-from ..parallel import load_resources
 
 world_option = click.option("--world", "world", default=None, type=click.Path(dir_okay=False), metavar="FILE.json",
                             help="World description. Default: sim/world.json.")
@@ -56,48 +54,33 @@ def _metric(value: str) -> str:
 # --------------------------------------------------------------------------- planning once, costing often
 
 
-@dataclass(slots=True)
+@dataclass(frozen=True, slots=True)
 class Pipeline:
-    """The problem's plans, found once; evaluated again whenever the durations change."""
+    """The problem's plans, found once; evaluated again (evaluate.evaluate_problem) whenever the durations
+    change."""
 
-    problem_path: Path
-    domain: object
-    problem: object
-    plans: list
-    model: object
+    sources: Sources
+    planned: Planned
     settings: Settings
-    effects: dict = field(default_factory=dict)
 
     @classmethod
     def load(cls, problem: str | None, domain: str | None, settings: Settings) -> "Pipeline":
-        from .. import interpreter, planner
+        sources = Sources(problem, domain)
+        return cls(sources, plan_problem(sources), settings)
 
-        domain_path = Path(domain) if domain else paths.DEFAULT_DOMAIN
-        problem_path = paths.resolve_problem(problem or paths.DEFAULT_PROBLEM)
-        for what, p in (("domain", domain_path), ("problem", problem_path)):
-            if not Path(p).is_file():
-                hint = f"; known problems: {', '.join(paths.available_problems())}" if what == "problem" else ""
-                raise DataError(f"no such {what} file{hint}", Loc(str(p)))
-        dom, prob = planner.load(domain_path, problem_path)
-        raw = [plan.steps for plan in interpreter.find_plans(dom, prob, which="all")]
-        if not raw:
-            raise PlanningError("the planner found no plan for this problem", Loc(str(problem_path)))
-        return cls(problem_path, dom, prob, distinct_plans(raw), load_resources(None), settings)
+    @property
+    def problem_path(self) -> Path:
+        return self.planned.loaded.problem_path
+
+    @property
+    def n_plans(self) -> int:
+        return len(self.planned.effects)
 
     def evaluate(self, table) -> Evaluation:
-        from .. import interpreter
-
-        def effects_of(steps):
-            if steps not in self.effects:
-                self.effects[steps] = interpreter.step_effects(self.domain, self.problem, steps)
-            return self.effects[steps]
-
-        name = str(getattr(self.problem, "name", self.problem_path.stem)).lower()
-        return evaluate_plans(name, str(getattr(self.domain, "name", "")).lower(), self.plans, effects_of, table,
-                              self.model, self.settings)
+        return evaluate_problem(self.sources, self.settings, table=table, planned=self.planned)
 
     def atoms(self):
-        return [tuple(str(x) for x in fact) for fact in self.problem.state]
+        return [tuple(str(x) for x in fact) for fact in self.planned.loaded.problem.state]
 
 
 def _table(durations: str | None, store: str | None):
@@ -313,7 +296,7 @@ def learn_command(runs, explore, metric, problem, domain, durations, store, unkn
     rounds: list[Round] = []
     all_rows: list = []
     err = Console(stderr=True, highlight=False)
-    per_round = len(pipe.plans) if explore == "all" else 1
+    per_round = pipe.n_plans if explore == "all" else 1
     with Simulator(w, dt=dt) as sim, _progress(err) as progress:
         task = progress.add_task("learning", total=runs * per_round)
         for run in range(runs):
