@@ -275,48 +275,54 @@ def _choices(results: Sequence[PlanResult], settings: Settings) -> Mapping[str, 
 
 # --------------------------------------------------------------------------- branch and bound
 
-SLACK = 1e-12  # bounds on float sums are lowered by this relative amount (see Partial.bound)
+SLACK = 1e-12  # the parallel bound is lowered by this relative amount (see Partial)
 
 
 @dataclass(frozen=True, slots=True)
 class Partial:
     """A partial plan's accumulator (the interpreter's ``extend``/``acc0``): what every completion of it
-    has at least.  All fields only grow as steps are added, because durations are ≥ 0.
+    has at least.  Everything only grows as steps are added, because durations are ≥ 0.
 
     Lower bounds, for every completion of the partial plan:
 
     - M1 (steps): the non-internal steps so far;
     - M2 (sequential): the sum of their durations;
     - M3 (parallel): the largest *resource load* — per resource, the summed durations of the steps that
-      hold it — and the longest single duration.  Why it never exceeds the parallel duration of a
-      completion, under either schedule mode: two steps holding the same resource are ordered in the
-      dependency graph (the resource rule orders each user after the last one; resources are exclusive
-      and a base motion holds them all), and projecting internal operators away keeps orderings.  So the
-      steps holding a resource form a chain of the graph, and in the earliest-start schedule each starts
-      after the previous one has finished: the makespan is at least the chain's summed durations.  The
-      nested schedule respects every edge of the graph (``check_structure``), so it is a feasible schedule
-      too and can only be longer than the earliest-start one.  Steps added later only add to the loads,
-      and the edges among the earlier steps do not change (they depend on the earlier steps alone).
-    - Float sums: the accumulators are plain running sums, the evaluator's values fsum/max/critical-path
-      sums of the same durations; each differs from the exact real value by less than n·2⁻⁵³ relative for
-      n steps, so the bounds are lowered by SLACK (1e-12 covers plans of up to 4000 steps) and stay below
-      the computed values.  M1 is an integer and exact.
+      hold it — or the longest single duration, if larger.  Why it never exceeds the parallel duration of
+      a completion, under either schedule mode: two steps holding the same resource are ordered in the
+      dependency graph (the resource rule orders each user after the previous one; resources are
+      exclusive and a base motion holds them all), and projecting internal operators away keeps
+      orderings.  So the steps holding a resource form a chain of the graph, and in the earliest-start
+      schedule each starts after the previous one has finished: its makespan is at least the chain's
+      summed durations.  The nested schedule respects every edge of the graph (``check_structure``), so
+      it is a feasible schedule too and can only be longer.  Steps added later only add to the loads, and
+      the edges among the earlier steps do not change (they depend on the earlier steps alone).
+
+    Floats: M1 is an integer.  M2 is ``math.fsum`` of the same durations in the same order as the
+    evaluator's (eq. 5.1), and a correctly rounded sum of a prefix of non-negative terms is never larger
+    than that of the whole, so the bound is exact and equal for a complete plan (ties are pruned).  M3's
+    loads are running sums and the evaluator's schedules fsum/max/critical-path sums: each is within
+    n·2⁻⁵³ (relative) of the exact value for n steps, so the bound is lowered by SLACK, which covers plans
+    of up to 4000 steps; ties within that rounding are then not pruned (kept, never wrongly cut).
     """
 
-    steps: int = 0
-    total: float = 0.0
+    durations: tuple[float, ...] = ()  # of the non-internal steps, in plan order
     loads: tuple[float, ...] = ()  # per resource of the model, in its order
     longest: float = 0.0
 
+    @property
+    def steps(self) -> int:
+        return len(self.durations)
+
     def add(self, duration: float, held: frozenset[int]) -> "Partial":
         loads = tuple(x + duration if k in held else x for k, x in enumerate(self.loads))
-        return Partial(self.steps + 1, self.total + duration, loads, max(self.longest, duration))
+        return Partial(self.durations + (duration,), loads, max(self.longest, duration))
 
     def bound(self, metric: str) -> float:
         if metric == "steps":
-            return float(self.steps)
+            return float(len(self.durations))
         if metric == "sequential":
-            return self.total * (1 - SLACK)
+            return sequential_duration(self.durations)
         return max(max(self.loads, default=0.0), self.longest) * (1 - SLACK)
 
 
@@ -504,9 +510,8 @@ def evaluate_problem(sources: Sources, settings: Settings = Settings(), *, table
     results, decompositions = _evaluate_stream(plans, effects_of, lookup, model, incumbent)
     if planned is None:
         search = _search(stats, settings.prune)
-    if not results:
-        why = "" if not settings.prune else " (with --prune and --unknown skip: none whose actions all have durations)"
-        raise PlanningError(f"the planner found no plan for this problem{why}", Loc(str(loaded.problem_path)))
+    if not results and not search.pruned:  # (pruned away, under skip: no plan is eligible, best is None)
+        raise PlanningError("the planner found no plan for this problem", Loc(str(loaded.problem_path)))
     estimated = tuple(sorted({(a.op, a.args) for p in results for a in p.actions if a.source == "estimated"}))
     used = base.overlay(durations_mod.DurationTable({k: lookup.get(*k) for k in estimated})) if estimated else base
     return Evaluation(loaded.problem_name, loaded.domain_name, results, decompositions, settings,

@@ -5,6 +5,7 @@ from __future__ import annotations
 import click
 
 from . import paths
+from .stochastic import DEFAULT_SAMPLES
 
 problem_option = click.option(
     "--problem", "problem", default=None, metavar="NAME|PATH",
@@ -37,3 +38,41 @@ metric_option = click.option(
     help="steps (M1, SHOP2's choice), sequential (M2) or parallel (M3).",
 )
 seed_option = click.option("--seed", "seed", type=int, default=0, show_default=True, help="Random seed.")
+resources_option = click.option(
+    "--resources", "resources", default=None, type=click.Path(dir_okay=False), metavar="FILE.json",
+    help="Robot resource model. Default: durations/resources.json.",
+)
+schedule_option = click.option(
+    "--schedule", "schedule", type=click.Choice(["nested", "earliest"]), default="nested", show_default=True,
+    help="Schedule the parallel metric uses: 'nested' = the thesis's sequential/parallel lists; "
+    "'earliest' = every action starts as soon as its predecessors are done (critical path).",
+)
+world_option = click.option(
+    "--world", "world", default=None, type=click.Path(dir_okay=False), metavar="FILE.json",
+    help="World description (areas with poses, doors; sim/world.json's format). Default: sim/world.json.",
+)
+estimate_option = click.option(
+    "--estimate-unknown", "estimate_unknown", is_flag=True,
+    help="Estimate unknown !MOVE_BASE* drives from their path length in --world and a per-speed "
+    "regression over the known drives (flagged 'estimated') instead of costing them 0.",
+)
+deadline_option = click.option(
+    "--deadline", "deadline", type=float, default=None, metavar="SECONDS",
+    help="Same as --metric deadline:SECONDS (the plan most likely to finish within SECONDS).",
+)
+samples_option = click.option(
+    "--samples", "samples", type=click.IntRange(100, 10_000_000), default=DEFAULT_SAMPLES, show_default=True,
+    help="Monte-Carlo samples where a deviation-aware metric has no closed form.",
+)
+any_metric_option = click.option(
+    "--metric", "metric", default="parallel", show_default=True, metavar="METRIC",
+    help="steps (M1, SHOP2's choice), sequential (M2), parallel (M3), quantile:Q (the smallest Q-quantile of "
+    "the parallel duration, durations normal with the TXX mean and std) or deadline:D (the plan most likely "
+    "to finish within D s).",
+)
+prune_option = click.option(
+    "--prune", "prune", is_flag=True,
+    help="Branch and bound for --metric (steps, sequential or parallel): cut every partial plan whose lower "
+    "bound cannot beat the best plan found so far. Same choice as the exhaustive search, fewer plans "
+    "explored; only the plans the search kept are listed, and the other metrics' choices are not computed.",
+)

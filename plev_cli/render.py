@@ -17,7 +17,8 @@ Listing format (thesis-results.md §2)::
 Header: parallel duration, sequential duration in brackets (one decimal), number of steps; ``( )`` a
 sequential list, ``[ ]`` a parallel list, two spaces of indentation per level; an action is ``-OP ARGS-``,
 a space and its duration as ``%.12g`` (Python 2's ``str(float)``, as the thesis printed it).
-An action without a known duration gets `` (unknown)`` after its duration, and the header says how many.
+An action without a known duration gets `` (unknown)`` after its duration, one whose duration was estimated
+(``--estimate-unknown``) `` (estimated)``, and the header says how many of each.
 """
 
 from __future__ import annotations
@@ -25,8 +26,9 @@ from __future__ import annotations
 from rich import box
 from rich.table import Table
 
-from .evaluate import METRIC_NAMES, METRICS, Action, Evaluation, PlanResult
+from .evaluate import METRIC_NAMES, METRICS, Action, Evaluation, PlanResult, Saving
 from .schedule import Node, Seq, to_json
+from .stochastic import StochasticChoice
 
 INDENT = "  "
 
@@ -42,13 +44,20 @@ def one_decimal(x: float) -> str:
 
 def action_text(a: Action) -> str:
     words = " ".join((a.op,) + a.args)
-    flag = "" if a.known else " (unknown)"
+    flag = " (unknown)" if not a.known else " (estimated)" if a.source == "estimated" else ""
     return f"-{words}- {seconds(a.duration)}{flag}"
+
+
+def _plural(n: int, word: str) -> str:
+    return f"{n} {word}{'s' if n != 1 else ''}"
 
 
 def header(plan: PlanResult, mode: str = "nested") -> str:
     unknown = len(plan.unknown_actions)
-    note = "" if not unknown else f" ({unknown} unknown action{'s' if unknown != 1 else ''} costed 0)"
+    estimated = sum(a.source == "estimated" for a in plan.actions)
+    notes = ([f"{_plural(unknown, 'unknown action')} costed 0"] if unknown else []) + \
+        ([f"{_plural(estimated, 'estimated duration')}"] if estimated else [])
+    note = f" ({'; '.join(notes)})" if notes else ""
     return (f"Plan with {one_decimal(plan.parallel(mode))} ({one_decimal(plan.sequential)}) cost "
             f"and {plan.n_steps} steps{note}:")
 
@@ -95,41 +104,112 @@ def _fmt(x: float | None) -> str:
     return "—" if x is None else one_decimal(x)
 
 
-def choices_table(ev: Evaluation) -> Table:
-    """The three metrics' choices with their durations and what each saves against M1's choice."""
+def score_text(choice: StochasticChoice | None, index: int) -> str:
+    """A plan's value under the stochastic metric: a quantile in seconds, or a probability."""
+    s = None if choice is None else choice.score_of(index)
+    if s is None:
+        return "—"
+    return f"{s.value:.4f}" if choice.metric.kind == "deadline" else f"{s.value:.2f}"
+
+
+def method_text(choice: StochasticChoice, index: int) -> str:
+    """How the plan's score was computed: exactly, or by Monte-Carlo with its sample count and error."""
+    s = choice.score_of(index)
+    if s is None:
+        return "not scored"
+    if s.method == "exact":
+        return "exact, closed form"
+    unit = " s" if choice.metric.kind == "quantile" else ""
+    return f"Monte-Carlo, {s.samples} samples, std. error {s.stderr:.4f}{unit}"
+
+
+def choices_table(ev: Evaluation, choice: StochasticChoice | None = None) -> Table:
+    """The three metrics' choices (and a deviation-aware one) with their durations and what each saves
+    against M1's choice; with a deviation-aware metric, a column with each chosen plan's value under it."""
     mode = ev.settings.schedule
     table = Table(title=f"Choices for {ev.problem} ({len(ev.plans)} distinct plans, "
                         f"unknown actions: {ev.settings.unknown}, schedule: {mode})",
                   caption="durations in seconds; saves = M1's choice minus this choice", box=box.SIMPLE_HEAD)
-    for col in ("metric", "plan", "steps", "seq", "par", "saves seq", "saves par", "known"):
+    extra = () if choice is None else (choice.metric.name,)
+    for col in ("metric", "plan", "steps", "seq", "par", *extra, "saves seq", "saves par", "known"):
         table.add_column(col, justify="left" if col in ("metric", "plan") else "right", no_wrap=True)
-    for metric in METRICS:
-        plan = ev.chosen(metric)
-        label = f"{METRIC_NAMES[metric]} {metric}"
+    rows = [(f"{METRIC_NAMES[m]} {m}", ev.chosen(m), ev.saving(m), ev.settings.computed(m)) for m in METRICS]
+    if choice is not None:
+        mine = None if choice.index is None else ev.plans[choice.index]
+        rows.append((choice.metric.name, mine, _saving(ev, mine), True))
+    for label, plan, saving, computed in rows:
         if plan is None:
-            table.add_row(label, "none eligible", *["—"] * 6)
+            table.add_row(label, "none eligible" if computed else "not computed",
+                          *["—"] * (6 + len(extra)))
             continue
-        saving = ev.saving(metric)
+        score = (score_text(choice, plan.index),) if extra else ()
         table.add_row(label, f"#{plan.index + 1}", str(plan.n_steps), _fmt(plan.sequential),
-                      _fmt(plan.parallel(mode)), _fmt(saving.sequential), _fmt(saving.parallel),
-                      "yes" if plan.known else "NO")
+                      _fmt(plan.parallel(mode)), *score, _fmt(saving and saving.sequential),
+                      _fmt(saving and saving.parallel), _known(plan))
     return table
 
 
-def plans_table(ev: Evaluation) -> Table:
-    """One row per distinct plan, sorted by parallel duration."""
+def _known(plan: PlanResult) -> str:
+    if not plan.known:
+        return "NO"
+    return "est." if any(a.source == "estimated" for a in plan.actions) else "yes"
+
+
+def _saving(ev: Evaluation, plan: PlanResult | None) -> Saving | None:
+    """What ``plan`` saves against M1's choice."""
+    base = ev.chosen("steps")
+    if base is None or plan is None:
+        return None
+    mode = ev.settings.schedule
+    return Saving(base.sequential - plan.sequential, base.parallel(mode) - plan.parallel(mode))
+
+
+def plans_table(ev: Evaluation, choice: StochasticChoice | None = None) -> Table:
+    """One row per distinct plan, sorted by parallel duration (and its deviation-aware score)."""
     mode = ev.settings.schedule
     table = Table(title=f"{ev.problem}: {len(ev.plans)} distinct plans from {ev.decompositions} decompositions",
                   caption="durations in seconds", box=box.SIMPLE_HEAD)
-    for col in ("rank", "plan", "steps", "par", "seq", "earliest", "decomp.", "note"):
+    extra = () if choice is None else (choice.metric.name,)
+    for col in ("rank", "plan", "steps", "par", "seq", "earliest", *extra, "decomp.", "note"):
         table.add_column(col, justify="right" if col != "note" else "left", no_wrap=col != "note")
     for rank, p in enumerate(ev.ranking(), start=1):
         notes = [f"{METRIC_NAMES[m]}" for m in METRICS if ev.choices[m] == p.index]
+        if choice is not None and choice.index == p.index:
+            notes.append(choice.metric.name)
         if not p.known:
             notes.append("unknown" + ("" if ev.eligible(p) else ", skipped"))
+        score = (score_text(choice, p.index),) if extra else ()
         table.add_row(str(rank), f"#{p.index + 1}", str(p.n_steps), _fmt(p.parallel(mode)), _fmt(p.sequential),
-                      _fmt(p.earliest.makespan), str(p.decompositions), ", ".join(notes))
+                      _fmt(p.earliest.makespan), *score, str(p.decompositions), ", ".join(notes))
     return table
+
+
+def scores_table(choice: StochasticChoice, ev: Evaluation) -> Table:
+    """Every eligible plan's value under a deviation-aware metric, with how it was computed."""
+    what = "probability of finishing in time" if choice.metric.kind == "deadline" else "quantile (s)"
+    table = Table(title=f"{choice.metric.name}: {what}", title_justify="left")
+    for col in ("plan", "value", "method", "samples", "std. error", "mean parallel (s)"):
+        table.add_column(col)
+    for i, s in choice.scores:
+        mark = " ← chosen" if i == choice.index else ""
+        table.add_row(f"#{i + 1}{mark}", f"{s.value:.4f}", s.method, str(s.samples or ""),
+                      f"{s.stderr:.4f}" if s.samples else "", f"{ev.plans[i].parallel(ev.settings.schedule):.1f}")
+    return table
+
+
+def estimated_note(ev: Evaluation) -> str | None:
+    if not ev.estimated:
+        return None
+    return "Estimated (never driven): " + "; ".join(" ".join((op, *args)) for op, args in ev.estimated)
+
+
+def search_note(ev: Evaluation) -> str | None:
+    """With --prune: what the branch and bound explored and cut."""
+    s = ev.search
+    if s is None or not s.prune:
+        return None
+    return (f"Branch and bound for {', '.join(s.prune)}: {s.plans} plans explored, {s.pruned} partial plans "
+            f"pruned, {s.expansions} search nodes; {len(ev.plans)} distinct plans kept.")
 
 
 # --------------------------------------------------------------------------- JSON
@@ -166,8 +246,9 @@ def plan_json(p: PlanResult, mode: str, rank: int) -> dict:
     }
 
 
-def evaluation_json(ev: Evaluation, metric: str | None = None) -> dict:
-    """The documented JSON document (docs/plev.md); ``plans`` in planner order, ``best`` indexes it."""
+def evaluation_json(ev: Evaluation, metric: str | None = None, choice: StochasticChoice | None = None) -> dict:
+    """The documented JSON document (docs/plev.md); ``plans`` in planner order, ``best`` indexes it.
+    A deviation-aware ``choice`` adds its index under ``best[<metric name>]`` and a ``stochastic`` object."""
     mode = ev.settings.schedule
     ranks = {p.index: r for r, p in enumerate(ev.ranking(), start=1)}
     savings = {}
@@ -183,7 +264,17 @@ def evaluation_json(ev: Evaluation, metric: str | None = None) -> dict:
         "unknown": ev.settings.unknown,
         "schedule_mode": mode,
         "savings": savings,
+        "estimated": [" ".join((op, *args)) for op, args in ev.estimated],
+        "search": None if ev.search is None else ev.search.to_json(),
     }
+    if choice is not None:
+        name = choice.metric.name
+        doc["best"][name] = choice.index
+        s = _saving(ev, None if choice.index is None else ev.plans[choice.index])
+        savings[name] = None if s is None else {"sequential": s.sequential, "parallel": s.parallel}
+        doc["stochastic"] = {"metric": name, "kind": choice.metric.kind, "value": choice.metric.value,
+                             "chosen": choice.index,
+                             "scores": [{"plan": i, **sc.to_json()} for i, sc in choice.scores]}
     if metric is not None:
         doc["metric"] = metric
     return doc

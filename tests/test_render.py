@@ -78,8 +78,8 @@ def fake_pipeline(monkeypatch):
     """Let the commands run on the hand-made evaluation instead of planning (the CLI layer only)."""
     calls = []
 
-    def fake(sources, settings):
-        calls.append((sources, settings))
+    def fake(sources, settings, **kw):
+        calls.append((sources, settings, kw))
         return evaluate([PLAN_A, PLAN_B, PLAN_C, (BLIND, TUCK, LEFT_SIDE, SLOW4)], settings)
 
     monkeypatch.setattr(plev_cmds, "evaluate_problem", fake)

@@ -12,27 +12,16 @@ from rich.table import Table
 from .. import durations as durations_mod
 from .. import estimate as est_mod
 from .. import gantt as gantt_mod
-from .. import paths
 from .. import sensitivity as sens
 from .. import stochastic as sto
 from ..errors import DataError, Loc, PlanningError
 from ..evaluate import METRIC_NAMES, METRICS, Evaluation, Settings, Sources, evaluate_problem
-from ..options import (domain_option, durations_option, format_option, problem_option, seed_option,
-                       store_option, unknown_option)
+from ..options import (any_metric_option, deadline_option, domain_option, durations_option, estimate_option, format_option,
+                       problem_option, resources_option, samples_option, schedule_option, seed_option, store_option,
+                       unknown_option, world_option)
 from ..parallel import load_resources, structure_starts
-from .plev_cmds import resources_option, schedule_option
-
-DEFAULT_WORLD = paths.ROOT / "sim" / "world.json"
-
-world_option = click.option(
-    "--world", "world", default=None, type=click.Path(dir_okay=False), metavar="FILE.json",
-    help="World description (areas with poses, doors) for drive lengths. Default: sim/world.json.",
-)
-estimate_option = click.option(
-    "--estimate-unknown", "estimate_unknown", is_flag=True,
-    help="Estimate unknown !MOVE_BASE* drives from their path length in --world and a per-speed "
-    "regression over the known drives (flagged 'estimated') instead of costing them 0.",
-)
+from ..render import estimated_note, scores_table
+from .plev_cmds import resolve_metric, world_geometry
 
 
 def _common(f):
@@ -45,17 +34,13 @@ def _common(f):
 # --------------------------------------------------------------------------- shared pipeline
 
 
-def _world(path) -> est_mod.Geometry:
-    return est_mod.load_geometry(path if path is not None else DEFAULT_WORLD)
-
-
 def _evaluate(problem, domain, durations, store, unknown, resources, schedule, estimate_unknown, world
               ) -> tuple[Evaluation, durations_mod.DurationTable, tuple]:
     """evaluate.evaluate_problem, with drive estimates when asked; also the table used and the estimated
     actions."""
     ev = evaluate_problem(Sources(problem, domain, durations, store, resources),
                           Settings(unknown=unknown, schedule=schedule),
-                          world=_world(world) if estimate_unknown else None)
+                          world=world_geometry(world) if estimate_unknown else None)
     return ev, ev.durations, ev.estimated
 
 
@@ -79,12 +64,6 @@ def _console() -> Console:
     return Console(highlight=False, soft_wrap=True)
 
 
-def _estimated_note(estimated) -> str | None:
-    if not estimated:
-        return None
-    return "Estimated (never driven): " + "; ".join(" ".join((op, *args)) for op, args in estimated)
-
-
 # --------------------------------------------------------------------------- plev sensitivity
 
 
@@ -92,7 +71,7 @@ def _drives(spec: sens.VarySpec, table, world, fit_pattern):
     """The length mode's drive model: fits per speed group over the drives --fit selects."""
     if spec.kind != "length":
         return None
-    geo = _world(world)
+    geo = world_geometry(world)
     select = sens.parse_pattern(fit_pattern, "--fit") if fit_pattern else spec.pattern
     fits = est_mod.fit_groups(table, geo, select.matches)
 
@@ -188,7 +167,7 @@ def sensitivity_command(problem, domain, durations, store, unknown, fmt, resourc
         return
     console = _console()
     _print_analysis(console, a, ev)
-    note = _estimated_note(estimated)
+    note = estimated_note(ev)
     if note:
         console.print(note)
     if plot_path:
@@ -213,13 +192,9 @@ def _parse_plans(text: str, n: int) -> list[int]:
 
 def _choose(ev: Evaluation, metric_text: str, deadline, mc: sto.MonteCarlo):
     """The chosen plan's index and, for a stochastic metric, the choice with its scores."""
-    metric = sto.make_metric("deadline", deadline) if deadline is not None else sto.parse_metric(metric_text)
+    det, metric = resolve_metric(metric_text, deadline)
     if metric is None:
-        name = {METRIC_NAMES[m].lower(): m for m in METRICS}.get(metric_text.lower(), metric_text.lower())
-        if name not in METRICS:
-            raise sto.MetricError(f"{metric_text!r} is not one of {', '.join(METRICS)}, quantile:Q or "
-                                  "deadline:D", Loc("--metric", 1, 1))
-        return ev.choices[name], None
+        return ev.choices[det], None
     choice = sto.choose_plan(ev.plans, metric, mc, ev.settings.schedule, ev.eligible)
     return choice.index, choice
 
@@ -250,30 +225,13 @@ def _chart_json(chart: gantt_mod.Chart, index: int, choice) -> dict:
     return doc
 
 
-def _print_choice(console: Console, choice, ev: Evaluation) -> None:
-    table = Table(title=f"{choice.metric.name}: "
-                  f"{'probability of finishing in time' if choice.metric.kind == 'deadline' else 'quantile (s)'}",
-                  title_justify="left")
-    for col in ("plan", "value", "method", "samples", "std. error", "mean parallel (s)"):
-        table.add_column(col)
-    for i, s in choice.scores:
-        mark = " ← chosen" if i == choice.index else ""
-        table.add_row(f"#{i + 1}{mark}", f"{s.value:.4f}", s.method, str(s.samples or ""),
-                      f"{s.stderr:.4f}" if s.samples else "", f"{ev.plans[i].parallel(ev.settings.schedule):.1f}")
-    console.print(table)
-
-
 @click.command("gantt")
 @_common
 @click.option("--plans", "plans_text", default=None, metavar="N,M,...",
               help="Plan numbers as plev plan prints them (#1 first). Default: the plan --metric chooses.")
-@click.option("--metric", "metric", default="parallel", show_default=True, metavar="METRIC",
-              help="steps, sequential, parallel (M1–M3), quantile:Q (smallest Q-quantile of the parallel "
-              "duration) or deadline:D (most likely to finish within D s).")
-@click.option("--deadline", "deadline", type=float, default=None, metavar="SECONDS",
-              help="Same as --metric deadline:SECONDS.")
-@click.option("--samples", "samples", type=click.IntRange(100, 10_000_000), default=sto.DEFAULT_SAMPLES,
-              show_default=True, help="Monte-Carlo samples where no closed form exists.")
+@any_metric_option
+@deadline_option
+@samples_option
 @seed_option
 @click.option("--log", "log_path", default=None, type=click.Path(dir_okay=False), metavar="FILE.csv",
               help="Execution log (plev txx import format): draw measured durations below the predicted ones.")
@@ -315,13 +273,13 @@ def gantt_command(problem, domain, durations, store, unknown, fmt, resources, sc
         return
     console = _console()
     if choice is not None:
-        _print_choice(console, choice, ev)
+        console.print(scores_table(choice, ev))
     if out:
         console.print(f"Gantt chart written to {out}")
         return
     for chart in charts:
         _print_chart(console, chart)
-    note = _estimated_note(estimated)
+    note = estimated_note(ev)
     if note:
         console.print(note)
 

@@ -18,10 +18,8 @@ from ..errors import Loc, PlanningError
 from ..evaluate import (METRIC_NAMES, METRICS, SCHEDULE_MODES, Evaluation, Planned, PlanResult, Settings, Sources,
                         evaluate_problem, plan_problem)
 from ..options import domain_option, durations_option, format_option, metric_option, problem_option, seed_option, \
-    store_option, unknown_option
+    store_option, unknown_option, world_option
 
-world_option = click.option("--world", "world", default=None, type=click.Path(dir_okay=False), metavar="FILE.json",
-                            help="World description. Default: sim/world.json.")
 schedule_option = click.option(
     "--schedule", "schedule", type=click.Choice(SCHEDULE_MODES), default="nested", show_default=True,
     help="'nested': run the thesis's sequential/parallel lists; 'earliest': run the dependency graph "

@@ -7,41 +7,72 @@ import json
 import click
 from rich.console import Console
 
+from .. import estimate as est_mod
 from .. import paths
-from ..evaluate import METRIC_NAMES, METRICS, SCHEDULE_MODES, Settings, Sources, evaluate_problem
-from ..options import (domain_option, durations_option, format_option, metric_option, problem_option,
-                       store_option, unknown_option)
-from ..render import choices_table, difference_note, evaluation_json, listing, plans_table
+from .. import stochastic as sto
+from ..errors import Loc
+from ..evaluate import METRIC_NAMES, METRICS, Evaluation, Settings, Sources, evaluate_problem
+from ..options import (any_metric_option, deadline_option, domain_option, durations_option, estimate_option,
+                       format_option, problem_option, prune_option, resources_option, samples_option,
+                       schedule_option, seed_option, store_option, unknown_option, world_option)
+from ..render import (choices_table, difference_note, estimated_note, evaluation_json, listing, method_text,
+                      plans_table, scores_table, search_note)
 
-resources_option = click.option(
-    "--resources", "resources", default=None, type=click.Path(dir_okay=False), metavar="FILE.json",
-    help="Robot resource model. Default: durations/resources.json.",
-)
-schedule_option = click.option(
-    "--schedule", "schedule", type=click.Choice(SCHEDULE_MODES), default="nested", show_default=True,
-    help="Schedule the parallel metric uses: 'nested' = the thesis's sequential/parallel lists; "
-    "'earliest' = every action starts as soon as its predecessors are done (critical path).",
-)
+DEFAULT_WORLD = paths.ROOT / "sim" / "world.json"
 
 
 def _common(f):
-    for option in (schedule_option, resources_option, format_option, unknown_option, store_option,
-                   durations_option, domain_option, problem_option):
+    for option in (seed_option, samples_option, deadline_option, estimate_option, world_option, schedule_option,
+                   resources_option, format_option, unknown_option, store_option, durations_option, domain_option,
+                   problem_option):
         f = option(f)
     return f
 
 
-def _run(problem, domain, durations, store, unknown, resources, schedule):
+def world_geometry(path) -> est_mod.Geometry:
+    """The world description for drive estimates (``--world``, default sim/world.json)."""
+    return est_mod.load_geometry(path if path is not None else DEFAULT_WORLD)
+
+
+def resolve_metric(text: str | None, deadline: float | None) -> tuple[str | None, sto.StochasticMetric | None]:
+    """``--metric``/``--deadline`` → (steps|sequential|parallel, None) or (None, a deviation-aware metric).
+    M1, M2, M3 are aliases; any case.  ``--deadline D`` wins over ``--metric``."""
+    if deadline is not None:
+        return None, sto.make_metric("deadline", deadline)
+    if text is None:
+        return None, None
+    stochastic = sto.parse_metric(text)
+    if stochastic is not None:
+        return None, stochastic
+    name = text.lower()
+    name = {METRIC_NAMES[m].lower(): m for m in METRICS}.get(name, name)
+    if name not in METRICS:
+        raise sto.MetricError(f"{text!r} is not one of {', '.join(METRICS)} (or M1, M2, M3), quantile:Q or "
+                              "deadline:D", Loc("--metric", 1, 1))
+    return name, None
+
+
+def _run(problem, domain, durations, store, unknown, resources, schedule, world, estimate_unknown,
+         prune: tuple[str, ...] = ()) -> Evaluation:
     if problem is None:
         where = paths.resolve_problem(paths.DEFAULT_PROBLEM)
         click.echo(f"plev: no --problem given; using the shipped '{paths.DEFAULT_PROBLEM}' scenario ({where})",
                    err=True)
     return evaluate_problem(Sources(problem, domain, durations, store, resources),
-                            Settings(unknown=unknown, schedule=schedule))
+                            Settings(unknown=unknown, schedule=schedule, prune=prune),
+                            world=world_geometry(world) if estimate_unknown else None)
 
 
-def _console() -> Console:
-    return Console(highlight=False, soft_wrap=True)
+def _score(ev: Evaluation, metric: sto.StochasticMetric | None, samples: int, seed: int):
+    if metric is None:
+        return None
+    return sto.choose_plan(ev.plans, metric, sto.MonteCarlo(samples, seed), ev.settings.schedule, ev.eligible)
+
+
+def _console(wide: bool = False) -> Console:
+    """Rich output; ``wide``: at least 100 columns (the tables with a deviation-aware column)."""
+    console = Console(highlight=False, soft_wrap=True)
+    return Console(highlight=False, soft_wrap=True, width=max(console.width, 100)) if wide else console
 
 
 def _print_plan(plan, ev) -> None:
@@ -53,58 +84,80 @@ def _print_plan(plan, ev) -> None:
         click.echo("Not compared: the plan uses actions without a duration (--unknown skip).")
 
 
+def _print_notes(ev: Evaluation) -> None:
+    for note in (estimated_note(ev), search_note(ev)):
+        if note:
+            click.echo(note)
+
+
 @click.command("plan")
 @_common
-def plan_command(problem, domain, durations, store, unknown, fmt, resources, schedule):
+@click.option("--metric", "metric", default=None, metavar="quantile:Q|deadline:D",
+              help="Also score every plan by a deviation-aware metric (a column in the table).")
+def plan_command(problem, domain, durations, store, unknown, fmt, resources, schedule, world, estimate_unknown,
+                 deadline, samples, seed, metric):
     """Print every distinct plan, sorted by parallel duration, in the thesis's listing format.
 
     \b
     Examples:
       plev plan --problem door
       plev plan --problem pepper_mill4 --unknown skip --format json
+      plev plan --problem attend_table4 --metric quantile:0.95
     """
-    ev = _run(problem, domain, durations, store, unknown, resources, schedule)
+    det, stochastic = resolve_metric(metric, deadline)
+    if det is not None:
+        raise sto.MetricError(f"plev plan shows every plan with all three metrics; --metric takes quantile:Q "
+                              f"or deadline:D here, not {metric!r}", Loc("--metric", 1, 1))
+    ev = _run(problem, domain, durations, store, unknown, resources, schedule, world, estimate_unknown)
+    choice = _score(ev, stochastic, samples, seed)
     if fmt == "json":
-        click.echo(json.dumps(evaluation_json(ev), indent=2))
+        click.echo(json.dumps(evaluation_json(ev, None, choice), indent=2))
         return
     for plan in ev.ranking():
         _print_plan(plan, ev)
         click.echo("")
-    _console().print(plans_table(ev))
-
-
-def _check_metric(value: str) -> str:
-    """steps|sequential|parallel, or M1|M2|M3, any case."""
-    name = value.lower()
-    aliases = {METRIC_NAMES[m].lower(): m for m in METRICS}
-    name = aliases.get(name, name)
-    if name not in METRICS:
-        raise click.BadParameter(f"{value!r} is not one of {', '.join(METRICS)} (or M1, M2, M3)")
-    return name
+    _console(choice is not None).print(plans_table(ev, choice))
+    _print_notes(ev)
 
 
 @click.command("evaluate")
 @_common
-@metric_option
-def evaluate_command(problem, domain, durations, store, unknown, fmt, resources, schedule, metric):
-    """Choose a plan by a metric; print it as a listing and a table of the three metrics' choices.
+@any_metric_option
+@prune_option
+def evaluate_command(problem, domain, durations, store, unknown, fmt, resources, schedule, world, estimate_unknown,
+                     deadline, samples, seed, metric, prune):
+    """Choose a plan by a metric; print it as a listing and a table of the metrics' choices.
 
     \b
     Examples:
       plev evaluate --problem door --metric parallel
       plev evaluate --problem serve_pepper_mill4 --unknown skip --format json
+      plev evaluate --problem door --metric quantile:0.95
+      plev evaluate --problem tour_tables --metric parallel --prune
     """
-    metric = _check_metric(metric)
-    ev = _run(problem, domain, durations, store, unknown, resources, schedule)
+    det, stochastic = resolve_metric(metric, deadline)
+    if prune and det is None:
+        raise sto.MetricError("--prune needs --metric steps, sequential or parallel (a deviation-aware metric "
+                              "has no lower bound that grows with the plan)", Loc("--prune", 1, 1))
+    ev = _run(problem, domain, durations, store, unknown, resources, schedule, world, estimate_unknown,
+              (det,) if prune else ())
+    choice = _score(ev, stochastic, samples, seed)
+    name = det if det is not None else stochastic.name
     if fmt == "json":
-        click.echo(json.dumps(evaluation_json(ev, metric), indent=2))
+        click.echo(json.dumps(evaluation_json(ev, name, choice), indent=2))
         return
-    chosen = ev.chosen(metric)
-    if chosen is None:
-        click.echo(f"No plan is eligible for {METRIC_NAMES[metric]} ({metric}): every plan uses an action "
-                   f"without a duration (--unknown skip).")
+    index = ev.choices[det] if choice is None else choice.index
+    label = f"{METRIC_NAMES[det]} ({det})" if det is not None else stochastic.name
+    if index is None:
+        click.echo(f"No plan is eligible for {label}: every plan uses an action without a duration "
+                   f"(--unknown skip).")
     else:
-        click.echo(f"{METRIC_NAMES[metric]} ({metric}) chooses plan #{chosen.index + 1} of {len(ev.plans)}:")
-        _print_plan(chosen, ev)
+        how = "" if choice is None else f" ({method_text(choice, index)})"
+        click.echo(f"{label} chooses plan #{index + 1} of {len(ev.plans)}{how}:")
+        _print_plan(ev.plans[index], ev)
     click.echo("")
-    _console().print(choices_table(ev))
+    console = _console(choice is not None or prune)
+    console.print(choices_table(ev, choice))
+    if choice is not None:
+        console.print(scores_table(choice, ev))
+    _print_notes(ev)
