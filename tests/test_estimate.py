@@ -153,3 +153,37 @@ def test_cli_estimates_the_drives_to_table_2(tmp_path):
     assert drives[0]["duration"] == pytest.approx(want, abs=1e-9)
     # without estimates the two drives are unknown and cost 0: nothing is flagged estimated
     assert plain["estimated"] == []
+
+
+@pytest.mark.skipif(not _planner_ready(), reason="the interpreter has not landed yet")
+def test_evaluate_and_plan_estimate_unknown_drives_and_flag_them(tmp_path):
+    from click.testing import CliRunner
+    from plev_cli.cli import main
+
+    lines = paths.DEFAULT_DURATIONS.read_text().splitlines()
+    csv = tmp_path / "no_table2.csv"
+    csv.write_text("\n".join(l for l in lines if "SOUTHTABLE2" not in l) + "\n")
+    base = ["--problem", "attend_table2", "--durations", str(csv), "--world", str(DATA / "tables_world.json")]
+    slow = ("!MOVE_BASE_PARAM", ("PREMANIPULATIONAREASOUTHTABLE2", "SLOW", "PREMANIPULATIONAREAEASTCOUNTER1"))
+    # the same estimate as the library gives (per-speed fit over the known drives of the table)
+    want = with_estimates(durations.load_csv(csv), [slow], load_geometry(DATA / "tables_world.json"))[0].get(*slow)
+    r = CliRunner().invoke(main, ["evaluate", *base, "--estimate-unknown", "--format", "json"])
+    assert r.exit_code == 0, r.output
+    doc = json.loads(r.stdout)
+    assert doc["estimated"] == [f"!MOVE_BASE_PARAM PREMANIPULATIONAREASOUTHTABLE2 {s} PREMANIPULATIONAREAEASTCOUNTER1"
+                                for s in ("FAST", "SLOW")]
+    chosen = doc["plans"][doc["best"]["parallel"]]
+    drive = chosen["actions"][-1]
+    # M3 still chooses plan A (blind, tuck, SLOW), as the thesis did for table 2 (§4)
+    assert [a["op"] for a in chosen["actions"]] == ["!MOVE_BASE_BLIND", "!TUCK_ARMS", "!MOVE_BASE_PARAM"]
+    assert drive["args"][1] == "SLOW" and drive["source"] == "estimated" and drive["known"] is True
+    assert drive["duration"] == pytest.approx(want.mean, abs=1e-12)
+    text = CliRunner().invoke(main, ["evaluate", *base, "--estimate-unknown"]).stdout
+    assert "Plan with 36.2 (36.2) cost and 3 steps (1 estimated duration):" in text.splitlines()
+    assert f"-{slow[0]} {' '.join(slow[1])}- {'%.12g' % want.mean} (estimated)" in text
+    assert "Estimated (never driven): " in text
+    # without the flag the drives are unknown and cost 0
+    plain = json.loads(CliRunner().invoke(main, ["plan", *base, "--format", "json"]).stdout)
+    assert plain["estimated"] == [] and not all(p["known"] for p in plain["plans"])
+    planned = json.loads(CliRunner().invoke(main, ["plan", *base, "--estimate-unknown", "--format", "json"]).stdout)
+    assert all(p["known"] for p in planned["plans"]) and planned["estimated"] == doc["estimated"]

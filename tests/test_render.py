@@ -156,3 +156,32 @@ def test_difference_note_names_the_earlier_steps():
     assert difference_note(p) == ("Earliest-start schedule: 19.0 s instead of 29.8 s (critical path: steps 1; "
                                   "starts earlier: step 3 at 1.0 s instead of 19.0 s)")
     assert difference_note(evaluate([PLAN_B]).plans[0]) is None
+
+
+def test_estimated_actions_are_flagged_in_the_listing_and_the_table():
+    from plev_cli.durations import Estimate
+    from plev_cli.render import choices_table
+    from rich.console import Console
+    from test_evaluate import table
+    # the left arm's move estimated at 2 s (a made-up figure; only the flagging is tested)
+    durations = table().overlay(type(table())({(LEFT_SIDE[0], LEFT_SIDE[1:]): Estimate(2.0, 0.5, 3, "estimated")}))
+    ev = evaluate([(BLIND, TUCK, LEFT_SIDE, SLOW4)], durations=durations)
+    lines = listing_lines(ev.plans[0])
+    # 11.6365 + 10.7535128205 + 2 + 26.9018636364 = 51.2918764569; nothing parallel (all hold the arms)
+    assert lines[0] == "Plan with 51.3 (51.3) cost and 4 steps (1 estimated duration):"
+    assert "  -!MOVE_ARM_TO_SIDE LEFTARM1- 2 (estimated)" in lines
+    console = Console(width=120, record=True)
+    console.print(choices_table(ev))
+    assert "est." in console.export_text()  # the known column: estimated, not measured
+
+
+def test_pruned_metrics_are_not_computed_rows():
+    from plev_cli.render import choices_table
+    from rich.console import Console
+    ev = evaluate([PLAN_A, PLAN_B, PLAN_C], Settings(prune=("parallel",)))
+    assert dict(ev.choices) == {"steps": None, "sequential": None, "parallel": 1}
+    console = Console(width=120, record=True)
+    console.print(choices_table(ev))
+    out = console.export_text()
+    assert out.count("not computed") == 2 and "none eligible" not in out
+    assert evaluation_json(ev)["best"] == {"steps": None, "sequential": None, "parallel": 1}

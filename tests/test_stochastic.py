@@ -172,3 +172,107 @@ def test_monte_carlo_through_the_cli_is_seeded_and_reports_its_error(tmp_path):
     assert scores[0] == scores[1] and scores[0]["value"] != scores[2]["value"]
     # two seeds agree within a few standard errors
     assert abs(scores[0]["value"] - scores[2]["value"]) < 6 * scores[0]["stderr"]
+
+
+# --------------------------------------------------------------------------- through plev evaluate and plev plan
+
+
+def evaluate_json(*args, command="evaluate"):
+    import json
+    from click.testing import CliRunner
+    from plev_cli.cli import main
+    r = CliRunner().invoke(main, [command, *WARM, *args, "--format", "json"])
+    assert r.exit_code == 0, r.output
+    return json.loads(r.stdout)
+
+
+def _ops(doc, index):
+    return [a["op"] for a in doc["plans"][index]["actions"]]
+
+
+CAREFUL = ["!CARRY_DISH_CAREFULLY", "!PLACE_DISH_GENTLY"]  # 45 ± 5
+RUSHED = ["!RUSH_DISH", "!PLACE_DISH_QUICKLY"]  # 40 ± 25
+
+
+@needs_planner
+@pytest.mark.parametrize("args, key", [(["--metric", "quantile:0.95"], "quantile:0.95"),
+                                       (["--deadline", "50"], "deadline:50"),
+                                       (["--metric", "deadline:50"], "deadline:50")])
+def test_evaluate_deviation_aware_metrics_pick_the_careful_plan(args, key):
+    doc = evaluate_json(*args)
+    assert doc["metric"] == key
+    assert _ops(doc, doc["best"][key]) == CAREFUL
+    # the three metrics' choices stay where they were: M2 and M3 take the rushed plan (40 s < 45 s)
+    assert {"steps", "sequential", "parallel"} <= set(doc["best"])
+    assert _ops(doc, doc["best"]["parallel"]) == RUSHED
+    scores = {s["plan"]: s for s in doc["stochastic"]["scores"]}
+    careful = doc["best"][key]
+    assert scores[careful]["method"] == "exact" and scores[careful]["samples"] == 0
+    if key.startswith("deadline"):
+        assert scores[careful]["value"] == pytest.approx(PHI(1), abs=1e-12)  # P(N(45, 5) ≤ 50)
+    else:
+        assert scores[careful]["value"] == pytest.approx(45 + Z95 * 5, abs=1e-9)  # 53.2 s
+    # saves against M1's choice: M1 (2 steps each, a tie) takes the earlier plan, the careful one
+    assert doc["savings"][key] == {"sequential": 0.0, "parallel": 0.0}
+
+
+@needs_planner
+def test_evaluate_mean_parallel_picks_the_rushed_plan():
+    doc = evaluate_json("--metric", "parallel")
+    assert doc["metric"] == "parallel" and _ops(doc, doc["best"]["parallel"]) == RUSHED
+    assert "stochastic" not in doc and set(doc["best"]) == {"steps", "sequential", "parallel"}
+
+
+@needs_planner
+def test_evaluate_text_lists_the_choice_with_its_method_and_the_metric_beside_m1_m3():
+    from click.testing import CliRunner
+    from plev_cli.cli import main
+    r = CliRunner().invoke(main, ["evaluate", *WARM, "--deadline", "50"])
+    assert r.exit_code == 0, r.output
+    lines = r.stdout.splitlines()
+    assert lines[0] == "deadline:50 chooses plan #1 of 2 (exact, closed form):"
+    assert lines[1] == "Plan with 45.0 (45.0) cost and 2 steps:"
+    assert "-!CARRY_DISH_CAREFULLY TABLE1- 35" in r.stdout
+    # the choices table: a deadline:50 column beside M1–M3 and a row for its own choice
+    rows = {line.split()[0] + " " + line.split()[1]: line.split() for line in lines
+            if line.strip().startswith(("M1 ", "M2 ", "M3 ", "deadline:50 "))}
+    assert rows["M3 parallel"][2:7] == ["#2", "2", "40.0", "40.0", "0.6554"]  # Φ(0.4)
+    assert rows["deadline:50 #1"][1:6] == ["#1", "2", "45.0", "45.0", "0.8413"]  # Φ(1)
+
+
+@needs_planner
+def test_evaluate_monte_carlo_is_seeded_and_printed(tmp_path):
+    import json
+    from click.testing import CliRunner
+    from plev_cli import paths
+    from plev_cli.cli import main
+    lines = paths.DEFAULT_DURATIONS.read_text().splitlines()
+    csv = tmp_path / "std1.csv"  # the thesis's means, 1 s std everywhere: plan B has no closed form
+    csv.write_text("\n".join([lines[0]] + [l.rsplit(",", 2)[0] + ",1,10" for l in lines[1:]]) + "\n")
+    args = ["evaluate", "--problem", "attend_table4", "--durations", str(csv), "--metric", "quantile:0.9",
+            "--samples", "20000", "--seed", "5"]
+    docs = [json.loads(CliRunner().invoke(main, args + ["--format", "json"]).stdout) for _ in range(2)]
+    assert docs[0] == docs[1]  # seeded
+    scores = {s["plan"]: s for s in docs[0]["stochastic"]["scores"]}
+    # B = ( BLIND ( [DOWN TUCK] FAST ) ): a normal plus a maximum → sampled; A is a plain sequence → exact
+    assert scores[1]["method"] == "monte-carlo" and scores[1]["samples"] == 20000 and scores[1]["stderr"] > 0
+    assert scores[0]["method"] == "exact"
+    text = CliRunner().invoke(main, args).stdout
+    chosen = docs[0]["best"]["quantile:0.9"]
+    s = scores[chosen]
+    how = "exact, closed form" if s["method"] == "exact" else \
+        f"Monte-Carlo, 20000 samples, std. error {s['stderr']:.4f} s"
+    assert text.splitlines()[0] == f"quantile:0.9 chooses plan #{chosen + 1} of 3 ({how}):"
+
+
+@needs_planner
+def test_plan_scores_every_plan_by_a_deviation_aware_metric():
+    doc = evaluate_json("--metric", "quantile:0.95", command="plan")
+    assert _ops(doc, doc["best"]["quantile:0.95"]) == CAREFUL and "metric" not in doc
+    assert len(doc["stochastic"]["scores"]) == 2
+    from click.testing import CliRunner
+    from plev_cli.cli import main
+    r = CliRunner().invoke(main, ["plan", *WARM, "--metric", "quantile:0.95"])
+    assert r.exit_code == 0 and "quantile:0.95" in r.stdout and "81.12" in r.stdout  # 40 + 1.645·25
+    bad = CliRunner().invoke(main, ["plan", *WARM, "--metric", "parallel"])
+    assert bad.exit_code == 2 and bad.stderr.startswith("--metric:1:1: ")
