@@ -22,6 +22,7 @@ test: install
 bench: install
 	$(BIN)/python bench/bench_planner.py
 	$(BIN)/python bench/bench_sim.py
+	$(BIN)/python bench/bench_bnb.py
 
 clean:
 	rm -rf $(VENV) build *.egg-info
