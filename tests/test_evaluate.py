@@ -207,3 +207,39 @@ def test_internal_operators_are_dropped_but_orderings_through_them_kept():
     assert p.graph.edges == {(0, 1)}  # blind → torso (through !!NOTE); tuck is free
     # ( ( [BLIND TUCK] TORSO ) ): max(11.6365, 10.7535128205) + 19.0144878049 = 30.6509878049
     assert p.parallel() == pytest.approx(30.6509878049)
+
+
+# --------------------------------------------------------------------------- the one pipeline (evaluate_problem)
+
+
+def _door_choices(ev):
+    return {m: ev.chosen(m).steps for m in ("steps", "sequential", "parallel")}
+
+
+def test_evaluate_problem_with_a_prepared_table_and_with_plans_found_earlier():
+    from plev_cli import paths
+    from plev_cli.durations import load_csv
+    from plev_cli.evaluate import Sources, evaluate_problem, plan_problem
+    fresh = evaluate_problem(Sources(problem="door"))
+    prepared = evaluate_problem(Sources(problem="door"), table=load_csv(paths.DEFAULT_DURATIONS))
+    planned = plan_problem(Sources(problem="door"))
+    again = evaluate_problem(Sources(problem="door"), table=load_csv(paths.DEFAULT_DURATIONS), planned=planned)
+    for ev in (prepared, again):
+        assert [p.steps for p in ev.plans] == [p.steps for p in fresh.plans]
+        assert [p.parallel() for p in ev.plans] == [p.parallel() for p in fresh.plans]
+        assert _door_choices(ev) == _door_choices(fresh)
+    assert again.decompositions == fresh.decompositions == 54 and len(planned.effects) == 27  # thesis §4
+    # the same plans costed with other durations (every FAST drive as slow as SLOW) give what planning
+    # afresh with those durations gives
+    t = load_csv(paths.DEFAULT_DURATIONS)
+    slow = {(op, args): est for (op, args), est in t.items()}
+    for (op, args), est in t.items():
+        if "FAST" in args:
+            twin = tuple("SLOW" if a == "FAST" else a for a in args)
+            slow[(op, args)] = t.get(op, twin)
+    changed = evaluate_problem(Sources(problem="door"), table=DurationTable(slow), planned=planned)
+    afresh = evaluate_problem(Sources(problem="door"), table=DurationTable(slow))
+    assert [p.parallel() for p in changed.plans] == [p.parallel() for p in afresh.plans]
+    assert _door_choices(changed) == _door_choices(afresh) != _door_choices(fresh)
+    with pytest.raises(ValueError):
+        evaluate_problem(Sources(problem="door"), Settings(prune=("parallel",)), planned=planned)

@@ -133,7 +133,7 @@ def evaluate_command(problem, domain, durations, store, unknown, fmt, resources,
       plev evaluate --problem door --metric parallel
       plev evaluate --problem serve_pepper_mill4 --unknown skip --format json
       plev evaluate --problem door --metric quantile:0.95
-      plev evaluate --problem tour_tables --metric parallel --prune
+      plev evaluate --problem tour_tables --estimate-unknown --metric parallel --prune
     """
     det, stochastic = resolve_metric(metric, deadline)
     if prune and det is None:
