@@ -460,19 +460,33 @@ def plan_problem(sources: Sources) -> Planned:
 
     loaded = load_problem(sources)
     stats = interpreter.SearchStats()
-    raw = tuple(_plans(loaded, stats))
+    found: dict = {}
+    raw = tuple(_plans(loaded, stats, effects=found))
     merger = _Merger()
-    effects = {steps: loaded.effects(steps) for steps in map(merger.add, raw) if steps is not None}
+    effects_of = _effects_from(found, loaded)
+    effects = {steps: effects_of(steps) for steps in map(merger.add, raw) if steps is not None}
     return Planned(loaded, raw, MappingProxyType(effects), _search(stats, ()))
 
 
-def _plans(loaded: Loaded, stats, extend=None, acc0=None) -> Iterator[tuple[tuple, ...]]:
-    """The planner's plans (step tuples) in its order, lazily: a bound may tighten between them."""
+def _plans(loaded: Loaded, stats, extend=None, acc0=None, effects: dict | None = None
+           ) -> Iterator[tuple[tuple, ...]]:
+    """The planner's plans (step tuples) in its order, lazily: a bound may tighten between them.
+    With ``effects`` (a dict), each plan's StepEffects, computed by the search as it applied the
+    steps, are left there under its steps for ``effects_of`` to take (no replay)."""
     from . import interpreter
 
     for plan in interpreter.find_plans(loaded.program, loaded.problem, which="all", stats=stats, extend=extend,
-                                       acc0=acc0):
+                                       acc0=acc0, effects=effects is not None):
+        if effects is not None:
+            effects.setdefault(plan.steps, plan.effects)
         yield plan.steps
+
+
+def _effects_from(found: dict, loaded: Loaded):
+    def effects_of(steps):
+        eff = found.pop(steps, None)
+        return eff if eff is not None else loaded.effects(steps)
+    return effects_of
 
 
 def _search(stats, prune: tuple[str, ...]) -> Search:
@@ -506,7 +520,8 @@ def evaluate_problem(sources: Sources, settings: Settings = Settings(), *, table
         incumbent = Incumbent(settings) if settings.prune else None
         extend = bound_extender(lookup, model, incumbent) if incumbent is not None else None
         acc0 = Partial(loads=(0.0,) * len(model.resources))
-        plans, effects_of = _plans(loaded, stats, extend, acc0), loaded.effects
+        found: dict = {}
+        plans, effects_of = _plans(loaded, stats, extend, acc0, found), _effects_from(found, loaded)
     results, decompositions = _evaluate_stream(plans, effects_of, lookup, model, incumbent)
     if planned is None:
         search = _search(stats, settings.prune)

@@ -191,6 +191,7 @@ class Plan:
     costs: tuple
     total_cost: object
     tree: tuple = ()      # decomposition events, see plan_tree()
+    effects: tuple = ()   # StepEffects per step (with ``effects=True``), as step_effects() reports them
 
 
 @dataclass(slots=True)
@@ -216,16 +217,18 @@ class SearchStats:
     stopped: str = ""     # "", "plan-limit", "time-limit"
 
 
-def _unlink(plan) -> tuple[list, list]:
-    steps, costs = [], []
+def _unlink(plan) -> tuple[list, list, list]:
+    steps, costs, effects = [], [], []
     while plan is not None:
-        step, cost, plan = plan
+        step, cost, plan, eff = plan
         if step[0] != INOP:
             steps.append(step)
             costs.append(cost)
+            effects.append(eff)
     steps.reverse()
     costs.reverse()
-    return steps, costs
+    effects.reverse()
+    return steps, costs, effects
 
 
 def _events(ev) -> tuple:
@@ -241,8 +244,9 @@ class Planner:
     """One planning run: a program, a problem's state, and the choice-point stack."""
 
     def __init__(self, program: Program, problem: Problem, record_tree: bool = False, encoding: str = "indexed",
-                 extend=None, acc0=None):
+                 extend=None, acc0=None, record_effects: bool = False):
         self.extend = extend
+        self.record_effects = record_effects
         self.program = program
         self.problem = problem
         self.state = STATE_ENCODINGS[encoding](_facts(problem))
@@ -302,11 +306,12 @@ class Planner:
             undo(0)
 
     def _plan(self, node: Node) -> Plan:
-        steps, costs = _unlink(node.plan)
+        steps, costs, effects = _unlink(node.plan)
         total = 0
         for c in costs:
             total = total + c
-        return Plan(tuple(steps), tuple(costs), total, _events(node.events) if self.record_tree else ())
+        return Plan(tuple(steps), tuple(costs), total, _events(node.events) if self.record_tree else (),
+                    tuple(effects) if self.record_effects else ())
 
     # -- expansions ----------------------------------------------------------------------
     def expand(self, node: Node):
@@ -332,10 +337,13 @@ class Planner:
         op = self.program.operators.get(task[2])
         if op is None:
             self._missing(task[2], "operator" if task[2].startswith("!") else "method or operator")
-        r = self.apply_operator(op, task, node.prots)
+        envs = [] if self.record_effects else None
+        mark = len(self.trail)
+        r = self.apply_operator(op, task, node.prots, keep_env=envs)
         if r is None:
             return
         step, cost, prots = r
+        eff = _effects_of(op, step, envs[0], self.trail, mark) if envs else None
         acc = node.acc
         if self.extend is not None:
             acc = self.extend(acc, step)
@@ -345,7 +353,7 @@ class Planner:
         top1 = _remove_first(node.top, task) + find_next(task, node.net)[0]
         net1, _ = delete_main(node.net, task)
         events = (("P", task, step), node.events) if self.record_tree else None
-        yield Node(net1, top1, (step, cost, node.plan), node.cost + cost, node.depth + 1, prots, events, acc)
+        yield Node(net1, top1, (step, cost, node.plan, eff), node.cost + cost, node.depth + 1, prots, events, acc)
 
     def expand_method(self, node: Node, task):
         methods = self.program.methods.get(task[2])
@@ -543,19 +551,23 @@ def _facts(problem: Problem) -> list:
 
 def find_plans(program_or_domain, problem: Problem, which: str = "all", plan_limit=None,
                depth_limit=None, time_limit=None, tree: bool = False, stats: SearchStats | None = None,
-               encoding: str = "indexed", extend=None, acc0=None):
+               encoding: str = "indexed", extend=None, acc0=None, effects: bool = False):
     """Generator of plans in SHOP3's order.  ``which="first"`` stops after the first plan.
     ``encoding`` picks the state representation ("indexed" or "plain"); plans are the same.
 
     Branch and bound: ``extend(acc, step)`` is called for every step as it is added to a partial
     plan, with the parent's accumulator (``acc0`` at the root); it returns the child's
     accumulator, or None to prune the partial plan and everything below it.  Plans are yielded
-    as usual, so a caller can tighten its bound between plans."""
+    as usual, so a caller can tighten its bound between plans.
+
+    ``effects=True`` attaches each step's StepEffects to the plan as the search applies it (what
+    ``step_effects`` would report by replaying), so plans sharing a prefix share its work."""
     from .compiler import compile_domain
     program = program_or_domain if isinstance(program_or_domain, Program) else compile_domain(program_or_domain)
     if sys.getrecursionlimit() < PROOF_RECURSION_LIMIT:
         sys.setrecursionlimit(PROOF_RECURSION_LIMIT)
-    planner = Planner(program, problem, record_tree=tree, encoding=encoding, extend=extend, acc0=acc0)
+    planner = Planner(program, problem, record_tree=tree, encoding=encoding, extend=extend, acc0=acc0,
+                      record_effects=effects)
     limit = 1 if which == "first" else plan_limit
     gen = planner.plans(depth_limit=depth_limit or DEFAULT_DEPTH_LIMIT, time_limit=time_limit, plan_limit=limit)
     try:
@@ -602,15 +614,20 @@ def step_effects(program_or_domain, problem: Problem, steps) -> list[StepEffects
             raise PlanningError(f"step {n + 1} ({lisp.fmt(step)}) is not applicable when the plan is replayed",
                                 problem.loc)
         prots = r[2]
-        changes = [e for e in state.trail[before:] if type(e) is tuple]
-        reads: set = set()
-        absent: set = set()
-        if op.pre is not None:
-            _collect_reads(op.pre.goals, envs[0], reads, absent, False)
-        out.append(StepEffects(r[0], frozenset(reads), frozenset(absent),
-                               frozenset(a for sign, a in changes if sign == "+"),
-                               frozenset(a for sign, a in changes if sign == "-")))
+        out.append(_effects_of(op, r[0], envs[0], state.trail, before))
     return out
+
+
+def _effects_of(op, step, env, trail, mark) -> StepEffects:
+    """A step's effects: its precondition's atoms under the bindings, the trail's changes since mark."""
+    changes = [e for e in trail[mark:] if type(e) is tuple]
+    reads: set = set()
+    absent: set = set()
+    if op.pre is not None:
+        _collect_reads(op.pre.goals, env, reads, absent, False)
+    return StepEffects(step, frozenset(reads), frozenset(absent),
+                       frozenset(a for sign, a in changes if sign == "+"),
+                       frozenset(a for sign, a in changes if sign == "-"))
 
 
 def _pattern(x):

@@ -243,8 +243,9 @@ class _Builder:
     bookkeeping: frozenset[str]
     reasons: dict = field(default_factory=dict)
     last_writer: dict = field(default_factory=dict)
+    writers_by_pred: dict = field(default_factory=dict)   # predicate → {atom: last writer}
     readers: dict = field(default_factory=dict)
-    pattern_readers: list = field(default_factory=list)
+    pattern_readers: dict = field(default_factory=dict)   # predicate → [(pattern, reader)]
     last_user: dict = field(default_factory=dict)
 
     def edge(self, i: int, j: int, why: str) -> None:
@@ -265,7 +266,7 @@ class _Builder:
         written = set(writes)
         for atom in reads + absent:
             if _has_var(atom):
-                self.pattern_readers.append((atom, j))
+                self.pattern_readers.setdefault(atom[0], []).append((atom, j))
             elif atom not in written:
                 self.readers.setdefault(atom, []).append(j)
         for r in sorted(holds):
@@ -275,7 +276,11 @@ class _Builder:
 
     def _read(self, j: int, atom) -> None:
         if _has_var(atom):
-            for written, i in self.last_writer.items():
+            if _is_var(atom[0]):
+                candidates = self.last_writer
+            else:
+                candidates = self.writers_by_pred.get(atom[0], {})
+            for written, i in candidates.items():
                 if _matches(atom, written):
                     self.edge(i, j, f"causal (not {_atom(atom)})")
         elif atom in self.last_writer:
@@ -286,10 +291,16 @@ class _Builder:
             self.edge(self.last_writer[atom], j, f"write-write {_atom(atom)}")
         for r in self.readers.pop(atom, []):
             self.edge(r, j, f"threat {_atom(atom)}")
-        for pattern, r in self.pattern_readers:
-            if _matches(pattern, atom):
-                self.edge(r, j, f"threat (not {_atom(pattern)})")
+        for key in (atom[0], *(k for k in self.pattern_readers if _is_var(k))):
+            for pattern, r in self.pattern_readers.get(key, ()):
+                if _matches(pattern, atom):
+                    self.edge(r, j, f"threat (not {_atom(pattern)})")
         self.last_writer[atom] = j
+        self.writers_by_pred.setdefault(atom[0], {})[atom] = j
+
+
+def _is_var(x) -> bool:
+    return isinstance(x, str) and x.startswith("?")
 
 
 def _has_var(atom) -> bool:
