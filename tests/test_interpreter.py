@@ -185,3 +185,14 @@ def test_branch_and_bound_hook_prunes_partial_plans():
         return n if n <= 1 else None
     plans = [p.steps for p in find_plans(prog, s.problems[0], extend=extend, acc0=0)]
     assert plans == [(("!GO", "A"), ("!GO", "A")), (("!GO", "A"), ("!GO", "B")), (("!GO", "B"), ("!GO", "A"))]
+
+
+def test_effects_recorded_by_the_search_equal_a_replay():
+    from plev_cli.paths import DEFAULT_DOMAIN, PROBLEMS
+    from plev_cli.planner import load
+    domain, problem = load(DEFAULT_DOMAIN, PROBLEMS / "door.lisp")
+    prog = compile_domain(domain)
+    plans = list(find_plans(prog, problem, effects=True))
+    assert len(plans) == 54   # thesis-results §4: 27 distinct door plans, each found twice
+    for plan in plans:
+        assert list(plan.effects) == step_effects(prog, problem, plan.steps)
