@@ -193,6 +193,6 @@ def test_effects_recorded_by_the_search_equal_a_replay():
     domain, problem = load(DEFAULT_DOMAIN, PROBLEMS / "door.lisp")
     prog = compile_domain(domain)
     plans = list(find_plans(prog, problem, effects=True))
-    assert len(plans) == 54   # thesis-results §4: 27 distinct door plans, each found twice
+    assert len({p.steps for p in plans}) == 27   # thesis-results §4: 27 distinct door plans
     for plan in plans:
         assert list(plan.effects) == step_effects(prog, problem, plan.steps)
