@@ -577,29 +577,26 @@ def _solve_imply(P, g, goals, i, env, k, just1):
     return _solve_and(P, g, goals, i, env, k, just1)
 
 
-def _solve_forall(P, g, goals, i, env, k, just1):
+def _each_holds(P, g, env):
+    """For each answer of a quantifier's bounds (lazily): do its conditions hold?"""
     bounds, conds = g.sub
-    undo = P.state.undo
     for a in P.sub(bounds, env, g.qv, False):
         mark = len(P.trail)
         P.bind_answer(g.qv, env, a)
         ok = P.holds(conds, env)
-        undo(mark)
-        if not ok:
-            return []
-    return P.seek(goals, i + 1, env, k, just1)
+        P.state.undo(mark)
+        yield ok
+
+
+def _solve_forall(P, g, goals, i, env, k, just1):
+    if all(_each_holds(P, g, env)):
+        return P.seek(goals, i + 1, env, k, just1)
+    return []
 
 
 def _solve_exists(P, g, goals, i, env, k, just1):
-    bounds, conds = g.sub
-    undo = P.state.undo
-    for a in P.sub(bounds, env, g.qv, False):
-        mark = len(P.trail)
-        P.bind_answer(g.qv, env, a)
-        ok = P.holds(conds, env)
-        undo(mark)
-        if ok:
-            return P.seek(goals, i + 1, env, k, just1)
+    if any(_each_holds(P, g, env)):
+        return P.seek(goals, i + 1, env, k, just1)
     return []
 
 
