@@ -22,7 +22,8 @@ durations_option = click.option(
 )
 store_option = click.option(
     "--store", "store", default=None, type=click.Path(dir_okay=False), metavar="PATH",
-    help="TXX experience store (SQLite). When given, its durations are used instead of --durations.",
+    help="TXX experience store (SQLite). Its durations win; an explicit --durations fills the actions "
+    "the store has not seen (docs/txx.md).",
 )
 unknown_option = click.option(
     "--unknown", "unknown", type=click.Choice(["zero", "skip"]), default="zero", show_default=True,
