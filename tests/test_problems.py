@@ -4,6 +4,7 @@ restaurant; a hand edit of one file (or of the description without regenerating)
 from __future__ import annotations
 
 import importlib.util
+import sys
 
 from plev_cli.paths import PROBLEMS, available_problems
 
@@ -11,6 +12,7 @@ from plev_cli.paths import PROBLEMS, available_problems
 def _generator():
     spec = importlib.util.spec_from_file_location("generate_problems", PROBLEMS / "generate.py")
     module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module   # dataclasses look their module up there
     spec.loader.exec_module(module)
     return module
 
