@@ -576,6 +576,8 @@ def find_plans(program_or_domain, problem: Problem, which: str = "all", plan_lim
         raise PlanningError(f"a proof recursed deeper than {PROOF_RECURSION_LIMIT} calls (an axiom that never "
                             f"ends?)", problem.loc) from None
     finally:
+        if which == "first" and planner.stats.stopped == "plan-limit":
+            planner.stats.stopped = ""   # one plan was asked for: not a limit the user set
         if stats is not None:
             for f in SearchStats.__slots__:
                 setattr(stats, f, getattr(planner.stats, f))

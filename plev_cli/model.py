@@ -98,14 +98,12 @@ class SourceFile:
     path: str
     domains: list = field(default_factory=list)
     problems: list = field(default_factory=list)
+    problem_sets: dict = field(default_factory=dict)   # def-problem-set name → problem names
     notes: list = field(default_factory=list)
 
 
 # ---------------------------------------------------------------------------------------
 # finding the forms
-
-_IGNORED_NOTE = ("IN-PACKAGE", "DEFPACKAGE", "EVAL-WHEN", "DEFUN", "DEFVAR", "DEFPARAMETER", "SETF", "LET")
-
 
 def load_source(path: str | Path) -> SourceFile:
     """Read a file and collect every domain and problem in it, in file order."""
@@ -127,14 +125,26 @@ def _walk(form, loc: Loc, src: SourceFile, top: bool = False) -> None:
     elif head == "MAKE-PROBLEM":
         src.problems.append(parse_make_problem(form))
     elif head == "DEF-PROBLEM-SET":
-        return
-    elif head == QUOTE:
-        return
-    else:
-        if top and isinstance(head, str):
-            src.notes.append(f"{loc}: ignored top-level form ({head} ...)")
+        name, members = parse_problem_set(form)
+        src.problem_sets[name] = members
+    elif head != QUOTE:
+        before = len(src.domains) + len(src.problems) + len(src.problem_sets)
         for j, sub in enumerate(form):
             _walk(sub, form.item_loc(j), src)
+        found = len(src.domains) + len(src.problems) + len(src.problem_sets) > before
+        if top and not found and isinstance(head, str):
+            src.notes.append(f"{loc}: note: ignored top-level form ({head.lower()} ...)")
+
+
+def parse_problem_set(form: SList) -> tuple[str, tuple[str, ...]]:
+    """``(def-problem-set name (problem ...))``: a named list of problems."""
+    if len(form) != 3 or not isinstance(_unquote(form[1]), str) or not isinstance(_unquote(form[2]), SList):
+        raise DomainError("def-problem-set expects (def-problem-set name (problem ...))", form.loc)
+    members = _unquote(form[2])
+    for j, m in enumerate(members):
+        if not isinstance(m, str):
+            raise DomainError("a problem set lists problem names", members.item_loc(j))
+    return _unquote(form[1]), tuple(members)
 
 
 # ---------------------------------------------------------------------------------------

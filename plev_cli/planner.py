@@ -38,6 +38,19 @@ def select_problem(src: SourceFile, path, name: str | None, domain: Domain | Non
     raise DomainError(f"no problem named {name.upper()} in this file (it has: {names})", Loc(str(path), 1, 1))
 
 
+def load_many(domain_path, problem_path, name: str | None = None):
+    """Like load, but ``name`` may also name a ``def-problem-set``: (domain, problems, set name or
+    None, notes about ignored forms)."""
+    domain, dsrc = load_domain(domain_path)
+    same = Path(problem_path).resolve() == Path(domain_path).resolve()
+    psrc = dsrc if same else load_source(problem_path)
+    notes = list(dsrc.notes) + ([] if same else list(psrc.notes))
+    if name is not None and name.upper() in psrc.problem_sets:
+        members = psrc.problem_sets[name.upper()]
+        return domain, [select_problem(psrc, problem_path, m) for m in members], name.upper(), notes
+    return domain, [select_problem(psrc, problem_path, name, domain)], None, notes
+
+
 def load(domain_path, problem_path, problem_name: str | None = None) -> tuple[Domain, Problem]:
     """Read a domain file and a problem file (they may be the same file)."""
     domain, dsrc = load_domain(domain_path)

@@ -70,3 +70,16 @@ def test_recursion_forever_ends_at_depth_limit(tmp_path):
     f.write_text("(defdomain r ((:method (loop) () ((loop)))))\n(defproblem p r () ((loop)))")
     r = run("find-plans", str(f), str(f), "--depth-limit", "300")
     assert r.exit_code == 2 and "depth limit of 300" in r.output
+
+
+def test_problem_set_runs_each_member_and_ignored_forms_get_a_note(tmp_path):
+    f = tmp_path / "set.lisp"
+    f.write_text("(in-package :shop-user)\n(defdomain s ((:operator (!a ?x) () () ())))\n"
+                 "(defproblem p1 s () ((!a 1)))\n(defproblem p2 s () ((!a 2)))\n(def-problem-set both (p1 p2))\n")
+    r = CliRunner().invoke(main, ["find-plans", str(f), str(f), "--problem", "both",
+                                 "--format", "json"])
+    assert r.exit_code == 0, r.output
+    d = json.loads(r.stdout)
+    assert d["problem_set"] == "BOTH"
+    assert [x["plans"][0]["steps"] for x in d["results"]] == [[["!A", 1]], [["!A", 2]]]
+    assert "ignored top-level form (in-package ...)" in r.stderr

@@ -12,7 +12,7 @@ from .. import lisp
 from ..compiler import compile_domain
 from ..errors import LimitReached, Loc
 from ..interpreter import DEFAULT_DEPTH_LIMIT, SearchStats, cost_json, find_plans as search, plan_tree, step_json
-from ..planner import load
+from ..planner import load_many
 from ..options import format_option
 
 
@@ -28,7 +28,8 @@ def _fmt_cost(c) -> str:
 @click.argument("domain_file", type=click.Path(dir_okay=False))
 @click.argument("problem_file", type=click.Path(dir_okay=False))
 @click.option("--problem", "problem_name", default=None, metavar="NAME",
-              help="Which problem of PROBLEM_FILE (needed when the file defines several).")
+              help="Which problem of PROBLEM_FILE (needed when the file defines several), or the name of a "
+                   "def-problem-set to run each of its problems.")
 @click.option("--which", type=click.Choice(["first", "all"]), default="first", show_default=True,
               help="The first plan, or every plan in SHOP3's order.")
 @format_option
@@ -46,26 +47,37 @@ def find_plans(domain_file, problem_file, problem_name, which, fmt, tree, plan_l
       plev find-plans shop2_domains/basic.lisp shop2_domains/basic.lisp --which all
       plev find-plans shop2_domains/race_restaurant.lisp problems/door.lisp --which all --format json
     """
-    domain, problem = load(domain_file, problem_file, problem_name)
+    domain, problems, set_name, notes = load_many(domain_file, problem_file, problem_name)
+    for note in notes:
+        click.echo(note, err=True)
     program = compile_domain(domain)
-    stats = SearchStats()
-    start = time.perf_counter()
-    plans = list(search(program, problem, which=which, plan_limit=plan_limit, depth_limit=depth_limit,
-                        time_limit=time_limit, tree=tree, stats=stats))
-    elapsed = time.perf_counter() - start
+    results = []
+    for problem in problems:
+        stats = SearchStats()
+        start = time.perf_counter()
+        plans = list(search(program, problem, which=which, plan_limit=plan_limit, depth_limit=depth_limit,
+                            time_limit=time_limit, tree=tree, stats=stats))
+        elapsed = time.perf_counter() - start
+        if fmt == "json":
+            results.append(_result_json(domain, problem, plans, which, elapsed, stats, tree))
+        else:
+            _print_text(domain.name, problem.name, plans, elapsed, which)
+        _report_limits(stats, depth_limit, time_limit, plan_limit, problem_file, problem, plans)
     if fmt == "json":
-        out = {
-            "domain": domain.name, "problem": problem.name,
-            "plans": [_plan_json(p, tree) for p in plans],
-            "plan_count": len(plans),
-            "timing_s": {which: round(elapsed, 6)},
-        }
-        if stats.stopped or stats.depth_cutoffs:
-            out["stopped"] = stats.stopped or "depth-limit"
+        out = results[0] if set_name is None else {"problem_set": set_name, "results": results}
         click.echo(json.dumps(out))
-    else:
-        _print_text(domain.name, problem.name, plans, elapsed, which)
-    _report_limits(stats, depth_limit, time_limit, plan_limit, problem_file, problem, plans)
+
+
+def _result_json(domain, problem, plans, which, elapsed, stats, tree) -> dict:
+    out = {
+        "domain": domain.name, "problem": problem.name,
+        "plans": [_plan_json(p, tree) for p in plans],
+        "plan_count": len(plans),
+        "timing_s": {which: round(elapsed, 6)},
+    }
+    if stats.stopped or stats.depth_cutoffs:
+        out["stopped"] = stats.stopped or "depth-limit"
+    return out
 
 
 def _plan_json(p, tree: bool) -> dict:
