@@ -39,7 +39,7 @@ def test_tree_names_task_method_and_branch():
 def test_text_output_lists_plans():
     r = run("find-plans", BASIC, BASIC)
     assert r.exit_code == 0
-    assert "Plan 1, cost" in r.output
+    assert "Totals: Plans" in r.output and "(!MOVE HALLWAY KITCHEN) 1.0" in r.output
 
 
 @pytest.mark.parametrize("content, message", [

@@ -61,7 +61,7 @@ def find_plans(domain_file, problem_file, problem_name, which, fmt, tree, plan_l
         if fmt == "json":
             results.append(_result_json(domain, problem, plans, which, elapsed, stats, tree))
         else:
-            _print_text(domain.name, problem.name, plans, elapsed, which)
+            _print_text(domain.name, problem.name, plans, elapsed, which, stats)
         _report_limits(stats, depth_limit, time_limit, plan_limit, problem_file, problem, plans)
     if fmt == "json":
         out = results[0] if set_name is None else {"problem_set": set_name, "results": results}
@@ -88,11 +88,16 @@ def _plan_json(p, tree: bool) -> dict:
     return d
 
 
-def _print_text(domain, problem, plans, elapsed, which) -> None:
-    click.echo(f"Problem {problem} in domain {domain}: {len(plans)} plan(s) ({which}), "
-               f"{elapsed:.3f} s planning")
-    for n, p in enumerate(plans, 1):
-        click.echo(f"Plan {n}, cost {_fmt_cost(p.total_cost)}, {len(p.steps)} step(s):")
+def _print_text(domain, problem, plans, elapsed, which, stats) -> None:
+    """SHOP3's report: a totals line, then the plans, each as (step cost step cost ...)."""
+    costs = [p.total_cost for p in plans]
+    lo = _fmt_cost(min(costs)) if costs else "-"
+    hi = _fmt_cost(max(costs)) if costs else "-"
+    click.echo(f"Problem {problem} in domain {domain} with :WHICH = :{which.upper()}")
+    click.echo("Totals: Plans Mincost Maxcost Expansions  Real time")
+    click.echo(f"        {len(plans):5d} {lo:>7} {hi:>7} {stats.expansions:10d} {elapsed:10.3f}")
+    click.echo("Plans:" if plans else "No plan.")
+    for p in plans:
         body = " ".join(f"{_fmt_step(s)} {_fmt_cost(c)}" for s, c in zip(p.steps, p.costs))
         click.echo(f"({body})" if p.steps else "NIL")
 
