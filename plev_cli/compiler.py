@@ -258,7 +258,25 @@ def _collect(kind):
     return comp
 
 
+def _enforce(x, ctx, loc):
+    """``(enforce condition message args…)``: like the condition, but an error when it fails."""
+    if len(x) < 2:
+        raise DomainError("enforce needs a condition", loc)
+    cond = x[1]
+    message = " ".join(lisp.fmt(value(a)) if not isinstance(a, LispString) else str(a) for a in x[2:])
+    return Goal("ENFORCE", loc, sub=(goal_list(SList([cond], loc), ctx, x.item_loc(1)),), qv=_qv(cond, ctx),
+                extra=message or f"enforce failed: {lisp.fmt(value(cond))}")
+
+
+def _external(x, ctx, loc):
+    """``(:external condition…)``: SHOP3 asks an external source first; plev has none, so the
+    condition is proved against the state, as SHOP3 does when the source gives no answer."""
+    args = SList(x[1:], loc, x.locs[1:])
+    return Goal("AND", loc, sub=(goal_list(args, ctx, loc),), qv=_qv(args, ctx))
+
+
 GOAL_COMPILERS = {
+    "ENFORCE": _enforce, ":EXTERNAL": _external,
     "AND": _and, "OR": _or, "NOT": _not, "IMPLY": _imply,
     "FORALL": _quantifier("FORALL"), "EXISTS": _quantifier("EXISTS"),
     "EVAL": _eval, "CALL": _call, "ASSIGN": _assign("ASSIGN"), "ASSIGN*": _assign("ASSIGN*"),

@@ -559,6 +559,14 @@ def _solve_and(P, g, goals, i, env, k, just1):
     return P._incorporate(((qv, a) for a in P.sub(g.sub[0], env, qv, False)), goals, i, env, k, just1)
 
 
+def _solve_enforce(P, g, goals, i, env, k, just1):
+    qv = g.qv
+    answers = P.sub(g.sub[0], env, qv, False)
+    if not answers:   # enforce: a condition that fails is an error, with the domain's message
+        raise PlanningError(str(g.extra), g.loc)
+    return P._incorporate(((qv, a) for a in answers), goals, i, env, k, just1)
+
+
 def _solve_or(P, g, goals, i, env, k, just1):
     pairs = ((qv, a) for sub, qv in zip(g.sub, g.qv) for a in P.sub(sub, env, qv, False))
     return P._incorporate(pairs, goals, i, env, k, just1)
@@ -694,7 +702,7 @@ def _solve_meta(P, g, goals, i, env, k, just1):
 
 SOLVERS = {
     "META": _solve_meta,
-    "ATOM": _solve_atom, "AND": _solve_and, "OR": _solve_or, "NOT": _solve_not, "IMPLY": _solve_imply,
+    "ATOM": _solve_atom, "AND": _solve_and, "ENFORCE": _solve_enforce, "OR": _solve_or, "NOT": _solve_not, "IMPLY": _solve_imply,
     "FORALL": _solve_forall, "EXISTS": _solve_exists, "EVAL": _solve_eval, "ASSIGN": _solve_assign,
     "ASSIGN*": _solve_assign_star, "SETOF": _solve_collect, "BAGOF": _solve_collect, "CUT": _solve_cut,
 }

@@ -196,3 +196,14 @@ def test_effects_recorded_by_the_search_equal_a_replay():
     assert len({p.steps for p in plans}) == 27   # thesis-results §4: 27 distinct door plans
     for plan in plans:
         assert list(plan.effects) == step_effects(prog, problem, plan.steps)
+
+
+def test_enforce_fails_loudly_and_external_falls_back_to_the_state():
+    text = """(defdomain en ((:operator (!a ?x) () () ())
+      (:method (m ?x) ((enforce (ok ?x) "not ok") (:external (ok ?x))) ((!a ?x)))))
+    (defproblem good en ((ok 1)) ((m 1)))
+    (defproblem bad en ((ok 1)) ((m 2)))"""
+    assert plans_of(text, "GOOD") == [(("!A", 1),)]
+    with pytest.raises(PlanningError) as e:
+        plans_of(text, "BAD")
+    assert "not ok" in str(e.value)
