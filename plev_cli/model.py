@@ -28,10 +28,6 @@ def is_nil(x) -> bool:
     return x == NIL or (isinstance(x, list) and len(x) == 0 and getattr(x, "tail", None) is None)
 
 
-def loc_of(form, default: Loc | None = None) -> Loc | None:
-    return getattr(form, "loc", None) or default
-
-
 @dataclass(frozen=True, slots=True)
 class Operator:
     name: str
