@@ -112,15 +112,7 @@ def test_held_out_against_later_measurements(tmp_path):
 # --------------------------------------------------------------------------- through the CLI
 
 
-def _planner_ready() -> bool:
-    try:
-        from plev_cli import interpreter, planner  # noqa: F401
-    except ImportError:
-        return False
-    return hasattr(interpreter, "step_effects") and hasattr(interpreter, "find_plans")
 
-
-@pytest.mark.skipif(not _planner_ready(), reason="the interpreter has not landed yet")
 def test_cli_estimates_the_drives_to_table_2(tmp_path):
     import math
     import statistics
@@ -155,7 +147,6 @@ def test_cli_estimates_the_drives_to_table_2(tmp_path):
     assert plain["estimated"] == []
 
 
-@pytest.mark.skipif(not _planner_ready(), reason="the interpreter has not landed yet")
 def test_evaluate_and_plan_estimate_unknown_drives_and_flag_them(tmp_path):
     from click.testing import CliRunner
     from plev_cli.cli import main

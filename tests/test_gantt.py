@@ -113,18 +113,7 @@ def test_unknown_format_is_a_user_error(tmp_path):
 
 # --------------------------------------------------------------------------- the commands
 
-def _planner_ready() -> bool:
-    try:
-        from plev_cli import interpreter, planner  # noqa: F401
-    except ImportError:
-        return False
-    return hasattr(interpreter, "step_effects") and hasattr(interpreter, "find_plans")
 
-
-needs_planner = pytest.mark.skipif(not _planner_ready(), reason="the interpreter has not landed yet")
-
-
-@needs_planner
 def test_gantt_command_in_the_terminal():
     r = CliRunner().invoke(main, ["gantt", "--problem", "attend_table4"])
     assert r.exit_code == 0, r.output
@@ -133,7 +122,6 @@ def test_gantt_command_in_the_terminal():
     assert re.search(r"^torso\s+\[1 MOVE_BASE", r.output, re.M)
 
 
-@needs_planner
 def test_gantt_command_writes_png_and_svg(tmp_path):
     for name in ("door.png", "door.svg"):
         out = tmp_path / name
@@ -144,7 +132,6 @@ def test_gantt_command_writes_png_and_svg(tmp_path):
     assert png_size(tmp_path / "door.png") == (1000, round((2 * 1.3 + lanes * 0.55) * 100))
 
 
-@needs_planner
 def test_gantt_command_errors_are_one_line(tmp_path):
     r = CliRunner().invoke(main, ["gantt", "--problem", "attend_table4", "--plans", "0"])
     assert r.exit_code == 2 and r.output.strip().startswith("--plans:1:1: ")
@@ -152,7 +139,6 @@ def test_gantt_command_errors_are_one_line(tmp_path):
     assert r.exit_code == 2 and "use .png or .svg" in r.output and not (tmp_path / "x.gif").exists()
 
 
-@needs_planner
 def test_sensitivity_plot_png_and_svg(tmp_path):
     vary = "!MOVE_BASE_PARAM * SLOW - !MOVE_BASE_PARAM * FAST"
     for name in ("attend.png", "attend.svg"):
@@ -164,7 +150,6 @@ def test_sensitivity_plot_png_and_svg(tmp_path):
     assert svg_size(tmp_path / "attend.svg") == ("576", "360")
 
 
-@needs_planner
 def test_gantt_command_with_a_log_and_flags(tmp_path):
     import json
     log = tmp_path / "run.csv"
@@ -182,7 +167,6 @@ def test_gantt_command_with_a_log_and_flags(tmp_path):
     assert bad.exit_code == 2 and "no such file" in bad.output
 
 
-@needs_planner
 def test_gantt_flags_unknown_actions(tmp_path):
     import json
     lines = paths.DEFAULT_DURATIONS.read_text().splitlines()

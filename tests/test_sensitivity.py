@@ -226,17 +226,6 @@ def test_the_thesis_door_model_by_two_points():
 
 
 # --------------------------------------------------------------------------- chapter 7 through the CLI
-
-
-def _planner_ready() -> bool:
-    try:
-        from plev_cli import interpreter, planner  # noqa: F401
-    except ImportError:
-        return False
-    return hasattr(interpreter, "step_effects") and hasattr(interpreter, "find_plans")
-
-
-needs_planner = pytest.mark.skipif(not _planner_ready(), reason="the interpreter has not landed yet")
 DIFF = "!MOVE_BASE_PARAM * SLOW - !MOVE_BASE_PARAM * FAST"
 
 
@@ -253,7 +242,6 @@ def plan_ops(doc, index):
     return doc["plans"][str(index)]
 
 
-@needs_planner
 @pytest.mark.parametrize("t", [1, 2, 3, 4])
 def test_cli_attend_table(t):
     doc = run_json("--problem", f"attend_table{t}", "--vary", DIFF)
@@ -266,7 +254,6 @@ def test_cli_attend_table(t):
     assert len(plan_ops(doc, first["plan"])) == 3 and len(plan_ops(doc, last["plan"])) == 4
 
 
-@needs_planner
 def test_cli_pepper_mill():
     # --unknown skip: the left-arm plans have no durations (thesis-results §7)
     doc = run_json("--problem", "pepper_mill4", "--vary", DIFF, "--unknown", "skip")
@@ -283,7 +270,6 @@ B_S = (F(44.06175) - F(26.0026)) / (F(9.5) - F(4.6))
 A_S = F(26.0026) - F(4.6) * B_S
 
 
-@needs_planner
 def test_cli_door_wide_door_moves():
     # Only door 2 (wide) moves: d2 = x; door 1 stays at 4.6 m with its measured drives.
     # S = blind + tuck + (a_s + b_s·x) + 10.1771052632 + 26.3236842105, A_seq = 74.5162881254 (narrow, FAST)
@@ -301,7 +287,6 @@ def test_cli_door_wide_door_moves():
     assert doc["current"] == [9.5]
 
 
-@needs_planner
 def test_cli_door_both_doors_at_the_same_distance():
     # Both doors at x (both counter 2 → door drives x metres long).  S − A_par = 12.75 s + (slow(x) − fast(x)),
     # S − A_seq = 2.0 s + (slow(x) − fast(x)): S never wins for x ≥ 0 — its remaining legs through the wide door
@@ -317,7 +302,6 @@ def test_cli_door_both_doors_at_the_same_distance():
     assert sorted(doc["current"]) == [4.6, 9.5]
 
 
-@needs_planner
 @pytest.mark.parametrize("args,start", [
     (["--vary", "warp:x"], "--vary:1:1: unknown kind"),
     (["--vary", "!MOVE_TORSO", "--range", "5:1"], "--range:1:1: empty range"),
@@ -332,7 +316,6 @@ def test_cli_errors_are_one_line_exit_2(args, start, tmp_path):
     assert r.exit_code == 2 and r.output.startswith(start) and r.output.count("\n") == 1, r.output
 
 
-@needs_planner
 def test_cli_text_output_names_the_switch_points():
     from click.testing import CliRunner
     from plev_cli.cli import main
@@ -343,7 +326,6 @@ def test_cli_text_output_names_the_switch_points():
     assert "M1 (steps) — switch points: none" in r.output
 
 
-@needs_planner
 def test_cli_door_torso_shift_is_piecewise_linear():
     # Shift x on !MOVE_TORSO TORSODOWNPOSTURE.  Plan A (narrow door, all FAST, Listing 6.3) runs the torso in
     # parallel with the tuck: A_par(x) = blind + max(down + x, tuck) + 18.3392 + 9.4315 + 6.0564, with a break

@@ -97,17 +97,6 @@ def test_zero_std_is_a_step():
 
 
 # --------------------------------------------------------------------------- through the CLI
-
-
-def _planner_ready() -> bool:
-    try:
-        from plev_cli import interpreter, planner  # noqa: F401
-    except ImportError:
-        return False
-    return hasattr(interpreter, "step_effects") and hasattr(interpreter, "find_plans")
-
-
-needs_planner = pytest.mark.skipif(not _planner_ready(), reason="the interpreter has not landed yet")
 DATA = __import__("pathlib").Path(__file__).parent / "data"
 WARM = ["--domain", str(DATA / "warm_dish.lisp"), "--problem", str(DATA / "warm_dish.lisp"),
         "--durations", str(DATA / "warm_dish.csv")]
@@ -125,7 +114,6 @@ def gantt_json(*args):
     return doc, [b["label"] for b in bars if b["lane"] == first_lane and not b["measured"]]
 
 
-@needs_planner
 @pytest.mark.parametrize("args", [["--metric", "quantile:0.95"], ["--deadline", "50"], ["--metric", "deadline:50"]])
 def test_warm_dish_deviation_aware_metrics_pick_the_careful_plan(args):
     doc, labels = gantt_json(*args)
@@ -133,13 +121,11 @@ def test_warm_dish_deviation_aware_metrics_pick_the_careful_plan(args):
     assert doc["charts"][0]["score"]["method"] == "exact"  # a sequence of normals
 
 
-@needs_planner
 def test_warm_dish_mean_parallel_picks_the_rushed_plan():
     _, labels = gantt_json("--metric", "parallel")
     assert labels == ["RUSH_DISH TABLE1", "PLACE_DISH_QUICKLY TABLE1"]  # 40 ± 25
 
 
-@needs_planner
 def test_warm_dish_text_shows_scores():
     from click.testing import CliRunner
     from plev_cli.cli import main
@@ -151,7 +137,6 @@ def test_warm_dish_text_shows_scores():
     assert bad.exit_code == 2 and bad.output.startswith("--metric:1:10: ")
 
 
-@needs_planner
 def test_monte_carlo_through_the_cli_is_seeded_and_reports_its_error(tmp_path):
     import json
     from click.testing import CliRunner
@@ -194,7 +179,6 @@ CAREFUL = ["!CARRY_DISH_CAREFULLY", "!PLACE_DISH_GENTLY"]  # 45 ± 5
 RUSHED = ["!RUSH_DISH", "!PLACE_DISH_QUICKLY"]  # 40 ± 25
 
 
-@needs_planner
 @pytest.mark.parametrize("args, key", [(["--metric", "quantile:0.95"], "quantile:0.95"),
                                        (["--deadline", "50"], "deadline:50"),
                                        (["--metric", "deadline:50"], "deadline:50")])
@@ -216,14 +200,12 @@ def test_evaluate_deviation_aware_metrics_pick_the_careful_plan(args, key):
     assert doc["savings"][key] == {"sequential": 0.0, "parallel": 0.0}
 
 
-@needs_planner
 def test_evaluate_mean_parallel_picks_the_rushed_plan():
     doc = evaluate_json("--metric", "parallel")
     assert doc["metric"] == "parallel" and _ops(doc, doc["best"]["parallel"]) == RUSHED
     assert "stochastic" not in doc and set(doc["best"]) == {"steps", "sequential", "parallel"}
 
 
-@needs_planner
 def test_evaluate_text_lists_the_choice_with_its_method_and_the_metric_beside_m1_m3():
     from click.testing import CliRunner
     from plev_cli.cli import main
@@ -240,7 +222,6 @@ def test_evaluate_text_lists_the_choice_with_its_method_and_the_metric_beside_m1
     assert rows["deadline:50 #1"][1:6] == ["#1", "2", "45.0", "45.0", "0.8413"]  # Φ(1)
 
 
-@needs_planner
 def test_evaluate_monte_carlo_is_seeded_and_printed(tmp_path):
     import json
     from click.testing import CliRunner
@@ -265,7 +246,6 @@ def test_evaluate_monte_carlo_is_seeded_and_printed(tmp_path):
     assert text.splitlines()[0] == f"quantile:0.9 chooses plan #{chosen + 1} of 3 ({how}):"
 
 
-@needs_planner
 def test_plan_scores_every_plan_by_a_deviation_aware_metric():
     doc = evaluate_json("--metric", "quantile:0.95", command="plan")
     assert _ops(doc, doc["best"]["quantile:0.95"]) == CAREFUL and "metric" not in doc

@@ -20,15 +20,9 @@ import math
 
 import pytest
 
-pytest.importorskip("plev_cli.interpreter", reason="the SHOP2 interpreter has not landed yet")
-pytest.importorskip("plev_cli.planner", reason="the planner has not landed yet")
-
-from plev_cli import paths  # noqa: E402
-from plev_cli.evaluate import Settings, Sources, evaluate_problem  # noqa: E402
-from plev_cli.render import listing_lines  # noqa: E402
-
-if not paths.DEFAULT_DOMAIN.exists():
-    pytest.skip("the RACE restaurant domain has not landed yet", allow_module_level=True)
+from plev_cli import paths
+from plev_cli.evaluate import Settings, Sources, evaluate_problem
+from plev_cli.render import listing_lines
 
 # --------------------------------------------------------------------------- action lines, as printed
 
