@@ -204,12 +204,7 @@ def read_text(path) -> str:
 
 def parse_seconds(cell: Cell, what: str) -> float:
     """A finite, non-negative number of seconds."""
-    try:
-        value = float(cell.value)
-    except ValueError:
-        raise DataError(f"{what} {cell.value!r} is not a number", cell.loc) from None
-    if not math.isfinite(value):
-        raise DataError(f"{what} {cell.value!r} is not a finite number", cell.loc)
+    value = _finite(cell, what)
     if value < 0:
         raise DataError(f"{what} {cell.value} is negative", cell.loc)
     return value
@@ -393,6 +388,11 @@ class ImportReport:
 def _parse_time(cell: Cell | None, what: str) -> float | None:
     if cell is None or not cell.value:
         return None
+    return _finite(cell, what)
+
+
+def _finite(cell: Cell, what: str) -> float:
+    """A cell's finite number, or a DataError at the cell."""
     try:
         value = float(cell.value)
     except ValueError:

@@ -12,11 +12,21 @@ from plev_cli.model import load_source
 from plev_cli.reader import read_string
 
 
-def plans_of(text: str, name: str | None = None, which: str = "all", **kw):
+def source_of(text: str):
+    """Read domain and problems from text (through a real file, as users give them)."""
+    import os
     import tempfile
-    with tempfile.NamedTemporaryFile("w", suffix=".lisp", delete=False) as f:
-        f.write(text)
-    src = load_source(f.name)
+    fd, name = tempfile.mkstemp(suffix=".lisp")
+    try:
+        with os.fdopen(fd, "w") as f:
+            f.write(text)
+        return load_source(name)
+    finally:
+        os.unlink(name)
+
+
+def plans_of(text: str, name: str | None = None, which: str = "all", **kw):
+    src = source_of(text)
     program = compile_domain(src.domains[0])
     problem = src.problems[0] if name is None else next(p for p in src.problems if p.name == name)
     return [p.steps for p in find_plans(program, problem, which=which, **kw)]
@@ -94,10 +104,7 @@ COSTS = """
 
 
 def test_costs_default_expression_internal_and_empty_methods():
-    import tempfile
-    with tempfile.NamedTemporaryFile("w", suffix=".lisp", delete=False) as f:
-        f.write(COSTS)
-    s = load_source(f.name)
+    s = source_of(COSTS)
     (plan,) = find_plans(compile_domain(s.domains[0]), s.problems[0])
     # default 1.0, (* 3 2) = 6, !!c costs 0; the empty method leaves nothing in the plan
     assert plan.steps == (("!A",), ("!B", 3), ("!!C",))
@@ -148,10 +155,7 @@ def test_task_without_method_or_operator():
 def test_step_effects_report_reads_and_changes():
     text = """(defdomain e ((:operator (!move ?a ?b) ((at ?a) (not (blocked ?b))) ((at ?a)) ((at ?b)))))
     (defproblem p e ((at x)) ((!move x y)))"""
-    import tempfile
-    with tempfile.NamedTemporaryFile("w", suffix=".lisp", delete=False) as f:
-        f.write(text)
-    s = load_source(f.name)
+    s = source_of(text)
     prog = compile_domain(s.domains[0])
     (eff,) = step_effects(prog, s.problems[0], [("!MOVE", "X", "Y")])
     assert eff.reads == {("AT", "X")}
@@ -174,10 +178,7 @@ def test_branch_and_bound_hook_prunes_partial_plans():
       (:method (pick) () ((!go a)))
       (:method (pick) () ((!go b)))))
     (defproblem p bb () ((pick) (pick)))"""
-    import tempfile
-    with tempfile.NamedTemporaryFile("w", suffix=".lisp", delete=False) as f:
-        f.write(text)
-    s = load_source(f.name)
+    s = source_of(text)
     prog = compile_domain(s.domains[0])
 
     def extend(acc, step):
