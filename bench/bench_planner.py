@@ -19,10 +19,10 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(REPO))
 
-from plev_cli.compiler import compile_domain  # noqa: E402
-from plev_cli.interpreter import find_plans  # noqa: E402
-from plev_cli.model import load_source  # noqa: E402
-from plev_cli.planner import load_domain  # noqa: E402
+from plev_cli.shop2.compiler import compile_domain  # noqa: E402
+from plev_cli.shop2.search import find_plans  # noqa: E402
+from plev_cli.shop2.model import load_source  # noqa: E402
+from plev_cli.shop2.loader import load_domain  # noqa: E402
 
 CONF = Path(os.environ.get("PLEV_CONFORMANCE", REPO.parent / "shared" / "conformance"))
 SUITES = ("blocks", "logistic", "depots")

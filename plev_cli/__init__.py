@@ -1,8 +1,9 @@
 """plev — the Plan Evaluator.
 
-Stages, one module each (pyperplan style):
-reader → model → interpreter → durations → parallel → evaluate → render, wired by
-``planner.py`` and exposed by the thin ``cli.py``.
+Rooms, with arrows one way (``commands → api → render → analysis → evaluator → shop2``):
+``shop2/`` the SHOP2 interpreter, ``evaluator/`` durations, schedules and the choice,
+``analysis/`` beyond the thesis, ``render/`` listings, tables and JSON, ``commands/`` the CLI,
+``api.py`` the public Python API.  ``errors`` and ``paths`` are the base every room may use.
 """
 
 __version__ = "0.1.0"

@@ -7,9 +7,9 @@ import sys
 import click
 from rich.console import Console
 
-from . import __version__
-from .commands import load_commands
-from .errors import PlevError
+from plev_cli import __version__
+from plev_cli.commands import load_commands
+from plev_cli.errors import PlevError
 
 err_console = Console(stderr=True, highlight=False, soft_wrap=True)
 

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 from types import MappingProxyType
 from typing import Mapping
 
-from plev_cli.schedule import Node, Par, Seq
+from plev_cli.evaluator.schedule import Node, Par, Seq
 
 from .executor import DEFAULT_DT, Simulator, nested_predecessors
 from .state import InitialState
@@ -92,7 +92,7 @@ def measure(world: World, dt: float = DEFAULT_DT, noise: bool = False, seed: int
 
 
 def report(world: World, dt: float = DEFAULT_DT, noise: bool = False, runs: int = 1, stream=sys.stdout) -> None:
-    from plev_cli.durations import load_csv
+    from plev_cli.evaluator.durations import load_csv
     from plev_cli import paths
 
     thesis = load_csv(paths.DEFAULT_DURATIONS)

@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 from typing import Callable, Sequence
 
 from plev_cli.errors import Loc
-from plev_cli.schedule import Node, Seq
+from plev_cli.evaluator.schedule import Node, Seq
 
 from .behaviours import Behaviour, Status, make_behaviour, validate_step
 from .navigation import Navigator

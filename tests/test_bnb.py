@@ -13,10 +13,10 @@ from click.testing import CliRunner
 
 from plev_cli import paths
 from plev_cli.cli import main
-from plev_cli.evaluate import (METRICS, SLACK, Incumbent, Partial, Settings, Sources, bound_extender, choose,
+from plev_cli.evaluator.evaluate import (METRICS, SLACK, Incumbent, Partial, Settings, Sources, bound_extender, choose,
                                evaluate_problem)
 from plev_cli.commands.plev_cmds import world_geometry
-from plev_cli.parallel import load_resources
+from plev_cli.evaluator.parallel import load_resources
 
 from test_evaluate import BLIND, FAST4, LEFT_SIDE, PLAN_A, PLAN_B, SLOW4, TORSO, TUCK, evaluate, table
 

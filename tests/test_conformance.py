@@ -10,17 +10,28 @@ from functools import lru_cache
 import pytest
 
 from conftest import CONFORMANCE, conformance_dir
-from plev_cli.compiler import compile_domain
-from plev_cli.interpreter import cost_json, find_plans, step_json
-from plev_cli.model import load_source
-from plev_cli.planner import load_domain
+from plev_cli.shop2.compiler import compile_domain
+from plev_cli.shop2.search import cost_json, find_plans, step_json
+from plev_cli.shop2.model import load_source
+from plev_cli.shop2.loader import load_domain
 
 
 def _cases():
     if not CONFORMANCE.is_dir():
         return [pytest.param(None, marks=pytest.mark.skip(reason="no ../shared/conformance"))]
-    return [pytest.param(p, id=f"{p.parent.parent.name}/{p.stem}")
+    return [pytest.param(p, id=f"{p.parent.parent.name}/{p.stem}", marks=_pending(p))
             for p in sorted(CONFORMANCE.glob("*/expected/*.json"))]
+
+
+# f21–f23 (Lisp helpers, nested call/eval, lenient forms) wait for the real-domains issue; strict, so
+# that a case that starts to pass must lose its mark.
+PENDING = ("f21-", "f22-", "f23-")
+
+
+def _pending(path):
+    if path.stem.startswith(PENDING):
+        return [pytest.mark.xfail(strict=True, reason="real SHOP2 domains (issue 9) not done yet")]
+    return []
 
 
 @lru_cache(maxsize=None)

@@ -7,11 +7,13 @@ import pytest
 from click.testing import CliRunner
 from rich.console import Console
 
-from plev_cli import durations, gantt, parallel, paths
+from plev_cli.evaluator import durations, parallel
+from plev_cli.analysis import gantt
+from plev_cli import paths
 from plev_cli.cli import main
-from plev_cli.durations import LogRow
+from plev_cli.evaluator.durations import LogRow
 from plev_cli.errors import DataError
-from plev_cli.schedule import Par, Seq
+from plev_cli.evaluator.schedule import Par, Seq
 
 TABLE = durations.load_csv(paths.DEFAULT_DURATIONS)
 MODEL = parallel.load_resources()

@@ -5,11 +5,11 @@ from __future__ import annotations
 
 import pytest
 
-from plev_cli.compiler import compile_domain
+from plev_cli.shop2.compiler import compile_domain
 from plev_cli.errors import DomainError, PlanningError
-from plev_cli.interpreter import find_plans, step_effects
-from plev_cli.model import load_source
-from plev_cli.reader import read_string
+from plev_cli.shop2.search import find_plans, step_effects
+from plev_cli.shop2.model import load_source
+from plev_cli.shop2.reader import read_string
 
 
 def source_of(text: str):
@@ -165,7 +165,7 @@ def test_step_effects_report_reads_and_changes():
 
 def test_reader_keeps_positions_for_domain_errors():
     forms = read_string("(defdomain x\n  ((:bogus (a))))", "x.lisp")
-    from plev_cli.model import parse_domain
+    from plev_cli.shop2.model import parse_domain
     with pytest.raises(DomainError) as e:
         parse_domain(forms[0])
     assert str(e.value).startswith("x.lisp:2:4: unknown domain item keyword :BOGUS")
@@ -190,7 +190,7 @@ def test_branch_and_bound_hook_prunes_partial_plans():
 
 def test_effects_recorded_by_the_search_equal_a_replay():
     from plev_cli.paths import DEFAULT_DOMAIN, PROBLEMS
-    from plev_cli.planner import load
+    from plev_cli.shop2.loader import load
     domain, problem = load(DEFAULT_DOMAIN, PROBLEMS / "door.lisp")
     prog = compile_domain(domain)
     plans = list(find_plans(prog, problem, effects=True))

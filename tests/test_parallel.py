@@ -9,11 +9,11 @@ from dataclasses import dataclass
 import pytest
 
 from plev_cli.errors import DataError
-from plev_cli.parallel import (_Locator, build_graph, compare, deviation_algorithm3, deviation_sound,
+from plev_cli.evaluator.parallel import (_Locator, build_graph, compare, deviation_algorithm3, deviation_sound,
                                earliest_schedule, load_resources, nested_structure, parse_resources,
                                path_deviation, project, sequential_duration, structure_duration,
                                transitive_reduction, check_structure)
-from plev_cli.schedule import Par, Seq
+from plev_cli.evaluator.schedule import Par, Seq
 
 
 @dataclass(frozen=True)

@@ -7,7 +7,7 @@ from fractions import Fraction
 import pytest
 
 from plev_cli.errors import ReadError
-from plev_cli.reader import LispString, read_string
+from plev_cli.shop2.reader import LispString, read_string
 
 
 def test_symbols_fold_to_upper_case_strings_keep_case():

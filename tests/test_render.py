@@ -9,8 +9,8 @@ from click.testing import CliRunner
 
 from plev_cli.cli import main
 from plev_cli.commands import plev_cmds
-from plev_cli.evaluate import Settings
-from plev_cli.render import evaluation_json, listing, listing_lines, seconds
+from plev_cli.evaluator.evaluate import Settings
+from plev_cli.render.tables import evaluation_json, listing, listing_lines, seconds
 from test_evaluate import LEFT_SIDE, PLAN_A, PLAN_B, PLAN_C, SLOW4, TUCK, BLIND, evaluate
 
 # thesis-results.md §2: the listing of attend table 4, plan B (Listing 6.2 / B.19), exactly.
@@ -138,9 +138,9 @@ def test_bad_metric_is_a_usage_error(fake_pipeline):
 
 
 def test_difference_note_names_the_earlier_steps():
-    from plev_cli.evaluate import DistinctPlan, evaluate_plans
-    from plev_cli.parallel import load_resources
-    from plev_cli.render import difference_note
+    from plev_cli.evaluator.evaluate import DistinctPlan, evaluate_plans
+    from plev_cli.evaluator.parallel import load_resources
+    from plev_cli.render.tables import difference_note
     from test_evaluate import EFFECTS, Eff, table
     # 0 torso (19.01 s) ∥ 1 arm to side; 2 tuck waits only for 1 (same arms).  Nested: ( ( [0 1] 2 ) ) =
     # max(19.0144878049, 1) + 10.7535128205 = 29.7680006254; earliest: 2 starts at 1 s, ends 11.75 < 19.01.
@@ -159,8 +159,8 @@ def test_difference_note_names_the_earlier_steps():
 
 
 def test_estimated_actions_are_flagged_in_the_listing_and_the_table():
-    from plev_cli.durations import Estimate
-    from plev_cli.render import choices_table
+    from plev_cli.evaluator.durations import Estimate
+    from plev_cli.render.tables import choices_table
     from rich.console import Console
     from test_evaluate import table
     # the left arm's move estimated at 2 s (a made-up figure; only the flagging is tested)
@@ -176,7 +176,7 @@ def test_estimated_actions_are_flagged_in_the_listing_and_the_table():
 
 
 def test_pruned_metrics_are_not_computed_rows():
-    from plev_cli.render import choices_table
+    from plev_cli.render.tables import choices_table
     from rich.console import Console
     ev = evaluate([PLAN_A, PLAN_B, PLAN_C], Settings(prune=("parallel",)))
     assert dict(ev.choices) == {"steps": None, "sequential": None, "parallel": 1}

@@ -6,9 +6,9 @@ from types import MappingProxyType
 
 import pytest
 
-from plev_cli.durations import TxxStore, read_log
+from plev_cli.evaluator.durations import TxxStore, read_log
 from plev_cli.errors import DataError, Loc
-from plev_cli.schedule import Par, Seq
+from plev_cli.evaluator.schedule import Par, Seq
 from sim import log as simlog
 from sim.executor import Simulator, nested_predecessors, sequential_predecessors
 from sim.state import InitialState

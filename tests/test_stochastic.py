@@ -5,8 +5,8 @@ from statistics import NormalDist
 
 import pytest
 
-from plev_cli.schedule import Par, Seq
-from plev_cli.stochastic import (MaxOfNormals, MetricError, MonteCarlo, Normal, choose, closed_form,
+from plev_cli.evaluator.schedule import Par, Seq
+from plev_cli.analysis.stochastic import (MaxOfNormals, MetricError, MonteCarlo, Normal, choose, closed_form,
                                  exact_quantile, parse_metric, score)
 
 Z95 = NormalDist().inv_cdf(0.95)  # 1.6448536…

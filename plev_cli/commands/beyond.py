@@ -9,19 +9,19 @@ import click
 from rich.console import Console
 from rich.table import Table
 
-from .. import durations as durations_mod
-from .. import estimate as est_mod
-from .. import gantt as gantt_mod
-from .. import sensitivity as sens
-from .. import stochastic as sto
-from ..errors import DataError, Loc, PlanningError
-from ..evaluate import METRIC_NAMES, METRICS, Evaluation, Settings, Sources, evaluate_problem
-from ..options import (any_metric_option, deadline_option, domain_option, durations_option, estimate_option, format_option,
+from plev_cli.evaluator import durations as durations_mod
+from plev_cli.evaluator import estimate as est_mod
+from plev_cli.analysis import gantt as gantt_mod
+from plev_cli.analysis import sensitivity as sens
+from plev_cli.analysis import stochastic as sto
+from plev_cli.errors import DataError, Loc, PlanningError
+from plev_cli.evaluator.evaluate import METRIC_NAMES, METRICS, Evaluation, Settings, Sources, evaluate_problem
+from plev_cli.commands.options import (any_metric_option, deadline_option, domain_option, durations_option, estimate_option, format_option,
                        problem_option, resources_option, samples_option, schedule_option, seed_option, store_option,
                        unknown_option, world_option)
-from ..parallel import load_resources, structure_starts
-from ..render import estimated_note, scores_table
-from .plev_cmds import resolve_metric, world_geometry
+from plev_cli.evaluator.parallel import load_resources, structure_starts
+from plev_cli.render.tables import estimated_note, scores_table
+from plev_cli.commands.plev_cmds import resolve_metric, world_geometry
 
 
 def _common(f):

@@ -13,11 +13,11 @@ from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
-from .. import durations as durations_mod
-from ..errors import Loc, PlanningError
-from ..evaluate import (METRIC_NAMES, METRICS, SCHEDULE_MODES, Evaluation, Planned, PlanResult, Settings, Sources,
+from plev_cli.evaluator import durations as durations_mod
+from plev_cli.errors import Loc, PlanningError
+from plev_cli.evaluator.evaluate import (METRIC_NAMES, METRICS, SCHEDULE_MODES, Evaluation, Planned, PlanResult, Settings, Sources,
                         evaluate_problem, plan_problem)
-from ..options import domain_option, durations_option, format_option, metric_option, problem_option, seed_option, \
+from plev_cli.commands.options import domain_option, durations_option, format_option, metric_option, problem_option, seed_option, \
     store_option, unknown_option, world_option
 
 schedule_option = click.option(

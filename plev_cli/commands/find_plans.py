@@ -8,12 +8,12 @@ import time
 
 import click
 
-from .. import lisp
-from ..compiler import compile_domain
-from ..errors import LimitReached, Loc
-from ..interpreter import DEFAULT_DEPTH_LIMIT, SearchStats, cost_json, find_plans as search, plan_tree, step_json
-from ..planner import load_many
-from ..options import format_option
+from plev_cli.shop2 import lisp
+from plev_cli.shop2.compiler import compile_domain
+from plev_cli.errors import LimitReached, Loc
+from plev_cli.shop2.search import DEFAULT_DEPTH_LIMIT, SearchStats, cost_json, find_plans as search, plan_tree, step_json
+from plev_cli.shop2.loader import load_many
+from plev_cli.commands.options import format_option
 
 
 def _fmt_step(step) -> str:

@@ -7,15 +7,15 @@ import json
 import click
 from rich.console import Console
 
-from .. import estimate as est_mod
-from .. import paths
-from .. import stochastic as sto
-from ..errors import Loc
-from ..evaluate import METRIC_NAMES, METRICS, Evaluation, Settings, Sources, evaluate_problem
-from ..options import (any_metric_option, deadline_option, domain_option, durations_option, estimate_option,
+from plev_cli.evaluator import estimate as est_mod
+from plev_cli import paths
+from plev_cli.analysis import stochastic as sto
+from plev_cli.errors import Loc
+from plev_cli.evaluator.evaluate import METRIC_NAMES, METRICS, Evaluation, Settings, Sources, evaluate_problem
+from plev_cli.commands.options import (any_metric_option, deadline_option, domain_option, durations_option, estimate_option,
                        format_option, problem_option, prune_option, resources_option, samples_option,
                        schedule_option, seed_option, store_option, unknown_option, world_option)
-from ..render import (choices_table, difference_note, estimated_note, evaluation_json, listing, method_text,
+from plev_cli.render.tables import (choices_table, difference_note, estimated_note, evaluation_json, listing, method_text,
                       plans_table, scores_table, search_note)
 
 DEFAULT_WORLD = paths.ROOT / "sim" / "world.json"

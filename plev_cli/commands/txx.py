@@ -10,8 +10,8 @@ import click
 from rich.console import Console
 from rich.table import Table
 
-from ..durations import ActionStats, ImportReport, TxxStore, default_store_path
-from ..options import format_option, store_option
+from plev_cli.evaluator.durations import ActionStats, ImportReport, TxxStore, default_store_path
+from plev_cli.commands.options import format_option, store_option
 
 output_option = click.option(
     "-o", "--output", "output", default=None, type=click.Path(dir_okay=False), metavar="FILE",

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import click
 
-from . import paths
-from .stochastic import DEFAULT_SAMPLES
+from plev_cli import paths
+from plev_cli.analysis.stochastic import DEFAULT_SAMPLES
 
 problem_option = click.option(
     "--problem", "problem", default=None, metavar="NAME|PATH",

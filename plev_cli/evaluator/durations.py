@@ -28,8 +28,8 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Iterable, Iterator, Mapping
 
-from . import paths
-from .errors import DataError, Loc
+from plev_cli import paths
+from plev_cli.errors import DataError, Loc
 
 Key = tuple[str, tuple[str, ...]]
 

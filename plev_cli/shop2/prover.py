@@ -14,9 +14,9 @@ again when all answers are wanted); axioms commit to their first branch whose bo
 
 from __future__ import annotations
 
-from . import lisp
-from .compiler import C, S, EvalError, FuncRef, Goal, Pre
-from .errors import PlanningError
+from plev_cli.shop2 import lisp
+from plev_cli.shop2.compiler import C, S, EvalError, FuncRef, Goal, Pre
+from plev_cli.errors import PlanningError
 
 
 class _Unbound:
@@ -685,7 +685,7 @@ _META_CACHE: dict = {}
 
 
 def _solve_meta(P, g, goals, i, env, k, just1):
-    from .compiler import Ctx, goal_list, to_form
+    from plev_cli.shop2.compiler import Ctx, goal_list, to_form
     v = resolve(env[g.slot])
     if type(v) is Var or has_var(v):
         raise PlanningError("a condition variable is unbound (or not ground) when it is proved", g.loc)

@@ -11,10 +11,10 @@ from __future__ import annotations
 import sys
 from dataclasses import dataclass, field
 
-from . import lisp
-from .errors import DomainError, Loc
-from .model import Axiom, Domain, Method, Operator, is_var
-from .reader import FUNCTION, NIL, QUOTE, LispString, SList
+from plev_cli.shop2 import lisp
+from plev_cli.errors import DomainError, Loc
+from plev_cli.shop2.model import Axiom, Domain, Method, Operator, is_var
+from plev_cli.shop2.reader import FUNCTION, NIL, QUOTE, LispString, SList
 
 TASK, ORDERED, UNORDERED = sys.intern(":TASK"), sys.intern(":ORDERED"), sys.intern(":UNORDERED")
 INOP = sys.intern("!!INOP")
@@ -322,7 +322,7 @@ _SPECIAL = {"IF", "WHEN", "UNLESS", "AND", "OR", "COND", "PROGN", QUOTE, FUNCTIO
 
 def expr(x, ctx: Ctx, loc: Loc):
     """Compile a Lisp expression to a closure ``f(env) -> value``."""
-    from .prover import resolve_value  # late import: prover depends on this module
+    from plev_cli.shop2.prover import resolve_value  # late import: prover depends on this module
 
     if is_var(x):
         s = ctx.slot(x)
@@ -342,7 +342,7 @@ def expr(x, ctx: Ctx, loc: Loc):
         if head == QUOTE:
             datum = cterm(x[1], ctx)
             if isinstance(datum, (S, C)):
-                from .prover import instantiate, resolve
+                from plev_cli.shop2.prover import instantiate, resolve
 
                 def quoted(env):
                     return resolve(instantiate(datum, env))

@@ -24,8 +24,8 @@ from typing import Sequence
 
 import numpy as np
 
-from .errors import Loc, PlevError
-from .schedule import Node, Seq
+from plev_cli.errors import Loc, PlevError
+from plev_cli.evaluator.schedule import Node, Seq
 
 STANDARD = NormalDist()
 DEFAULT_SAMPLES = 100_000

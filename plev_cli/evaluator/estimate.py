@@ -20,8 +20,8 @@ from dataclasses import dataclass
 from types import MappingProxyType
 from typing import Callable, Iterable, Mapping, Sequence
 
-from .durations import DurationTable, Estimate, read_text
-from .errors import DataError, Loc
+from plev_cli.evaluator.durations import DurationTable, Estimate, read_text
+from plev_cli.errors import DataError, Loc
 
 DRIVE_PREFIX = "!MOVE_BASE"
 MIN_POINTS = 2  # a line needs two drives ...

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .compiler import Program, compile_domain
-from .errors import DomainError, Loc
-from .model import Domain, Problem, SourceFile, load_source
+from plev_cli.shop2.compiler import Program, compile_domain
+from plev_cli.errors import DomainError, Loc
+from plev_cli.shop2.model import Domain, Problem, SourceFile, load_source
 
 
 def load_domain(path: str | Path, name: str | None = None) -> tuple[Domain, SourceFile]:

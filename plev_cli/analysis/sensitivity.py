@@ -22,8 +22,8 @@ from fractions import Fraction
 from types import MappingProxyType
 from typing import Callable, Mapping, Sequence
 
-from .errors import Loc, PlevError
-from .schedule import Node, Seq
+from plev_cli.errors import Loc, PlevError
+from plev_cli.evaluator.schedule import Node, Seq
 
 Bound = Fraction | None  # None: unbounded (−∞ below, +∞ above)
 
@@ -545,7 +545,7 @@ def polyline(f: Pwl, lo: Fraction, hi: Fraction) -> tuple[list[float], list[floa
 def plot(a: Analysis, path, names: Mapping[int, str], title: str = "") -> None:
     """Duration against the varied quantity: per relevant plan a solid line (parallel) and a dashed
     one (sequential); switch points marked and labelled; the present value(s) as a grey line."""
-    from .gantt import output_format, write_figure
+    from plev_cli.analysis.gantt import output_format, write_figure
     fmt = output_format(path, "--plot")
     import matplotlib
     matplotlib.use("Agg")

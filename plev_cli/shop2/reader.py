@@ -19,7 +19,7 @@ import sys
 from fractions import Fraction
 from pathlib import Path
 
-from .errors import Loc, ReadError
+from plev_cli.errors import Loc, ReadError
 
 QUOTE = sys.intern("QUOTE")
 FUNCTION = sys.intern("FUNCTION")

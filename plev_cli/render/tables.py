@@ -26,9 +26,9 @@ from __future__ import annotations
 from rich import box
 from rich.table import Table
 
-from .evaluate import METRIC_NAMES, METRICS, Action, Evaluation, PlanResult, Saving
-from .schedule import Node, Seq, to_json
-from .stochastic import StochasticChoice
+from plev_cli.evaluator.evaluate import METRIC_NAMES, METRICS, Action, Evaluation, PlanResult, Saving
+from plev_cli.evaluator.schedule import Node, Seq, to_json
+from plev_cli.analysis.stochastic import StochasticChoice
 
 INDENT = "  "
 

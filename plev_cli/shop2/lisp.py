@@ -7,7 +7,7 @@ predicates return ``"T"`` or ``()``.
 
 Domain-specific functions are registered Python functions::
 
-    from plev_cli.lisp import register
+    from plev_cli.shop2.lisp import register
     @register("DISTANCE")
     def distance(a, b): ...
 

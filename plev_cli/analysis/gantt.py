@@ -16,7 +16,7 @@ from typing import Callable, Sequence
 
 from rich.text import Text
 
-from .errors import DataError, Loc
+from plev_cli.errors import DataError, Loc
 
 NO_LANE = "none"  # lane of an action that holds no resource
 FIG_WIDTH_IN = 10.0

@@ -19,14 +19,14 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Iterable, Iterator, Mapping, Sequence
 
-from . import durations as durations_mod
-from . import paths
-from .errors import DataError, Loc, PlanningError
-from .parallel import (Comparison, DependencyGraph, EarliestSchedule, ResourceModel, build_graph, check_structure,
+from plev_cli.evaluator import durations as durations_mod
+from plev_cli import paths
+from plev_cli.errors import DataError, Loc, PlanningError
+from plev_cli.evaluator.parallel import (Comparison, DependencyGraph, EarliestSchedule, ResourceModel, build_graph, check_structure,
                        compare,
                        deviation_algorithm3, deviation_sound, earliest_schedule, load_resources, nested_structure,
                        path_deviation, project, sequential_duration, structure_duration)
-from .schedule import Node
+from plev_cli.evaluator.schedule import Node
 
 METRICS = ("steps", "sequential", "parallel")
 METRIC_NAMES = {"steps": "M1", "sequential": "M2", "parallel": "M3"}
@@ -427,13 +427,13 @@ class Loaded:
         return _name(self.domain, self.domain_path)
 
     def effects(self, steps) -> list:
-        from . import interpreter
+        from plev_cli.shop2 import search as interpreter
         return interpreter.step_effects(self.program, self.problem, steps)
 
 
 def load_problem(sources: Sources) -> Loaded:
     """Read the domain and problem files (names resolved as in ``--problem door``)."""
-    from . import planner  # the lead's module; imported here so the rest works without it
+    from plev_cli.shop2 import loader as planner  # the lead's module; imported here so the rest works without it
 
     domain_path = Path(sources.domain) if sources.domain else paths.DEFAULT_DOMAIN
     problem_path = paths.resolve_problem(sources.problem or paths.DEFAULT_PROBLEM)
@@ -456,7 +456,7 @@ class Planned:
 
 
 def plan_problem(sources: Sources) -> Planned:
-    from . import interpreter
+    from plev_cli.shop2 import search as interpreter
 
     loaded = load_problem(sources)
     stats = interpreter.SearchStats()
@@ -473,7 +473,7 @@ def _plans(loaded: Loaded, stats, extend=None, acc0=None, effects: dict | None =
     """The planner's plans (step tuples) in its order, lazily: a bound may tighten between them.
     With ``effects`` (a dict), each plan's StepEffects, computed by the search as it applied the
     steps, are left there under its steps for ``effects_of`` to take (no replay)."""
-    from . import interpreter
+    from plev_cli.shop2 import search as interpreter
 
     for plan in interpreter.find_plans(loaded.program, loaded.problem, which="all", stats=stats, extend=extend,
                                        acc0=acc0, effects=effects is not None):
@@ -503,8 +503,8 @@ def evaluate_problem(sources: Sources, settings: Settings = Settings(), *, table
     ``settings.prune``: branch and bound for those metrics (class Partial): every plan is evaluated as
     the planner yields it and tightens the bound for the rest of the search.  The choices for the pruned
     metrics equal the exhaustive ones; plans that cannot win them are not listed."""
-    from . import estimate as est_mod
-    from . import interpreter
+    from plev_cli.evaluator import estimate as est_mod
+    from plev_cli.shop2 import search as interpreter
 
     base = table if table is not None else durations_mod.load_table(sources.durations, sources.store)
     lookup = est_mod.Estimator.build(base, world) if world is not None else base

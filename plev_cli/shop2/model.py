@@ -12,8 +12,8 @@ import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from .errors import DomainError, Loc
-from .reader import NIL, QUOTE, SList, read_file
+from plev_cli.errors import DomainError, Loc
+from plev_cli.shop2.reader import NIL, QUOTE, SList, read_file
 
 KW_OPERATOR = ":OPERATOR"
 KW_METHOD = ":METHOD"

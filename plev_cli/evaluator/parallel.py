@@ -33,9 +33,9 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import Iterable, Mapping, Protocol, Sequence
 
-from . import paths
-from .errors import DataError, Loc
-from .schedule import Node, Par, Seq, fold, leaves
+from plev_cli import paths
+from plev_cli.errors import DataError, Loc
+from plev_cli.evaluator.schedule import Node, Par, Seq, fold, leaves
 
 # --------------------------------------------------------------------------- input protocol
 
