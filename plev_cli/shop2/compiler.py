@@ -15,37 +15,10 @@ from plev_cli.shop2 import lisp
 from plev_cli.errors import DomainError, Loc
 from plev_cli.shop2.model import Axiom, Domain, Method, Operator, is_var
 from plev_cli.shop2.reader import FUNCTION, NIL, QUOTE, LispString, SList
+from plev_cli.shop2.terms import Compound, Slot, instantiate, resolve, resolve_value
 
 TASK, ORDERED, UNORDERED = sys.intern(":TASK"), sys.intern(":ORDERED"), sys.intern(":UNORDERED")
 INOP = sys.intern("!!INOP")
-
-
-# ---------------------------------------------------------------------------------------
-# terms
-
-
-class S:
-    """A variable occurrence: slot ``i`` of the clause environment."""
-
-    __slots__ = ("i", "name")
-
-    def __init__(self, i: int, name: str):
-        self.i, self.name = i, name
-
-    def __repr__(self):
-        return self.name
-
-
-class C:
-    """A compound term with variables inside: ``items`` and an optional dotted ``tail``."""
-
-    __slots__ = ("items", "tail")
-
-    def __init__(self, items: tuple, tail=None):
-        self.items, self.tail = items, tail
-
-    def __repr__(self):
-        return f"C{self.items}" + (f" . {self.tail}" if self.tail is not None else "")
 
 
 class Ctx:
@@ -55,9 +28,9 @@ class Ctx:
         self.where = where
         self.slots: dict[str, int] = {}
 
-    def slot(self, name: str) -> S:
+    def slot(self, name: str) -> Slot:
         i = self.slots.setdefault(name, len(self.slots))
-        return S(i, name)
+        return Slot(i, name)
 
     def new_slot(self, name: str) -> int:
         i = len(self.slots)
@@ -95,11 +68,11 @@ def cterm(x, ctx: Ctx):
     if isinstance(x, SList):
         items = tuple(cterm(e, ctx) for e in x)
         tail = cterm(x.tail, ctx) if x.tail is not None else None
-        if tail is None and not any(isinstance(e, (S, C)) for e in items):
+        if tail is None and not any(isinstance(e, (Slot, Compound)) for e in items):
             return items
-        if tail is not None and not isinstance(tail, (S, C)) and not any(isinstance(e, (S, C)) for e in items):
+        if tail is not None and not isinstance(tail, (Slot, Compound)) and not any(isinstance(e, (Slot, Compound)) for e in items):
             return items + tail if isinstance(tail, tuple) else items + (".", tail)
-        return C(items, tail)
+        return Compound(items, tail)
     if x == NIL:
         return ()
     return x
@@ -322,8 +295,6 @@ _SPECIAL = {"IF", "WHEN", "UNLESS", "AND", "OR", "COND", "PROGN", QUOTE, FUNCTIO
 
 def expr(x, ctx: Ctx, loc: Loc):
     """Compile a Lisp expression to a closure ``f(env) -> value``."""
-    from plev_cli.shop2.prover import resolve_value  # late import: prover depends on this module
-
     if is_var(x):
         s = ctx.slot(x)
         i, name = s.i, s.name
@@ -341,9 +312,7 @@ def expr(x, ctx: Ctx, loc: Loc):
         loc = _loc(x, loc)
         if head == QUOTE:
             datum = cterm(x[1], ctx)
-            if isinstance(datum, (S, C)):
-                from plev_cli.shop2.prover import instantiate, resolve
-
+            if isinstance(datum, (Slot, Compound)):
                 def quoted(env):
                     return resolve(instantiate(datum, env))
                 return quoted

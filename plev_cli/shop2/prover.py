@@ -15,92 +15,10 @@ again when all answers are wanted); axioms commit to their first branch whose bo
 from __future__ import annotations
 
 from plev_cli.shop2 import lisp
-from plev_cli.shop2.compiler import C, S, EvalError, FuncRef, Goal, Pre
+from plev_cli.shop2.compiler import Ctx, EvalError, FuncRef, Goal, Pre, goal_list, to_form
+from plev_cli.shop2.terms import (UNB, Compound, Dotted, Slot, Var, bind, deref, has_var, instantiate, new_env,  # noqa: F401
+                                 resolve, unify)
 from plev_cli.errors import PlanningError
-
-
-class _Unbound:
-    __slots__ = ()
-
-    def __repr__(self):
-        return "<unbound>"
-
-
-UNB = _Unbound()
-
-
-class Var:
-    """A logic variable cell.  ``val`` is UNB, a value, or another Var (alias)."""
-
-    __slots__ = ("val", "name")
-
-    def __init__(self, name: str = "?"):
-        self.val = UNB
-        self.name = name
-
-    def __repr__(self):
-        return self.name if self.val is UNB else f"{self.name}={self.val!r}"
-
-
-def deref(x):
-    while type(x) is Var:
-        v = x.val
-        if v is UNB:
-            return x
-        x = v
-    return x
-
-
-def resolve(x):
-    """Deep dereference: a runtime term with every bound variable replaced by its value."""
-    x = deref(x)
-    if type(x) is tuple and x:
-        return tuple(resolve(e) for e in x)
-    return x
-
-
-def resolve_value(x):
-    """Like resolve, but None when the result still contains an unbound variable."""
-    r = resolve(x)
-    return None if has_var(r) else r
-
-
-def has_var(x) -> bool:
-    if type(x) is Var:
-        return True
-    if type(x) is tuple:
-        return any(has_var(e) for e in x)
-    return False
-
-
-def instantiate(t, env):
-    tt = type(t)
-    if tt is S:
-        return env[t.i]
-    if tt is C:
-        items = tuple(instantiate(e, env) for e in t.items)
-        if t.tail is None:
-            return items
-        tail = deref(instantiate(t.tail, env))
-        if type(tail) is tuple:
-            return items + tail
-        if type(tail) is Var:
-            return Dotted(items, tail)
-        return items + (".", tail)
-    return t
-
-
-class Dotted:
-    """A list pattern ``(a b . ?rest)`` whose tail is still an unbound variable."""
-
-    __slots__ = ("items", "tail")
-
-    def __init__(self, items, tail):
-        self.items, self.tail = items, tail
-
-
-def new_env(n: int) -> list:
-    return [Var() for _ in range(n)]
 
 
 # ---------------------------------------------------------------------------------------
@@ -230,8 +148,8 @@ def _goal_keys(pred: str, vals: list, env) -> list:
     for pos in range(1, min(len(vals), INDEXED_POSITIONS) + 1):
         f = vals[pos - 1]
         tf = type(f)
-        if tf is C or tf is tuple:
-            items = f.items if tf is C else f
+        if tf is Compound or tf is tuple:
+            items = f.items if tf is Compound else f
             if not items or type(items[0]) is not str:
                 continue
             head = items[0]
@@ -239,50 +157,15 @@ def _goal_keys(pred: str, vals: list, env) -> list:
             for j in (1, 2):
                 if j < len(items):
                     x = items[j]
-                    if type(x) is S:
+                    if type(x) is Slot:
                         x = deref(env[x.i])
-                    if type(x) not in (tuple, Var, C, Dotted):
+                    if type(x) not in (tuple, Var, Compound, Dotted):
                         sub = (pred, pos, "#", head, j, x)
                         break
             keys.append(sub or (pred, pos, "#", head))
         elif tf is not Var and tf is not Dotted:
             keys.append((pred, pos, f))
     return keys
-
-
-def bind(v: Var, x, trail: list) -> None:
-    v.val = x
-    trail.append(v)
-
-
-def unify(a, b, trail: list) -> bool:
-    a = deref(a)
-    b = deref(b)
-    if a is b:
-        return True
-    if type(a) is Var:
-        bind(a, b, trail)
-        return True
-    if type(b) is Var:
-        bind(b, a, trail)
-        return True
-    if type(a) is Dotted or type(b) is Dotted:
-        if type(a) is not Dotted:
-            a, b = b, a
-        if type(b) is not tuple or len(b) < len(a.items):
-            return False
-        for x, y in zip(a.items, b):
-            if not unify(x, y, trail):
-                return False
-        return unify(a.tail, b[len(a.items):], trail)
-    if type(a) is tuple and type(b) is tuple:
-        if len(a) != len(b):
-            return False
-        for x, y in zip(a, b):
-            if not unify(x, y, trail):
-                return False
-        return True
-    return a == b and type(a) is not tuple
 
 
 def match_pattern(args: tuple, fact: tuple, env: list, trail: list) -> bool:
@@ -300,7 +183,7 @@ def match_pattern(args: tuple, fact: tuple, env: list, trail: list) -> bool:
 def match_term(p, v, env: list, trail: list) -> bool:
     """Match one compiled pattern against a ground value, binding the pattern's variables."""
     tp = type(p)
-    if tp is S:
+    if tp is Slot:
         x = deref(env[p.i])
         if type(x) is Var:
             x.val = v
@@ -309,7 +192,7 @@ def match_term(p, v, env: list, trail: list) -> bool:
         if x == v:
             return True
         return type(x) in (tuple, Dotted) and unify(x, v, trail)
-    if tp is C:
+    if tp is Compound:
         if type(v) is not tuple:
             return False
         items = p.items
@@ -484,12 +367,12 @@ def _solve_atom(P: Prover, g: Goal, goals, i, env, k, just1):
     vals = []
     for a in args:
         ta = type(a)
-        if ta is S:
+        if ta is Slot:
             x = deref(env[a.i])
             if type(x) is Var or (type(x) is tuple and has_var(x)):
                 ground = False
             vals.append(x)
-        elif ta is C:
+        elif ta is Compound:
             ground = False
             vals.append(a)
         else:
@@ -685,7 +568,6 @@ _META_CACHE: dict = {}
 
 
 def _solve_meta(P, g, goals, i, env, k, just1):
-    from plev_cli.shop2.compiler import Ctx, goal_list, to_form
     v = resolve(env[g.slot])
     if type(v) is Var or has_var(v):
         raise PlanningError("a condition variable is unbound (or not ground) when it is proved", g.loc)

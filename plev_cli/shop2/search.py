@@ -19,10 +19,12 @@ import time
 from dataclasses import dataclass
 
 from plev_cli.shop2 import lisp
-from plev_cli.shop2.compiler import INOP, ORDERED, TASK, UNORDERED, Ctx, EvalError, Program, TaskT, tasklist, value
+from plev_cli.shop2.compiler import (INOP, ORDERED, TASK, UNORDERED, Ctx, EvalError, Goal, Program, TaskT, compile_domain,
+                                     tasklist, value)
 from plev_cli.errors import PlanningError
 from plev_cli.shop2.model import Problem
-from plev_cli.shop2.prover import STATE_ENCODINGS, Prover, Var, has_var, instantiate, new_env, resolve, unify
+from plev_cli.shop2.prover import STATE_ENCODINGS, Prover
+from plev_cli.shop2.terms import Var, has_var, instantiate, new_env, resolve, unify
 
 DEFAULT_DEPTH_LIMIT = 100_000
 # Proofs through recursive axioms recurse in Python (CPython 3.11+ keeps such calls off the C
@@ -462,7 +464,6 @@ class Planner:
         return step, cost, prots1
 
     def _provable(self, atom) -> bool:
-        from plev_cli.shop2.compiler import Goal
         g = Goal("ATOM", None, pred=atom[0], args=tuple(atom[1:]))
         return self.prover.holds((g,), [])
 
@@ -562,7 +563,6 @@ def find_plans(program_or_domain, problem: Problem, which: str = "all", plan_lim
 
     ``effects=True`` attaches each step's StepEffects to the plan as the search applies it (what
     ``step_effects`` would report by replaying), so plans sharing a prefix share its work."""
-    from plev_cli.shop2.compiler import compile_domain
     program = program_or_domain if isinstance(program_or_domain, Program) else compile_domain(program_or_domain)
     if sys.getrecursionlimit() < PROOF_RECURSION_LIMIT:
         sys.setrecursionlimit(PROOF_RECURSION_LIMIT)
@@ -600,7 +600,6 @@ class StepEffects:
 
 def step_effects(program_or_domain, problem: Problem, steps) -> list[StepEffects]:
     """Replay ``steps`` from the problem's initial state and report each step's effects."""
-    from plev_cli.shop2.compiler import compile_domain
     program = program_or_domain if isinstance(program_or_domain, Program) else compile_domain(program_or_domain)
     planner = Planner(program, problem)
     state = planner.state

@@ -1,0 +1,151 @@
+"""Runtime and compiled terms of the SHOP2 core, and unification.
+
+Compiled templates (``Slot``: a variable's place in a clause environment; ``Compound``: a list
+with variables inside) are built by the compiler; logic variables (``Var``) live in an
+environment at run time.  ``deref``/``resolve``/``instantiate``/``unify`` work on both.
+Imports nothing of plev: every other module of the core may use it.
+"""
+
+from __future__ import annotations
+
+class Slot:
+    """A variable occurrence: slot ``i`` of the clause environment."""
+
+    __slots__ = ("i", "name")
+
+    def __init__(self, i: int, name: str):
+        self.i, self.name = i, name
+
+    def __repr__(self):
+        return self.name
+
+
+class Compound:
+    """A compound term with variables inside: ``items`` and an optional dotted ``tail``."""
+
+    __slots__ = ("items", "tail")
+
+    def __init__(self, items: tuple, tail=None):
+        self.items, self.tail = items, tail
+
+    def __repr__(self):
+        return f"C{self.items}" + (f" . {self.tail}" if self.tail is not None else "")
+
+
+class _Unbound:
+    __slots__ = ()
+
+    def __repr__(self):
+        return "<unbound>"
+
+
+UNB = _Unbound()
+
+
+class Var:
+    """A logic variable cell.  ``val`` is UNB, a value, or another Var (alias)."""
+
+    __slots__ = ("val", "name")
+
+    def __init__(self, name: str = "?"):
+        self.val = UNB
+        self.name = name
+
+    def __repr__(self):
+        return self.name if self.val is UNB else f"{self.name}={self.val!r}"
+
+
+def deref(x):
+    while type(x) is Var:
+        v = x.val
+        if v is UNB:
+            return x
+        x = v
+    return x
+
+
+def resolve(x):
+    """Deep dereference: a runtime term with every bound variable replaced by its value."""
+    x = deref(x)
+    if type(x) is tuple and x:
+        return tuple(resolve(e) for e in x)
+    return x
+
+
+def resolve_value(x):
+    """Like resolve, but None when the result still contains an unbound variable."""
+    r = resolve(x)
+    return None if has_var(r) else r
+
+
+def has_var(x) -> bool:
+    if type(x) is Var:
+        return True
+    if type(x) is tuple:
+        return any(has_var(e) for e in x)
+    return False
+
+
+def instantiate(t, env):
+    tt = type(t)
+    if tt is Slot:
+        return env[t.i]
+    if tt is Compound:
+        items = tuple(instantiate(e, env) for e in t.items)
+        if t.tail is None:
+            return items
+        tail = deref(instantiate(t.tail, env))
+        if type(tail) is tuple:
+            return items + tail
+        if type(tail) is Var:
+            return Dotted(items, tail)
+        return items + (".", tail)
+    return t
+
+
+class Dotted:
+    """A list pattern ``(a b . ?rest)`` whose tail is still an unbound variable."""
+
+    __slots__ = ("items", "tail")
+
+    def __init__(self, items, tail):
+        self.items, self.tail = items, tail
+
+
+def new_env(n: int) -> list:
+    return [Var() for _ in range(n)]
+
+
+def bind(v: Var, x, trail: list) -> None:
+    v.val = x
+    trail.append(v)
+
+
+def unify(a, b, trail: list) -> bool:
+    a = deref(a)
+    b = deref(b)
+    if a is b:
+        return True
+    if type(a) is Var:
+        bind(a, b, trail)
+        return True
+    if type(b) is Var:
+        bind(b, a, trail)
+        return True
+    if type(a) is Dotted or type(b) is Dotted:
+        if type(a) is not Dotted:
+            a, b = b, a
+        if type(b) is not tuple or len(b) < len(a.items):
+            return False
+        for x, y in zip(a.items, b):
+            if not unify(x, y, trail):
+                return False
+        return unify(a.tail, b[len(a.items):], trail)
+    if type(a) is tuple and type(b) is tuple:
+        if len(a) != len(b):
+            return False
+        for x, y in zip(a, b):
+            if not unify(x, y, trail):
+                return False
+        return True
+    return a == b and type(a) is not tuple
