@@ -9,6 +9,7 @@ from rich.console import Console
 
 from plev_cli import __version__
 from plev_cli.commands import load_commands
+from plev_cli.commands.common import NORMAL, QUIET, VERBOSE
 from plev_cli.errors import PlevError
 
 err_console = Console(stderr=True, highlight=False, soft_wrap=True)
@@ -29,7 +30,10 @@ class PlevGroup(click.Group):
 
 @click.group(cls=PlevGroup, context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(__version__, prog_name="plev")
-def main():
+@click.option("-v", "--verbose", "verbose", is_flag=True, help="Also print notes (ignored forms, limits, sources).")
+@click.option("-q", "--quiet", "quiet", is_flag=True, help="Print nothing on stderr but errors.")
+@click.pass_context
+def main(ctx, verbose, quiet):
     """plev — the Plan Evaluator: choose the plan that finishes soonest.
 
     \b
@@ -38,6 +42,9 @@ def main():
       plev evaluate --problem door --metric parallel
       plev find-plans shop2_domains/basic.lisp shop2_domains/basic.lisp --which all
     """
+    if verbose and quiet:
+        raise click.UsageError("-v and -q exclude each other")
+    ctx.obj = {"verbosity": VERBOSE if verbose else QUIET if quiet else NORMAL}
 
 
 for _command in load_commands():

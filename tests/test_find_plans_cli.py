@@ -72,7 +72,7 @@ def test_recursion_forever_ends_at_depth_limit(tmp_path):
     assert r.exit_code == 2 and "depth limit of 300" in r.output
 
 
-def test_problem_set_runs_each_member_and_ignored_forms_get_a_note(tmp_path):
+def test_problem_set_runs_each_member_and_ignored_forms_are_noted_only_with_v(tmp_path):
     f = tmp_path / "set.lisp"
     f.write_text("(in-package :shop-user)\n(defdomain s ((:operator (!a ?x) () () ())))\n"
                  "(defproblem p1 s () ((!a 1)))\n(defproblem p2 s () ((!a 2)))\n(def-problem-set both (p1 p2))\n")
@@ -82,4 +82,6 @@ def test_problem_set_runs_each_member_and_ignored_forms_get_a_note(tmp_path):
     d = json.loads(r.stdout)
     assert d["problem_set"] == "BOTH"
     assert [x["plans"][0]["steps"] for x in d["results"]] == [[["!A", 1]], [["!A", 2]]]
+    assert "ignored top-level form" not in r.stderr   # quiet by default
+    r = CliRunner().invoke(main, ["-v", "find-plans", str(f), str(f), "--problem", "both", "--format", "json"])
     assert "ignored top-level form (in-package ...)" in r.stderr

@@ -13,6 +13,7 @@ from plev_cli.shop2.compiler import compile_domain
 from plev_cli.errors import LimitReached, Loc
 from plev_cli.shop2.search import DEFAULT_DEPTH_LIMIT, SearchStats, cost_json, find_plans as search, plan_tree, step_json
 from plev_cli.shop2.loader import load_many
+from plev_cli.commands import common
 from plev_cli.commands.options import format_option
 
 
@@ -49,7 +50,7 @@ def find_plans(domain_file, problem_file, problem_name, which, fmt, tree, plan_l
     """
     domain, problems, set_name, notes = load_many(domain_file, problem_file, problem_name)
     for note in notes:
-        click.echo(note, err=True)
+        common.note(note)
     program = compile_domain(domain)
     results = []
     for problem in problems:
