@@ -46,10 +46,20 @@ def test_lanes_and_bars_follow_the_resources():
     assert round(c.makespan, 1) == 48.2
 
 
-def test_short_label_drops_area_prefixes():
+def test_short_label_shortens_area_prefixes_but_keeps_them_apart():
     assert gantt.short_label("!MOVE_BASE_PARAM", ("PREMANIPULATIONAREASOUTHTABLE4", "FAST",
                                                   "PREMANIPULATIONAREAEASTCOUNTER1")) == \
-        "MOVE_BASE_PARAM SOUTHTABLE4 FAST EASTCOUNTER1"
+        "MOVE_BASE_PARAM pre:SOUTHTABLE4 FAST pre:EASTCOUNTER1"
+    # the blind move goes from the pre-manipulation area to the manipulation area of the same counter:
+    # dropping both prefixes would print EASTCOUNTER1 twice
+    assert gantt.short_label(*STEPS[0][:1], STEPS[0][1:]) == "MOVE_BASE_BLIND pre:EASTCOUNTER1 manip:EASTCOUNTER1"
+
+
+def test_labels_that_would_collide_keep_the_full_action():
+    # two different actions whose short labels agree ("pre:X" as a literal argument): full text for both
+    acts = [("!GO", ("PREMANIPULATIONAREAX",), 1.0), ("!GO", ("pre:X",), 1.0), ("!GO", ("NEARAREAY",), 1.0)]
+    c = gantt.build_chart("t", acts, [0, 1, 2], lambda step: frozenset(), ())
+    assert [b.label for b in c.bars] == ["!GO PREMANIPULATIONAREAX", "!GO pre:X", "GO near:Y"]
 
 
 def test_measured_durations_from_a_log():
@@ -163,7 +173,7 @@ def test_gantt_command_with_a_log_and_flags(tmp_path):
     bars = [b for b in json.loads(r.output)["charts"][0]["bars"] if b["lane"] == "left_arm"]
     measured = [(b["label"], b["start"], b["duration"]) for b in bars if b["measured"]]
     # plan A for table 1 (blind, tuck, SLOW); the log's times shifted so its first start (5 s) is 0
-    assert measured == [("MOVE_BASE_BLIND EASTCOUNTER1 EASTCOUNTER1", 0.0, 12.5),
+    assert measured == [("MOVE_BASE_BLIND pre:EASTCOUNTER1 manip:EASTCOUNTER1", 0.0, 12.5),
                         ("TUCK_ARMS ARMTUCKEDPOSTURE ARMTUCKEDPOSTURE", 12.5, 11.5)]
     bad = CliRunner().invoke(main, ["gantt", "--problem", "attend_table1", "--log", str(tmp_path / "none.csv")])
     assert bad.exit_code == 2 and "no such file" in bad.output
@@ -178,3 +188,65 @@ def test_gantt_flags_unknown_actions(tmp_path):
     assert r.exit_code == 0, r.output
     labels = {b["label"] for b in json.loads(r.output)["charts"][0]["bars"]}
     assert "TUCK_ARMS ARMTUCKEDPOSTURE ARMTUCKEDPOSTURE (unknown, costed 0)" in labels
+
+
+# --------------------------------------------------------------------------- pictures a reader can trust
+
+
+def test_colours_follow_the_action_not_the_step_number():
+    # plan A of attend table 4 (blind, tuck, SLOW) next to plan B (blind, [down, tuck], FAST): the tuck is
+    # step 2 in A and step 3 in B, and must get the same colour in both; the two drives differ (SLOW, FAST)
+    a_steps = [STEPS[0], STEPS[2], ("!MOVE_BASE_PARAM", "PREMANIPULATIONAREASOUTHTABLE4", "SLOW",
+                                    "PREMANIPULATIONAREAEASTCOUNTER1")]
+    acts = [(s[0], s[1:], TABLE.get(s[0], s[1:]).mean) for s in a_steps]
+    a = gantt.build_chart("A", acts, [0, 11.6, 22.4], MODEL.holds, MODEL.resources)
+    colours = gantt.palette([a, plan_b()])
+    tuck = "!TUCK_ARMS ARMTUCKEDPOSTURE ARMTUCKEDPOSTURE"
+    assert colours[tuck] == 1  # A's second action, first seen there
+    b_tuck = next(bar for bar in plan_b().bars if bar.action == 2)
+    assert colours[b_tuck.key] == colours[tuck]
+    slow, fast = (" ".join(acts[2][:1] + acts[2][1]), " ".join(STEPS[3]))
+    assert colours[slow] != colours[fast] and len(set(colours.values())) == len(colours) == 5
+
+
+def test_a_log_of_another_plan_is_an_error_naming_the_first_mismatch():
+    acts = [(s[0], s[1:], 1.0) for s in STEPS]
+    drive_slow = LogRow("!MOVE_BASE_PARAM", ("PREMANIPULATIONAREASOUTHTABLE4", "SLOW",
+                                             "PREMANIPULATIONAREAEASTCOUNTER1"), "success", 30.0, 57.0)
+    rows = [(LogRow("!MOVE_BASE_BLIND", STEPS[0][1:], "success", 0.0, 12.0), "run.csv:2"),
+            (drive_slow, "run.csv:3")]
+    with pytest.raises(DataError) as e:
+        gantt.measured_from_log(rows, acts, [0, 1, 2, 3], "plan #2")
+    assert str(e.value.loc) .startswith("run.csv:3") and "SLOW" in e.value.args[0] and "plan #2" in e.value.args[0]
+    # the same action logged twice but once in the plan
+    twice = [rows[0], (LogRow("!MOVE_BASE_BLIND", STEPS[0][1:], "success", 12.0, 24.0), "run.csv:3")]
+    with pytest.raises(DataError, match="more often"):
+        gantt.measured_from_log(twice, acts, [0, 1, 2, 3])
+
+
+def test_measured_bars_have_a_legend_entry_and_panels_share_the_time_axis(tmp_path):
+    matplotlib = pytest.importorskip("matplotlib")
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    drawn = {}
+    real_write = gantt.write_figure
+
+    def keep(fig, path, fmt):  # look at the figure before it is written
+        drawn["axes"] = fig.axes
+        drawn["legends"] = [[t.get_text() for t in ax.get_legend().get_texts()] for ax in fig.axes]
+        drawn["xlim"] = [ax.get_xlim() for ax in fig.axes]
+        return real_write(fig, path, fmt)
+
+    short = gantt.build_chart("short", [("!MOVE_TORSO", ("TORSODOWNPOSTURE",), 19.0)], [0.0], MODEL.holds,
+                              MODEL.resources, [(0.0, 20.5)])
+    gantt.write_figure, saved = keep, gantt.write_figure
+    try:
+        gantt.save([plan_b(), short], tmp_path / "two.png")
+    finally:
+        gantt.write_figure = saved
+        plt.close("all")
+    first, second = drawn["xlim"]
+    # one axis for both: plan B's 48.2 s, not the short chart's 20.5 s, sets the width (2 % margin)
+    assert first == second and first[1] == pytest.approx(plan_b().horizon * 1.02)
+    assert "measured (thin bar below)" in drawn["legends"][1]
+    assert not any("measured" in t for t in drawn["legends"][0])

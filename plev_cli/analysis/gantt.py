@@ -1,8 +1,11 @@
 """Gantt charts of plans (thesis fig. 6.1): one lane per robot resource, a bar per action.
 
 An action is drawn in every lane of a resource it holds (a base motion holds them all).  Bars carry the
-action's label and its predicted duration; given an execution log, a thinner bar below shows the measured
-duration (placed at the logged start when the log has times, else at the predicted start).
+action's step number; a legend gives its label and predicted duration.  Given an execution log (or the
+simulator's records), a thinner hatched bar below shows the measured duration, at the logged start.
+
+Colours follow the action (the operator with all its arguments), not its step number: the same action has
+the same colour in every panel of a figure.  Several panels share one time axis.
 
 Output: rich text for the terminal, PNG or SVG through matplotlib (Agg backend, no display needed).
 """
@@ -12,28 +15,37 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, Sequence
+from typing import Any, Callable, Sequence
 
 from rich.text import Text
 
+from plev_cli.analysis.figure import DPI, FORMATS, output_format, pyplot, write_figure
+from plev_cli.analysis.plans import action_text, plan_number, plan_starts
 from plev_cli.errors import DataError, Loc
+
+__all__ = ["DPI", "FORMATS", "output_format", "write_figure", "Bar", "Chart", "short_label", "build_chart",
+           "plan_chart", "measured_from_log", "measured_from_records", "palette", "render_text", "legend_rows",
+           "save", "record_drawer"]
 
 NO_LANE = "none"  # lane of an action that holds no resource
 FIG_WIDTH_IN = 10.0
 LANE_HEIGHT_IN = 0.55
 EXTRA_HEIGHT_IN = 1.3
-DPI = 100
-FORMATS = ("png", "svg")
+# area names shortened in labels; each prefix gets its own lower-case tag, so no two areas look alike
+AREA_PREFIXES = (("PREMANIPULATIONAREA", "pre:"), ("MANIPULATIONAREA", "manip:"), ("NEARAREA", "near:"))
+Action = tuple[str, tuple[str, ...], float]  # (operator, arguments, predicted duration)
+Measured = tuple[float, float] | None  # (start, duration) of an action as executed, or None
 
 
 @dataclass(frozen=True, slots=True)
 class Bar:
     lane: str
-    action: int  # index in the plan
+    action: int  # index in the plan (shown as step number action + 1)
     label: str
     start: float
     duration: float
     measured: bool = False
+    key: str = ""  # the full action (operator and arguments): what its colour follows
 
     @property
     def end(self) -> float:
@@ -51,18 +63,32 @@ class Chart:
     def horizon(self) -> float:
         return max([self.makespan, *(b.end for b in self.bars)], default=0.0)
 
+    @property
+    def has_measured(self) -> bool:
+        return any(b.measured for b in self.bars)
+
 
 def short_label(op: str, args: Sequence[str]) -> str:
-    """``!MOVE_BASE_PARAM PREMANIPULATIONAREASOUTHTABLE4 FAST …`` → ``MOVE_BASE_PARAM TABLE4 FAST``:
-    the operator without ``!`` and the arguments with their common area prefixes dropped."""
+    """``!MOVE_BASE_PARAM PREMANIPULATIONAREASOUTHTABLE4 FAST …`` → ``MOVE_BASE_PARAM pre:SOUTHTABLE4 FAST …``:
+    the operator without ``!``, area prefixes shortened to a tag that still tells them apart."""
     words = []
     for a in args:
-        for prefix in ("PREMANIPULATIONAREA", "MANIPULATIONAREA", "NEARAREA"):
+        for prefix, tag in AREA_PREFIXES:
             if a.startswith(prefix) and len(a) > len(prefix):
-                a = a[len(prefix):]
+                a = tag + a[len(prefix):]
                 break
         words.append(a)
     return " ".join([op.lstrip("!"), *words])
+
+
+def _labels(actions: Sequence[Action]) -> list[str]:
+    """Short labels, except where two different actions would share one: those keep their full text."""
+    short = [short_label(op, args) for op, args, _ in actions]
+    keys_of: dict[str, set[str]] = {}
+    for label, (op, args, _) in zip(short, actions):
+        keys_of.setdefault(label, set()).add(action_text(op, args))
+    return [label if len(keys_of[label]) == 1 else action_text(op, args)
+            for label, (op, args, _) in zip(short, actions)]
 
 
 def lanes_of(holds: frozenset[str], resources: Sequence[str]) -> list[str]:
@@ -70,60 +96,110 @@ def lanes_of(holds: frozenset[str], resources: Sequence[str]) -> list[str]:
     return got or [NO_LANE]
 
 
-def build_chart(title: str, actions: Sequence[tuple[str, tuple[str, ...], float]], starts: Sequence[float],
+def build_chart(title: str, actions: Sequence[Action], starts: Sequence[float],
                 holds: Callable[[tuple], frozenset[str]], resources: Sequence[str],
-                measured: Sequence[tuple[float, float] | None] | None = None,
-                notes: Sequence[str] | None = None) -> Chart:
+                measured: Sequence[Measured] | None = None, notes: Sequence[str] | None = None) -> Chart:
     """``actions``: (op, args, predicted duration); ``starts``: predicted starts; ``holds(step)``: the
     resources a step holds; ``measured``: per action (start, duration) or None; ``notes``: per action a
     flag appended to its label (e.g. "estimated", "unknown"), or ""."""
     bars: list[Bar] = []
     used: set[str] = set()
-    for i, (op, args, dur) in enumerate(actions):
-        label = short_label(op, args) + (f" ({notes[i]})" if notes and notes[i] else "")
+    for i, ((op, args, dur), label) in enumerate(zip(actions, _labels(actions))):
+        label += f" ({notes[i]})" if notes and notes[i] else ""
+        key = action_text(op, args)
         for lane in lanes_of(holds((op, *args)), resources):
             used.add(lane)
-            bars.append(Bar(lane, i, label, float(starts[i]), float(dur)))
+            bars.append(Bar(lane, i, label, float(starts[i]), float(dur), key=key))
             if measured and measured[i] is not None:
                 m_start, m_dur = measured[i]
-                bars.append(Bar(lane, i, label, float(m_start), float(m_dur), measured=True))
+                bars.append(Bar(lane, i, label, float(m_start), float(m_dur), measured=True, key=key))
     lanes = tuple(r for r in (*resources, NO_LANE) if r in used)
     makespan = max((s + a[2] for s, a in zip(starts, actions)), default=0.0)
     return Chart(title, lanes, tuple(bars), makespan)
 
 
+def plan_chart(problem: str, plan: Any, mode: str, holds: Callable[[tuple], frozenset[str]],
+               resources: Sequence[str], measured: Sequence[Measured] | None = None) -> Chart:
+    """The chart of an evaluated plan (``evaluate.PlanResult``) under schedule ``mode``; unknown and
+    estimated durations are flagged in the labels."""
+    acts = [(a.op, a.args, a.duration) for a in plan.actions]
+    title = (f"{problem} plan #{plan_number(plan)}: {len(acts)} steps, {plan.parallel(mode):.1f} s parallel "
+             f"({plan.sequential:.1f} s sequential)")
+    notes = ["unknown, costed 0" if not a.known else "estimated" if a.source == "estimated" else ""
+             for a in plan.actions]
+    return build_chart(title, acts, plan_starts(plan, mode), holds, resources, measured, notes)
+
+
 # --------------------------------------------------------------------------- measured durations
 
 
-def measured_from_log(rows: Sequence, actions: Sequence[tuple[str, tuple[str, ...], float]],
-                      starts: Sequence[float]) -> list[tuple[float, float] | None]:
-    """Match successful log rows to the plan's actions in order (the k-th occurrence of an action takes
-    the k-th logged execution of it).  Logged starts are shifted so the first matched one is 0."""
-    pool: dict[tuple, list] = {}
-    for r in rows:
-        if r.outcome == "success" and r.seconds is not None:
-            pool.setdefault((r.operator, tuple(r.arguments)), []).append(r)
-    picked = []
-    for op, args, _ in actions:
-        queue = pool.get((op, tuple(args)), [])
-        picked.append(queue.pop(0) if queue else None)
+def _unpack(row: Any) -> tuple[Any, str | None]:
+    """A log row, or a (row, "file:line") pair as ``durations.read_log`` returns them."""
+    return (row[0], row[1]) if isinstance(row, tuple) else (row, None)
+
+
+def _mismatch(where: str | None, index: int, text: str, plan: str, count: int) -> DataError:
+    what = "is not a step of" if count == 0 else f"occurs more often in the log than in ({count}×)"
+    path, _, line = (where or "").rpartition(":")
+    loc = Loc(path, int(line), 1) if line.isdigit() else Loc("--log", 1, 1)
+    row = "" if where else f"log row {index + 1}: "
+    return DataError(f"{row}{text} {what} {plan}: the log does not belong to the plan", loc)
+
+
+def measured_from_log(rows: Sequence[Any], actions: Sequence[Action], starts: Sequence[float],
+                      plan: str = "the plan") -> list[Measured]:
+    """Match the log's rows to the plan's actions in order (the k-th logged execution of an action is its
+    k-th occurrence in the plan).  A row whose action the plan does not have (or has fewer times) means
+    the log belongs to another plan: a DataError naming the first such row.  Only successful rows are
+    measured; logged starts are shifted so the first matched one is 0."""
+    occurrences: dict[tuple, list[int]] = {}
+    for i, (op, args, _) in enumerate(actions):
+        occurrences.setdefault((op, tuple(args)), []).append(i)
+    taken: dict[tuple, int] = {}
+    picked: list[Any] = [None] * len(actions)
+    for k, item in enumerate(rows):
+        row, where = _unpack(item)
+        key = (row.operator, tuple(row.arguments))
+        if str(row.operator).startswith("!!"):
+            continue  # planner bookkeeping, never a robot action
+        slots = occurrences.get(key, [])
+        n = taken.get(key, 0)
+        if n >= len(slots):
+            raise _mismatch(where, k, action_text(*key), plan, len(slots))
+        taken[key] = n + 1
+        if row.outcome == "success" and row.seconds is not None:
+            picked[slots[n]] = row
     timed = [r.start for r in picked if r is not None and r.start is not None]
     t0 = min(timed) if timed else 0.0
-    out: list[tuple[float, float] | None] = []
-    for i, r in enumerate(picked):
-        if r is None:
-            out.append(None)
-        else:
-            start = r.start - t0 if r.start is not None else starts[i]
-            out.append((start, r.seconds))
+    return [None if r is None else (r.start - t0 if r.start is not None else starts[i], r.seconds)
+            for i, r in enumerate(picked)]
+
+
+def measured_from_records(records: Sequence[Any], n: int) -> list[Measured]:
+    """The simulator's records (``.index``, ``.start``, ``.end``) per plan action; attempts that did not
+    succeed are measured too (up to where they stopped)."""
+    out: list[Measured] = [None] * n
+    for r in records:
+        if 0 <= r.index < n:
+            out[r.index] = (float(r.start), float(r.end) - float(r.start))
     return out
+
+
+def palette(charts: Sequence[Chart]) -> dict[str, int]:
+    """A colour number per distinct action, in order of first appearance over the charts."""
+    order: dict[str, int] = {}
+    for chart in charts:
+        for bar in sorted(chart.bars, key=lambda b: b.action):
+            order.setdefault(bar.key or bar.label, len(order))
+    return order
 
 
 # --------------------------------------------------------------------------- terminal
 
 
 LANE_WIDTH = 12
-COLOURS = ("cyan", "green", "yellow", "magenta", "blue", "red")
+COLOURS = ("cyan", "green", "yellow", "magenta", "blue", "red", "bright_cyan", "bright_green", "bright_yellow",
+           "bright_magenta", "bright_blue", "bright_red")
 
 
 def _bar_text(bar: Bar, width: int) -> str:
@@ -133,7 +209,7 @@ def _bar_text(bar: Bar, width: int) -> str:
     return "[" + body.ljust(width - 2, "=" if not bar.measured else "-") + "]"
 
 
-def _row(bars: Sequence[Bar], scale: float, width: int) -> Text:
+def _row(bars: Sequence[Bar], scale: float, width: int, colours: dict[str, int]) -> Text:
     cells = [" "] * (width + 1)
     styles: list[str | None] = [None] * (width + 1)
     for bar in sorted(bars, key=lambda b: b.start):
@@ -142,7 +218,7 @@ def _row(bars: Sequence[Bar], scale: float, width: int) -> Text:
         for k, ch in enumerate(_bar_text(bar, b - a)):
             if a + k <= width:
                 cells[a + k] = ch
-                styles[a + k] = COLOURS[bar.action % len(COLOURS)]
+                styles[a + k] = COLOURS[colours.get(bar.key or bar.label, 0) % len(COLOURS)]
     text = Text()
     for ch, st in zip(cells, styles):
         text.append(ch, style=st)
@@ -169,17 +245,19 @@ def _tick_step(horizon: float) -> float:
     return next(m * mag for m in (1, 2, 5, 10) if m * mag >= raw)
 
 
-def render_text(chart: Chart, width: int = 80) -> list[Text]:
-    """The chart as lines of rich Text: a title, one row per lane (and one for measured bars), an axis."""
-    horizon = chart.horizon or 1.0
+def render_text(chart: Chart, width: int = 80, horizon: float | None = None) -> list[Text]:
+    """The chart as lines of rich Text: a title, one row per lane (and one for measured bars), an axis.
+    ``horizon``: the time the full width stands for (give the largest of several charts to share it)."""
+    horizon = horizon or chart.horizon or 1.0
     scale = width / horizon
+    colours = palette([chart])
     out = [Text(f"{chart.title}  (predicted {chart.makespan:.1f} s)", style="bold")]
     for lane in chart.lanes:
         pred = [b for b in chart.bars if b.lane == lane and not b.measured]
         meas = [b for b in chart.bars if b.lane == lane and b.measured]
-        out.append(Text(lane.ljust(LANE_WIDTH)) + _row(pred, scale, width))
+        out.append(Text(lane.ljust(LANE_WIDTH)) + _row(pred, scale, width, colours))
         if meas:
-            out.append(Text("  measured".ljust(LANE_WIDTH)) + _row(meas, scale, width))
+            out.append(Text("  measured".ljust(LANE_WIDTH)) + _row(meas, scale, width, colours))
     out.append(Text(" " * LANE_WIDTH) + _axis(horizon, scale, width))
     return out
 
@@ -206,83 +284,70 @@ def figure_size(charts: Sequence[Chart]) -> tuple[float, float]:
     return FIG_WIDTH_IN, EXTRA_HEIGHT_IN * len(charts) + LANE_HEIGHT_IN * lanes
 
 
-def output_format(path, where: str = "--out") -> str:
-    suffix = Path(path).suffix.lower().lstrip(".")
-    if suffix not in FORMATS:
-        raise DataError(f"cannot write {suffix or 'a file without suffix'}: use .png or .svg", Loc(where, 1, 1))
-    return suffix
-
-
-def save(charts: Sequence[Chart], path) -> Path:
-    """Draw the charts, one panel each, to ``path`` (.png or .svg).  Written to a temporary file first,
-    so a failure leaves nothing half-written."""
+def save(charts: Sequence[Chart], path: str | Path) -> Path:
+    """Draw the charts, one panel each on one shared time axis, to ``path`` (.png or .svg).  Written to
+    a temporary file first, so a failure leaves nothing half-written."""
     fmt = output_format(path)
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    plt = pyplot()
     w, h = figure_size(charts)
     heights = [EXTRA_HEIGHT_IN + LANE_HEIGHT_IN * len(c.lanes) for c in charts]
-    fig, axes = plt.subplots(len(charts), 1, figsize=(w, h), dpi=DPI, squeeze=False,
+    fig, axes = plt.subplots(len(charts), 1, figsize=(w, h), dpi=DPI, squeeze=False, sharex=True,
                              gridspec_kw={"height_ratios": heights})
     try:
+        colours = palette(charts)
+        horizon = max((c.horizon for c in charts), default=0.0) or 1.0
         for ax, chart in zip(axes[:, 0], charts):
-            _draw(ax, chart)
+            _draw(ax, chart, plt.get_cmap("tab20"), colours)
+            ax.set_xlim(0, horizon * 1.02)
+            ax.tick_params(labelbottom=True)  # every panel keeps its time labels
         fig.tight_layout()
         return write_figure(fig, path, fmt)
     finally:
         plt.close(fig)
 
 
-def write_figure(fig, path, fmt: str) -> Path:
-    import matplotlib
-    target = Path(path)
-    tmp = target.with_name(f".{target.name}.tmp")
-    try:
-        with matplotlib.rc_context({"svg.hashsalt": "plev"}):  # stable SVG ids
-            fig.savefig(tmp, format=fmt, dpi=DPI, metadata=_metadata(fmt))
-        tmp.replace(target)
-    except OSError as e:
-        tmp.unlink(missing_ok=True)
-        raise DataError(f"cannot write: {e.strerror}", Loc(str(path), 1, 1)) from None
-    return target
-
-
-def _metadata(fmt: str) -> dict:
-    """No creation date or tool version in the file: the same chart gives the same bytes."""
-    return {"Date": None, "Creator": None} if fmt == "svg" else {"Software": None}
-
-
-def _draw(ax, chart: Chart) -> None:
-    import matplotlib.pyplot as plt
-    cmap = plt.get_cmap("tab10")
+def _draw(ax: Any, chart: Chart, cmap: Any, colours: dict[str, int]) -> None:
     n = len(chart.lanes)
     for row, lane in enumerate(chart.lanes):
         y = n - 1 - row
         for bar in (b for b in chart.bars if b.lane == lane):
-            colour = cmap(bar.action % 10)
+            colour = cmap(colours[bar.key or bar.label] % cmap.N)
             if bar.measured:
                 ax.broken_barh([(bar.start, bar.duration)], (y - 0.42, 0.2), facecolors="none",
                                edgecolors=colour, hatch="///", linewidth=0.8)
                 continue
-            ax.broken_barh([(bar.start, bar.duration)], (y - 0.2, 0.55), facecolors=colour, alpha=0.85,
+            ax.broken_barh([(bar.start, bar.duration)], (y - 0.2, 0.55), facecolors=colour, alpha=0.9,
                            edgecolors="black", linewidth=0.5)
             ax.text(bar.start + bar.duration / 2, y + 0.075, f"{bar.action + 1}", ha="center", va="center",
-                    fontsize=8, color="white", fontweight="bold")
+                    fontsize=8, color="black", fontweight="bold")
     ax.set_yticks(range(n))
     ax.set_yticklabels(list(reversed(chart.lanes)))
-    ax.set_xlim(0, chart.horizon * 1.02 or 1)
     ax.set_ylim(-0.6, n - 0.4)
     ax.set_xlabel("time (s)")
     ax.set_title(chart.title, fontsize=10)
     ax.grid(axis="x", linestyle=":", linewidth=0.5)
-    _legend(ax, chart, cmap)
+    _legend(ax, chart, cmap, colours)
 
 
-def _legend(ax, chart: Chart, cmap) -> None:
-    from matplotlib.patches import Patch
+def _legend(ax: Any, chart: Chart, cmap: Any, colours: dict[str, int]) -> None:
+    from matplotlib.patches import Patch  # matplotlib is optional: loaded only when a picture is drawn
+    keys = {b.action: b.key or b.label for b in chart.bars}
     handles = []
-    for number, label, start, dur, meas in legend_rows(chart):
+    for number, label, _start, dur, meas in legend_rows(chart):
         text = f"{number} {label}  {dur} s" + (f" (measured {meas} s)" if meas else "")
-        handles.append(Patch(facecolor=cmap((int(number) - 1) % 10), label=text))
+        handles.append(Patch(facecolor=cmap(colours[keys[int(number) - 1]] % cmap.N), edgecolor="black",
+                             linewidth=0.5, label=text))
+    if chart.has_measured:
+        handles.append(Patch(facecolor="none", edgecolor="black", hatch="///", label="measured (thin bar below)"))
     ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, frameon=False)
+
+
+def record_drawer(problem: str, plan: Any, mode: str, holds: Callable[[tuple], frozenset[str]],
+                  resources: Sequence[str], records: Sequence[Any]) -> Callable[[Path], Path]:
+    """What ``sim.record.write_record`` calls to draw its Gantt: the plan's chart as ``plev gantt`` draws
+    it (the same lanes), with the simulator's measured bars below the predicted ones."""
+    chart = plan_chart(problem, plan, mode, holds, resources, measured_from_records(records, len(plan.actions)))
+
+    def draw(path: Path) -> Path:
+        return save([chart], path)
+    return draw

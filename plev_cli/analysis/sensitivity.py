@@ -15,360 +15,26 @@ switch point is exact, not sampled or regressed.
 from __future__ import annotations
 
 import textwrap
-from bisect import bisect_right
 from dataclasses import dataclass
-from fnmatch import fnmatchcase
 from fractions import Fraction
+from pathlib import Path
 from types import MappingProxyType
-from typing import Callable, Mapping, Sequence
-
-from plev_cli.errors import Loc, PlevError
-from plev_cli.evaluator.schedule import Node, Seq
-
-Bound = Fraction | None  # None: unbounded (−∞ below, +∞ above)
-
-
-@dataclass(frozen=True, slots=True)
-class Line:
-    """``a + b·x``."""
-
-    a: Fraction
-    b: Fraction = Fraction(0)
-
-    def at(self, x: Fraction) -> Fraction:
-        return self.a + self.b * x
-
-    def plus(self, other: "Line") -> "Line":
-        return Line(self.a + other.a, self.b + other.b)
-
-
-ZERO = Line(Fraction(0))
-
-
-def line(a, b=0) -> Line:
-    return Line(Fraction(a), Fraction(b))
-
-
-def crossing(p: Line, q: Line) -> Fraction | None:
-    """Where two lines meet (None when parallel)."""
-    if p.b == q.b:
-        return None
-    return (q.a - p.a) / (p.b - q.b)
-
-
-@dataclass(frozen=True, slots=True)
-class Pwl:
-    """A continuous piecewise-linear function on the real line.
-
-    ``pieces[k]`` holds on ``(breaks[k-1], breaks[k])``, with ``breaks[-1] = −∞`` and ``breaks[n] = +∞``.
-    """
-
-    breaks: tuple[Fraction, ...]
-    pieces: tuple[Line, ...]
-
-    def piece(self, x: Fraction) -> Line:
-        """The piece on the open interval containing ``x`` (right of ``x`` when ``x`` is a break)."""
-        return self.pieces[bisect_right(self.breaks, x)]
-
-    def at(self, x: Fraction) -> Fraction:
-        return self.piece(x).at(x)
-
-
-def affine(ln: Line) -> Pwl:
-    return Pwl((), (ln,))
-
-
-def _intervals(points: Sequence[Fraction]) -> list[tuple[Bound, Bound]]:
-    pts = sorted(set(points))
-    bounds: list[Bound] = [None, *pts, None]
-    return list(zip(bounds[:-1], bounds[1:]))
-
-
-def sample(lo: Bound, hi: Bound) -> Fraction:
-    """A point strictly inside ``(lo, hi)``."""
-    if lo is None and hi is None:
-        return Fraction(0)
-    if lo is None:
-        return hi - 1
-    if hi is None:
-        return lo + 1
-    return (lo + hi) / 2
-
-
-def _inside(x: Fraction, lo: Bound, hi: Bound) -> bool:
-    return (lo is None or x > lo) and (hi is None or x < hi)
-
-
-def crossings(lines: Sequence[Line], lo: Bound, hi: Bound) -> list[Fraction]:
-    """Every point strictly inside ``(lo, hi)`` where two of the lines meet."""
-    out = set()
-    distinct = sorted(set(lines), key=lambda ln: (ln.b, ln.a))
-    for i, p in enumerate(distinct):
-        for q in distinct[i + 1:]:
-            x = crossing(p, q)
-            if x is not None and _inside(x, lo, hi):
-                out.add(x)
-    return sorted(out)
-
-
-def _simplify(breaks: list[Fraction], pieces: list[Line]) -> Pwl:
-    kb, kp = [], [pieces[0]]
-    for x, p in zip(breaks, pieces[1:]):
-        if p != kp[-1]:
-            kb.append(x)
-            kp.append(p)
-    return Pwl(tuple(kb), tuple(kp))
-
-
-def _combine(fs: Sequence[Pwl], pick: Callable[[list[Line], Fraction], Line], split: bool) -> Pwl:
-    """Pointwise combination of functions whose result is, between breaks, one of (or a sum of) lines."""
-    points = [b for f in fs for b in f.breaks]
-    breaks: list[Fraction] = []
-    pieces: list[Line] = []
-    for lo, hi in _intervals(points):
-        lines = [f.piece(sample(lo, hi)) for f in fs]
-        inner = crossings(lines, lo, hi) if split else []
-        for sub_lo, sub_hi in _intervals_between(lo, hi, inner):
-            if pieces:
-                breaks.append(sub_lo)
-            pieces.append(pick(lines, sample(sub_lo, sub_hi)))
-    return _simplify(breaks, pieces)
-
-
-def _intervals_between(lo: Bound, hi: Bound, inner: list[Fraction]) -> list[tuple[Bound, Bound]]:
-    bounds: list[Bound] = [lo, *inner, hi]
-    return list(zip(bounds[:-1], bounds[1:]))
-
-
-def pwl_sum(fs: Sequence[Pwl]) -> Pwl:
-    if not fs:
-        return affine(ZERO)
-
-    def total(lines, _x):
-        out = ZERO
-        for ln in lines:
-            out = out.plus(ln)
-        return out
-    return _combine(fs, total, split=False)
-
-
-def pwl_max(fs: Sequence[Pwl]) -> Pwl:
-    if not fs:
-        return affine(ZERO)
-    return _combine(fs, lambda lines, x: max(lines, key=lambda ln: (ln.at(x), ln.b)), split=True)
-
-
-# --------------------------------------------------------------------------- plan durations
-
-
-def sequential_function(lines: Sequence[Line]) -> Pwl:
-    out = ZERO
-    for ln in lines:
-        out = out.plus(ln)
-    return affine(out)
-
-
-def nested_function(node: Node, lines: Sequence[Line]) -> Pwl:
-    """The nested schedule's duration: sequences add, parallel blocks take the maximum (eq. 5.2–5.3)."""
-    if isinstance(node, int):
-        return affine(lines[node])
-    parts = [nested_function(c, lines) for c in node.children]
-    return pwl_sum(parts) if isinstance(node, Seq) else pwl_max(parts)
-
-
-def earliest_function(preds: Sequence[Sequence[int]], lines: Sequence[Line]) -> Pwl:
-    """The critical path of a dependency graph: ``finish_j = max(finish of preds) + d_j``, then the max."""
-    finish: list[Pwl] = []
-    for j, ln in enumerate(lines):
-        start = pwl_max([finish[i] for i in preds[j]]) if preds[j] else affine(ZERO)
-        finish.append(pwl_sum([start, affine(ln)]))
-    return pwl_max(finish)
-
-
-# --------------------------------------------------------------------------- lower envelope
-
-
-@dataclass(frozen=True, slots=True)
-class Segment:
-    """On ``(lo, hi)`` the function ``winner`` is the smallest."""
-
-    lo: Bound
-    hi: Bound
-    winner: int
-
-
-def lower_envelope(fs: Sequence[Pwl], keys: Sequence | None = None, lo: Bound = None,
-                   hi: Bound = None) -> tuple[Segment, ...]:
-    """Which function is smallest where, on ``[lo, hi]``.  Ties go to the smallest ``keys[i]``
-    (default: the index).  Adjacent segments with the same winner are merged, so every inner
-    boundary of the result is a switch point."""
-    if not fs:
-        return ()
-    keys = list(range(len(fs))) if keys is None else list(keys)
-    points = [b for f in fs for b in f.breaks if _inside(b, lo, hi)]
-    points += [p for p in (lo, hi) if p is not None]
-    out: list[Segment] = []
-    for a, b in _intervals(points):
-        if (lo is not None and (a is None or a < lo)) or (hi is not None and (b is None or b > hi)):
-            continue
-        lines = [f.piece(sample(a, b)) for f in fs]
-        for sa, sb in _intervals_between(a, b, crossings(lines, a, b)):
-            x = sample(sa, sb)
-            w = min(range(len(fs)), key=lambda i: (lines[i].at(x), keys[i]))
-            if out and out[-1].winner == w:
-                out[-1] = Segment(out[-1].lo, sb, w)
-            else:
-                out.append(Segment(sa, sb, w))
-    return tuple(out)
-
-
-def switch_points(segments: Sequence[Segment]) -> tuple[Fraction, ...]:
-    return tuple(s.lo for s in segments[1:])
-
-
-def winner_at(segments: Sequence[Segment], x: Fraction) -> int | None:
-    """The winner on the segment containing ``x`` (right of ``x`` at a switch point)."""
-    for s in segments:
-        if (s.lo is None or x >= s.lo) and (s.hi is None or x < s.hi):
-            return s.winner
-    if segments and segments[-1].hi is not None and x == segments[-1].hi:
-        return segments[-1].winner
-    return None
-
-
-# --------------------------------------------------------------------------- what varies
-
-VARY_KINDS = ("shift", "diff", "length")
-
-
-class VaryError(PlevError):
-    """A --vary / --range value the user gave cannot be used."""
-
-
-@dataclass(frozen=True, slots=True)
-class Pattern:
-    """An operator pattern and argument patterns (shell wildcards ``*``, ``?``, ``[..]``, upper case).
-
-    Fewer argument patterns than arguments match a prefix: ``!MOVE_BASE_PARAM * SLOW`` matches every
-    SLOW drive whatever its origin."""
-
-    tokens: tuple[str, ...]
-
-    def matches(self, op: str, args: Sequence[str]) -> bool:
-        if len(self.tokens) - 1 > len(args):
-            return False
-        return fnmatchcase(op.upper(), self.tokens[0]) and all(
-            fnmatchcase(str(a).upper(), p) for a, p in zip(args, self.tokens[1:]))
-
-    def __str__(self) -> str:
-        return " ".join(self.tokens)
-
-
-def _is_literal(token: str) -> bool:
-    return not any(c in token for c in "*?[")
-
-
-def parse_pattern(text: str, where: str = "--vary", col: int = 1) -> Pattern:
-    tokens = text.upper().split()
-    if not tokens:
-        raise VaryError("empty action pattern; expected an operator and argument patterns, "
-                        "e.g. '!MOVE_BASE_PARAM * SLOW'", Loc(where, 1, col))
-    op = tokens[0]
-    if not op.startswith(("!", "*", "?", "[")):
-        op = "!" + op
-    return Pattern((op, *tokens[1:]))
-
-
-@dataclass(frozen=True, slots=True)
-class VarySpec:
-    """What ``x`` is.
-
-    - ``shift``: ``x`` seconds are added to every matched action;
-    - ``diff``: every action matched by ``pattern`` lasts as long as its twin under ``reference`` plus ``x``
-      (the twin: the same action with ``reference``'s literal tokens where the two patterns differ), so ``x``
-      is e.g. the slow − fast driving time difference;
-    - ``length``: every matched drive is ``x`` metres long and lasts ``a + b·x`` by the per-speed driving model.
-    """
-
-    kind: str
-    pattern: Pattern
-    reference: Pattern | None = None
-
-    @property
-    def unit(self) -> str:
-        return "m" if self.kind == "length" else "s"
-
-    @property
-    def label(self) -> str:
-        if self.kind == "shift":
-            return f"shift added to {self.pattern} (s)"
-        if self.kind == "diff":
-            return f"{self.pattern} − {self.reference} (s)"
-        return f"length of {self.pattern} (m)"
-
-
-def parse_vary(text: str, where: str = "--vary") -> VarySpec:
-    """``[shift:]PATTERN``, ``[diff:]PATTERN - PATTERN`` or ``length:PATTERN``."""
-    kind, body, col = "shift", text, 1
-    head, sep, rest = text.partition(":")
-    if sep and head.strip().lower() in VARY_KINDS:
-        kind, body, col = head.strip().lower(), rest, len(head) + 2
-    elif sep and _is_literal(head) and " " not in head.strip():
-        raise VaryError(f"unknown kind {head.strip()!r}; expected one of {', '.join(VARY_KINDS)}",
-                        Loc(where, 1, 1))
-    if " - " in body:
-        if kind == "length":
-            raise VaryError("length: takes one pattern, not a difference", Loc(where, 1, col + body.index(" - ")))
-        left, _, right = body.partition(" - ")
-        spec = VarySpec("diff", parse_pattern(left, where, col),
-                        parse_pattern(right, where, col + len(left) + 3))
-        _check_twins(spec, where, col)
-        return spec
-    if kind == "diff":
-        raise VaryError("diff: needs two patterns, 'PATTERN - REFERENCE'", Loc(where, 1, col))
-    return VarySpec(kind, parse_pattern(body, where, col))
-
-
-def _check_twins(spec: VarySpec, where: str, col: int) -> None:
-    p, r = spec.pattern.tokens, spec.reference.tokens
-    if len(p) != len(r):
-        raise VaryError(f"the two patterns of a difference need as many tokens ({len(p)} vs {len(r)})",
-                        Loc(where, 1, col))
-    for a, b in zip(p, r):
-        if a != b and not (_is_literal(a) and _is_literal(b)):
-            raise VaryError(f"{a} vs {b}: where the patterns differ both tokens must be literal",
-                            Loc(where, 1, col))
-    if p == r:
-        raise VaryError("the two patterns of a difference are the same", Loc(where, 1, col))
-
-
-def twin(spec: VarySpec, op: str, args: Sequence[str]) -> tuple[str, tuple[str, ...]]:
-    """The reference action an action matched by ``spec.pattern`` is measured against."""
-    items = [op, *args]
-    for k, (a, b) in enumerate(zip(spec.pattern.tokens, spec.reference.tokens)):
-        if a != b:
-            items[k] = b
-    return items[0], tuple(items[1:])
-
-
-def parse_range(text: str, where: str = "--range") -> tuple[Bound, Bound]:
-    """``LO:HI`` with either side empty for unbounded."""
-    lo_text, sep, hi_text = text.partition(":")
-    if not sep:
-        raise VaryError(f"range {text!r} is not LO:HI (either side may be empty)", Loc(where, 1, 1))
-
-    def num(s: str, col: int) -> Bound:
-        if not s.strip():
-            return None
-        try:
-            return Fraction(s.strip())
-        except (ValueError, ZeroDivisionError):
-            raise VaryError(f"{s.strip()!r} is not a number", Loc(where, 1, col)) from None
-    lo, hi = num(lo_text, 1), num(hi_text, len(lo_text) + 2)
-    if lo is not None and hi is not None and lo >= hi:
-        raise VaryError(f"empty range: {lo_text} is not below {hi_text}", Loc(where, 1, 1))
-    return lo, hi
-
+from typing import Any, Callable, Mapping, Sequence
+
+from plev_cli.analysis.figure import output_format, pyplot, write_figure
+from plev_cli.analysis.pwl import (ZERO, Bound, Line, Pwl, Segment, affine, crossing, crossings, earliest_function,
+                                   line, lower_envelope, nested_function, pwl_max, pwl_sum, sample,
+                                   sequential_function, switch_points, winner_at)
+from plev_cli.analysis.vary import (VARY_KINDS, Pattern, VaryError, VarySpec, parse_pattern, parse_range,
+                                    parse_vary, twin)
+from plev_cli.errors import Loc
+from plev_cli.evaluator.schedule import Node
+
+__all__ = ["ZERO", "Bound", "Line", "Pwl", "Segment", "affine", "crossing", "crossings", "earliest_function", "line",
+           "lower_envelope", "nested_function", "pwl_max", "pwl_sum", "sample", "sequential_function",
+           "switch_points", "winner_at", "VARY_KINDS", "Pattern", "VaryError", "VarySpec", "parse_pattern",
+           "parse_range", "parse_vary", "twin", "ActionCost", "DriveLine", "action_line", "domain_of", "intersect",
+           "METRICS", "PlanShape", "Analysis", "plan_function", "analyse", "plot_range", "polyline", "plot"]
 
 # --------------------------------------------------------------------------- durations as lines
 
@@ -391,7 +57,11 @@ class DriveLine:
     length: Fraction  # the drive's length in the world
 
 
-def action_line(spec: VarySpec, action: ActionCost, lookup, drives) -> tuple[Line, Fraction | None]:
+Lookup = Callable[[str, tuple[str, ...]], Any]  # (op, args) → an Estimate with .mean and .known
+Drives = Callable[[str, tuple[str, ...]], DriveLine | None]  # (op, args) → its drive model, if a drive
+
+def action_line(spec: VarySpec, action: ActionCost, lookup: Lookup | None, drives: Drives | None
+                ) -> tuple[Line, Fraction | None]:
     """The action's duration as ``a + b·x`` and, when it varies, the ``x`` of its present duration.
 
     ``lookup(op, args)`` → an Estimate (``.mean``, ``.known``) for twins; ``drives(op, args)`` →
@@ -472,6 +142,7 @@ class Analysis:
 
 
 def plan_function(plan: PlanShape, lines: Sequence[Line], metric: str, mode: str) -> Pwl:
+    """The plan's value under ``metric`` as a function of ``x``."""
     if metric == "steps":
         return affine(line(len(plan.actions)))
     if metric == "sequential":
@@ -483,7 +154,7 @@ def plan_function(plan: PlanShape, lines: Sequence[Line], metric: str, mode: str
     return nested_function(plan.schedule, lines)
 
 
-def analyse(plans: Sequence[PlanShape], spec: VarySpec, lookup=None, drives=None,
+def analyse(plans: Sequence[PlanShape], spec: VarySpec, lookup: Lookup | None = None, drives: Drives | None = None,
             metrics: Sequence[str] = METRICS, mode: str = "nested", bounds: tuple[Bound, Bound] = (None, None),
             unknown: str = "zero") -> Analysis:
     """Every metric's choice as a function of ``x``, exactly.
@@ -542,15 +213,11 @@ def polyline(f: Pwl, lo: Fraction, hi: Fraction) -> tuple[list[float], list[floa
     return [float(x) for x in xs], [float(f.at(x)) for x in xs]
 
 
-def plot(a: Analysis, path, names: Mapping[int, str], title: str = "") -> None:
+def plot(a: Analysis, path: str | Path, names: Mapping[int, str], title: str = "", where: str = "--out") -> None:
     """Duration against the varied quantity: per relevant plan a solid line (parallel) and a dashed
     one (sequential); switch points marked and labelled; the present value(s) as a grey line."""
-    from plev_cli.analysis.gantt import output_format, write_figure
-    fmt = output_format(path, "--plot")
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
+    fmt = output_format(path, where)
+    plt = pyplot()
     lo, hi = plot_range(a)
     fig, ax = plt.subplots(figsize=PLOT_SIZE_IN, dpi=PLOT_DPI)
     try:
@@ -575,7 +242,7 @@ def plot(a: Analysis, path, names: Mapping[int, str], title: str = "") -> None:
         plt.close(fig)
 
 
-def _mark_switches(ax, a: Analysis) -> None:
+def _mark_switches(ax: Any, a: Analysis) -> None:
     for metric, marker in (("parallel", "o"), ("sequential", "s")):
         for seg_before, seg_after in zip(a.envelopes.get(metric, ()), a.envelopes.get(metric, ())[1:]):
             x = seg_after.lo

@@ -20,7 +20,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from statistics import NormalDist
-from typing import Sequence
+from typing import Any, Callable, Sequence
 
 import numpy as np
 
@@ -103,10 +103,6 @@ class MaxOfNormals:
 
 
 Exact = Normal | MaxOfNormals
-
-
-def _is_constant(d) -> bool:
-    return isinstance(d, Normal) and d.std == 0
 
 
 def closed_form(node: Node, normals: Sequence[Normal]) -> Exact | None:
@@ -251,7 +247,7 @@ def score(metric: StochasticMetric, schedule: Node, normals: Sequence[Normal],
     return Score(p, "monte-carlo", mc.samples, math.sqrt(p * (1 - p) / mc.samples))
 
 
-def normals_of(actions) -> tuple[Normal, ...]:
+def normals_of(actions: Sequence[Any]) -> tuple[Normal, ...]:
     """Per action ``Normal(mean, std)``; ``actions`` have ``.duration``/``.mean`` and ``.std`` (None → 0)."""
     out = []
     for a in actions:
@@ -280,7 +276,7 @@ class StochasticChoice:
 
 
 def choose_plan(plans: Sequence, metric: StochasticMetric, mc: MonteCarlo = MonteCarlo(),
-                mode: str = "nested", eligible=lambda plan: True) -> StochasticChoice:
+                mode: str = "nested", eligible: Callable[[Any], bool] = lambda plan: True) -> StochasticChoice:
     """Score and choose among evaluated plans (``evaluate.PlanResult``: ``.index``, ``.actions`` with
     ``.duration``/``.std``, ``.schedule``, ``.graph``).  ``mode="earliest"`` scores the earliest-start
     schedule of each plan's dependency graph."""

@@ -208,7 +208,7 @@ def _chart(ev: Evaluation, index: int, model, log_rows) -> gantt_mod.Chart:
     else:
         st = structure_starts(plan.schedule, d)
         starts = [st[i] for i in range(len(d))]
-    measured = gantt_mod.measured_from_log(log_rows, acts, starts) if log_rows else None
+    measured = gantt_mod.measured_from_log(log_rows, acts, starts, f"plan #{index + 1}") if log_rows else None
     title = f"{ev.problem} plan #{index + 1}: {len(acts)} steps, {plan.parallel(ev.settings.schedule):.1f} s " \
             f"parallel ({plan.sequential:.1f} s sequential)"
     notes = ["unknown, costed 0" if not a.known else "estimated" if a.source == "estimated" else ""
@@ -251,7 +251,7 @@ def gantt_command(problem, domain, durations, store, unknown, fmt, resources, sc
         gantt_mod.output_format(out)
     if deadline is not None:
         sto.make_metric("deadline", deadline)
-    log_rows = [r for r, _ in durations_mod.read_log(log_path)] if log_path else None
+    log_rows = durations_mod.read_log(log_path) if log_path else None  # rows with file:line
     ev, _, estimated = _evaluate(problem, domain, durations, store, unknown, resources, schedule,
                                  estimate_unknown, world)
     model = load_resources(resources)

@@ -1,0 +1,48 @@
+"""Writing matplotlib figures: the format from the file's suffix, a temporary file first (nothing
+half-written on failure), and no date or tool version inside (the same figure gives the same bytes)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from plev_cli.errors import DataError, Loc
+
+DPI = 100
+FORMATS = ("png", "svg")
+
+
+def output_format(path: str | Path, where: str = "--out") -> str:
+    """``png`` or ``svg`` from the suffix of ``path``; anything else is the user's mistake at ``where``."""
+    suffix = Path(path).suffix.lower().lstrip(".")
+    if suffix not in FORMATS:
+        raise DataError(f"cannot write {suffix or 'a file without suffix'}: use .png or .svg", Loc(where, 1, 1))
+    return suffix
+
+
+def pyplot() -> Any:
+    """matplotlib.pyplot on the headless Agg backend."""
+    import matplotlib  # heavy optional dependency: loaded only when a picture is drawn
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt  # after use("Agg"): no display is ever needed
+    return plt
+
+
+def write_figure(fig: Any, path: str | Path, fmt: str, dpi: int = DPI) -> Path:
+    """Save ``fig`` to ``path`` through a temporary file beside it."""
+    import matplotlib  # heavy optional dependency: loaded only when a picture is written
+    target = Path(path)
+    tmp = target.with_name(f".{target.name}.tmp")
+    try:
+        with matplotlib.rc_context({"svg.hashsalt": "plev"}):  # stable SVG ids
+            fig.savefig(tmp, format=fmt, dpi=dpi, metadata=_metadata(fmt))
+        tmp.replace(target)
+    except OSError as e:
+        tmp.unlink(missing_ok=True)
+        raise DataError(f"cannot write: {e.strerror}", Loc(str(path), 1, 1)) from None
+    return target
+
+
+def _metadata(fmt: str) -> dict[str, None]:
+    """No creation date or tool version in the file: the same chart gives the same bytes."""
+    return {"Date": None, "Creator": None} if fmt == "svg" else {"Software": None}
