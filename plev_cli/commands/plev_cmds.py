@@ -15,6 +15,7 @@ from plev_cli.evaluator.evaluate import METRIC_NAMES, METRICS, Evaluation, Setti
 from plev_cli.commands.options import (any_metric_option, deadline_option, domain_option, durations_option, estimate_option,
                        format_option, problem_option, prune_option, resources_option, samples_option,
                        schedule_option, seed_option, store_option, unknown_option, world_option)
+from plev_cli.render.explain import explain_json, explain_text
 from plev_cli.render.tables import (choices_table, difference_note, estimated_note, evaluation_json, listing, method_text,
                       plans_table, scores_table, search_note)
 
@@ -124,8 +125,10 @@ def plan_command(problem, domain, durations, store, unknown, fmt, resources, sch
 @_common
 @any_metric_option
 @prune_option
+@click.option("--explain", is_flag=True, help="Also say why the plan wins: its critical path and the actions "
+              "that differ from M1's choice and the runner-up.")
 def evaluate_command(problem, domain, durations, store, unknown, fmt, resources, schedule, world, estimate_unknown,
-                     deadline, samples, seed, metric, prune):
+                     deadline, samples, seed, metric, prune, explain):
     """Choose a plan by a metric; print it as a listing and a table of the metrics' choices.
 
     \b
@@ -144,7 +147,8 @@ def evaluate_command(problem, domain, durations, store, unknown, fmt, resources,
     choice = _score(ev, stochastic, samples, seed)
     name = det if det is not None else stochastic.name
     if fmt == "json":
-        click.echo(json.dumps(evaluation_json(ev, name, choice), indent=2))
+        doc = evaluation_json(ev, name, choice)
+        click.echo(json.dumps(doc | ({"explain": explain_json(ev, name, choice)} if explain else {}), indent=2))
         return
     index = ev.choices[det] if choice is None else choice.index
     label = f"{METRIC_NAMES[det]} ({det})" if det is not None else stochastic.name
@@ -160,4 +164,6 @@ def evaluate_command(problem, domain, durations, store, unknown, fmt, resources,
     console.print(choices_table(ev, choice))
     if choice is not None:
         console.print(scores_table(choice, ev))
+    if explain and index is not None:
+        click.echo("\n" + explain_text(ev, name, choice))
     _print_notes(ev)
