@@ -104,10 +104,11 @@ def test_png_and_svg_have_the_documented_size(tmp_path):
     png, svg = tmp_path / "b.png", tmp_path / "b.svg"
     gantt.save([c], png)
     gantt.save([c, c], svg)
-    # 10 in wide at 100 dpi; 1.3 in + 0.55 in per lane high: 1.3 + 5·0.55 = 4.05 in → 1000 × 405 px
-    assert png_size(png) == (1000, 405) and png.stat().st_size > 10_000
-    # two panels: 2·1.3 + 10·0.55 = 8.1 in; SVG in points (72 per inch): 720 × 583.2
-    assert svg_size(svg) == ("720", "583.2") and svg.stat().st_size > 10_000
+    # 10 in wide at 100 dpi; 1.3 in + 0.55 in per lane + 0.2 in per legend line (4 actions) high:
+    # 1.3 + 5·0.55 + 4·0.2 = 4.85 in → 1000 × 485 px
+    assert png_size(png) == (1000, 485) and png.stat().st_size > 10_000
+    # two panels: 2·4.85 = 9.7 in; SVG in points (72 per inch): 720 × 698.4
+    assert svg_size(svg) == ("720", "698.4") and svg.stat().st_size > 10_000
     assert not list(tmp_path.glob(".*.tmp"))
 
 
@@ -141,7 +142,8 @@ def test_gantt_command_writes_png_and_svg(tmp_path):
         assert r.exit_code == 0, r.output
         assert out.stat().st_size > 10_000
     lanes = 5 + 5  # two plans, every lane used (base motions hold all five)
-    assert png_size(tmp_path / "door.png") == (1000, round((2 * 1.3 + lanes * 0.55) * 100))
+    legend = 6 + 6  # both are six-step plans (every door plan but the 5-step one, thesis §4)
+    assert png_size(tmp_path / "door.png") == (1000, round((2 * 1.3 + lanes * 0.55 + legend * 0.2) * 100))
 
 
 def test_gantt_command_errors_are_one_line(tmp_path):
@@ -248,5 +250,22 @@ def test_measured_bars_have_a_legend_entry_and_panels_share_the_time_axis(tmp_pa
     first, second = drawn["xlim"]
     # one axis for both: plan B's 48.2 s, not the short chart's 20.5 s, sets the width (2 % margin)
     assert first == second and first[1] == pytest.approx(plan_b().horizon * 1.02)
-    assert "measured (thin bar below)" in drawn["legends"][1]
+    assert gantt.MEASURED_ENTRY in drawn["legends"][1]
     assert not any("measured" in t for t in drawn["legends"][0])
+
+
+def test_the_records_gantt_has_plev_gantts_lanes_and_measured_bars(tmp_path):
+    from plev_cli.evaluator.evaluate import Sources, evaluate_problem
+    from sim.executor import ActionRecord
+    ev = evaluate_problem(Sources("attend_table4"))
+    plan = ev.chosen("parallel")  # plan B: blind, [down, tuck], FAST
+    records = [ActionRecord(i, a.op, a.args, 10.0 * i, 10.0 * i + 9.0, "success") for i, a in enumerate(plan.actions)]
+    measured = gantt.measured_from_records(records, plan.n_steps)
+    assert measured == [(0.0, 9.0), (10.0, 9.0), (20.0, 9.0), (30.0, 9.0)]
+    chart = gantt.plan_chart(ev.problem, plan, "nested", MODEL.holds, MODEL.resources, measured)
+    assert chart.lanes == plan_b().lanes and chart.title.startswith("attend_table4 plan #")
+    assert [(b.lane, b.start) for b in chart.bars if not b.measured] == \
+        [(b.lane, pytest.approx(b.start)) for b in plan_b().bars]
+    out = gantt.record_drawer(ev.problem, plan, "nested", MODEL.holds, MODEL.resources, records)(tmp_path / "g.png")
+    # 4 actions and the measured entry in the legend: 1.3 + 5·0.55 + 5·0.2 = 5.05 in
+    assert png_size(out) == (1000, 505)

@@ -31,6 +31,8 @@ NO_LANE = "none"  # lane of an action that holds no resource
 FIG_WIDTH_IN = 10.0
 LANE_HEIGHT_IN = 0.55
 EXTRA_HEIGHT_IN = 1.3
+LEGEND_ROW_IN = 0.2
+LEGEND_GAP_IN = 0.5  # from the axes' bottom to the legend: room for the tick labels and "time (s)"
 # area names shortened in labels; each prefix gets its own lower-case tag, so no two areas look alike
 AREA_PREFIXES = (("PREMANIPULATIONAREA", "pre:"), ("MANIPULATIONAREA", "manip:"), ("NEARAREA", "near:"))
 Action = tuple[str, tuple[str, ...], float]  # (operator, arguments, predicted duration)
@@ -279,9 +281,28 @@ def legend_rows(chart: Chart) -> list[tuple[str, str, str, str, str]]:
 # --------------------------------------------------------------------------- PNG / SVG
 
 
+MEASURED_ENTRY = "measured (thin hatched bar below the predicted one)"
+
+
+def legend_texts(chart: Chart) -> list[str]:
+    """A panel's legend: per action its number, label and durations; then the measured bars' entry."""
+    texts = [f"{number} {label}  {dur} s" + (f" (measured {meas} s)" if meas else "")
+             for number, label, _start, dur, meas in legend_rows(chart)]
+    return texts + ([MEASURED_ENTRY] if chart.has_measured else [])
+
+
+def panel_height(chart: Chart) -> float:
+    """Inches: title and axis, the lanes, and the legend below them (one line per entry)."""
+    return EXTRA_HEIGHT_IN + LANE_HEIGHT_IN * len(chart.lanes) + LEGEND_ROW_IN * len(legend_texts(chart))
+
+
 def figure_size(charts: Sequence[Chart]) -> tuple[float, float]:
-    lanes = sum(len(c.lanes) for c in charts)
-    return FIG_WIDTH_IN, EXTRA_HEIGHT_IN * len(charts) + LANE_HEIGHT_IN * lanes
+    return FIG_WIDTH_IN, sum(panel_height(c) for c in charts)
+
+
+def colour(cmap: Any, k: int) -> Any:
+    """The k-th colour of tab20: its ten strong colours first, then their light twins."""
+    return cmap((2 * k) % 20 + (k // 10) % 2)
 
 
 def save(charts: Sequence[Chart], path: str | Path) -> Path:
@@ -290,7 +311,7 @@ def save(charts: Sequence[Chart], path: str | Path) -> Path:
     fmt = output_format(path)
     plt = pyplot()
     w, h = figure_size(charts)
-    heights = [EXTRA_HEIGHT_IN + LANE_HEIGHT_IN * len(c.lanes) for c in charts]
+    heights = [panel_height(c) for c in charts]
     fig, axes = plt.subplots(len(charts), 1, figsize=(w, h), dpi=DPI, squeeze=False, sharex=True,
                              gridspec_kw={"height_ratios": heights})
     try:
@@ -311,12 +332,12 @@ def _draw(ax: Any, chart: Chart, cmap: Any, colours: dict[str, int]) -> None:
     for row, lane in enumerate(chart.lanes):
         y = n - 1 - row
         for bar in (b for b in chart.bars if b.lane == lane):
-            colour = cmap(colours[bar.key or bar.label] % cmap.N)
+            fill = colour(cmap, colours[bar.key or bar.label])
             if bar.measured:
                 ax.broken_barh([(bar.start, bar.duration)], (y - 0.42, 0.2), facecolors="none",
-                               edgecolors=colour, hatch="///", linewidth=0.8)
+                               edgecolors=fill, hatch="///", linewidth=0.8)
                 continue
-            ax.broken_barh([(bar.start, bar.duration)], (y - 0.2, 0.55), facecolors=colour, alpha=0.9,
+            ax.broken_barh([(bar.start, bar.duration)], (y - 0.2, 0.55), facecolors=fill, alpha=0.9,
                            edgecolors="black", linewidth=0.5)
             ax.text(bar.start + bar.duration / 2, y + 0.075, f"{bar.action + 1}", ha="center", va="center",
                     fontsize=8, color="black", fontweight="bold")
@@ -331,15 +352,16 @@ def _draw(ax: Any, chart: Chart, cmap: Any, colours: dict[str, int]) -> None:
 
 def _legend(ax: Any, chart: Chart, cmap: Any, colours: dict[str, int]) -> None:
     from matplotlib.patches import Patch  # matplotlib is optional: loaded only when a picture is drawn
-    keys = {b.action: b.key or b.label for b in chart.bars}
-    handles = []
-    for number, label, _start, dur, meas in legend_rows(chart):
-        text = f"{number} {label}  {dur} s" + (f" (measured {meas} s)" if meas else "")
-        handles.append(Patch(facecolor=cmap(colours[keys[int(number) - 1]] % cmap.N), edgecolor="black",
-                             linewidth=0.5, label=text))
+    from matplotlib.transforms import offset_copy  # (the same)
+    keys = [key for _, key in sorted({b.action: b.key or b.label for b in chart.bars}.items())]
+    texts = legend_texts(chart)
+    handles = [Patch(facecolor=colour(cmap, colours[key]), edgecolor="black", linewidth=0.5, label=text)
+               for key, text in zip(keys, texts)]
     if chart.has_measured:
-        handles.append(Patch(facecolor="none", edgecolor="black", hatch="///", label="measured (thin bar below)"))
-    ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, frameon=False)
+        handles.append(Patch(facecolor="none", edgecolor="black", hatch="///", label=MEASURED_ENTRY))
+    below = offset_copy(ax.transAxes, fig=ax.figure, y=-LEGEND_GAP_IN, units="inches")
+    ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(0.0, 0.0), bbox_transform=below,
+              fontsize=7, frameon=False, borderaxespad=0.0)
 
 
 def record_drawer(problem: str, plan: Any, mode: str, holds: Callable[[tuple], frozenset[str]],

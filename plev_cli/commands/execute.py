@@ -14,6 +14,8 @@ from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
 from plev_cli.evaluator import durations as durations_mod
+from plev_cli.analysis import gantt as gantt_mod
+from plev_cli.evaluator.parallel import load_resources
 from plev_cli.errors import Loc, PlanningError
 from plev_cli.evaluator.evaluate import (METRIC_NAMES, METRICS, SCHEDULE_MODES, Evaluation, Planned, PlanResult, Settings, Sources,
                         evaluate_problem, plan_problem)
@@ -180,7 +182,10 @@ def execute_command(use_sim, plan_no, gui, record, metric, problem, domain, dura
     if record:
         from sim.record import write_record
 
-        write_record(Path(record), w, done.result, plan)
+        model = load_resources()  # the record's Gantt: the lanes of plev gantt, measured bars below
+        write_record(Path(record), w, done.result, plan, f"{ev.problem} plan #{plan.index + 1}",
+                     gantt_mod.record_drawer(ev.problem, plan, schedule, model.holds, model.resources,
+                                             done.result.records))
     _report_execution(done, plan, ev, metric, schedule, fmt)
     if not done.result.succeeded:
         sys.exit(1)
