@@ -222,8 +222,14 @@ def test_a_log_of_another_plan_is_an_error_naming_the_first_mismatch():
     assert str(e.value.loc) .startswith("run.csv:3") and "SLOW" in e.value.args[0] and "plan #2" in e.value.args[0]
     # the same action logged twice but once in the plan
     twice = [rows[0], (LogRow("!MOVE_BASE_BLIND", STEPS[0][1:], "success", 12.0, 24.0), "run.csv:3")]
-    with pytest.raises(DataError, match="more often"):
+    with pytest.raises(DataError, match=r"logged more often than the plan has it \(1×\)") as e:
         gantt.measured_from_log(twice, acts, [0, 1, 2, 3])
+    assert "runs" not in e.value.args[0]
+    # two runs of the plan in one log: said so
+    rows2 = [(LogRow("!MOVE_BASE_BLIND", STEPS[0][1:], "success", 0.0, 12.0, run=run), f"runs.csv:{k + 2}")
+             for k, run in enumerate(("a", "b"))]
+    with pytest.raises(DataError, match="the log holds 2 runs: overlay one at a time"):
+        gantt.measured_from_log(rows2, acts, [0, 1, 2, 3])
 
 
 def test_measured_bars_have_a_legend_entry_and_panels_share_the_time_axis(tmp_path):

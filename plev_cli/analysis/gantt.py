@@ -140,12 +140,16 @@ def _unpack(row: Any) -> tuple[Any, str | None]:
     return (row[0], row[1]) if isinstance(row, tuple) else (row, None)
 
 
-def _mismatch(where: str | None, index: int, text: str, plan: str, count: int) -> DataError:
-    what = "is not a step of" if count == 0 else f"occurs more often in the log than in ({count}×)"
+def _mismatch(where: str | None, index: int, text: str, plan: str, count: int, runs: int) -> DataError:
+    if count == 0:
+        what = f"{text} is not a step of {plan}"
+    else:
+        what = f"{text} is logged more often than {plan} has it ({count}×)"
+    hint = f" (the log holds {runs} runs: overlay one at a time)" if runs > 1 else ""
     path, _, line = (where or "").rpartition(":")
     loc = Loc(path, int(line), 1) if line.isdigit() else Loc("--log", 1, 1)
     row = "" if where else f"log row {index + 1}: "
-    return DataError(f"{row}{text} {what} {plan}: the log does not belong to the plan", loc)
+    return DataError(f"{row}{what}: the log does not belong to the plan{hint}", loc)
 
 
 def measured_from_log(rows: Sequence[Any], actions: Sequence[Action], starts: Sequence[float],
@@ -167,7 +171,8 @@ def measured_from_log(rows: Sequence[Any], actions: Sequence[Action], starts: Se
         slots = occurrences.get(key, [])
         n = taken.get(key, 0)
         if n >= len(slots):
-            raise _mismatch(where, k, action_text(*key), plan, len(slots))
+            runs = len({_unpack(r)[0].run for r in rows})
+            raise _mismatch(where, k, action_text(*key), plan, len(slots), runs)
         taken[key] = n + 1
         if row.outcome == "success" and row.seconds is not None:
             picked[slots[n]] = row
