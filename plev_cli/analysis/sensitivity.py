@@ -194,6 +194,12 @@ def analyse(plans: Sequence[PlanShape], spec: VarySpec, lookup: Lookup | None = 
 PLOT_SIZE_IN = (8.0, 5.0)
 PLOT_DPI = 100
 PLOT_METRICS = ("sequential", "parallel")
+# parallel solid and wide; sequential dashed with white gaps on top, so a plan whose two durations coincide
+# (nothing runs in parallel) still shows both lines
+LINE_STYLES: dict[str, dict[str, Any]] = {
+    "parallel": {"linestyle": "-", "linewidth": 2.4, "zorder": 2},
+    "sequential": {"linestyle": "--", "linewidth": 1.2, "gapcolor": "white", "zorder": 3},
+}
 
 
 def plot_range(a: Analysis) -> tuple[Fraction, Fraction]:
@@ -223,10 +229,10 @@ def plot(a: Analysis, path: str | Path, names: Mapping[int, str], title: str = "
     try:
         cmap = plt.get_cmap("tab10")
         for k, plan in enumerate(a.relevant()):
-            for metric, style in (("parallel", "-"), ("sequential", "--")):
+            for metric, style in LINE_STYLES.items():
                 if metric in a.functions:
                     xs, ys = polyline(a.function(metric, plan), lo, hi)
-                    ax.plot(xs, ys, style, color=cmap(k % 10), label=f"{names.get(plan, plan)} {metric}")
+                    ax.plot(xs, ys, color=cmap(k % 10), label=f"{names.get(plan, plan)} {metric}", **style)
         _mark_switches(ax, a)
         for k, x in enumerate(a.current):
             ax.axvline(float(x), color="grey", linewidth=0.8, alpha=0.6, label=None if k else "present value")
@@ -243,10 +249,13 @@ def plot(a: Analysis, path: str | Path, names: Mapping[int, str], title: str = "
 
 
 def _mark_switches(ax: Any, a: Analysis) -> None:
+    """A black marker and its value at every switch point; one legend entry per metric that switches."""
     for metric, marker in (("parallel", "o"), ("sequential", "s")):
-        for seg_before, seg_after in zip(a.envelopes.get(metric, ()), a.envelopes.get(metric, ())[1:]):
+        segments = a.envelopes.get(metric, ())
+        for k, seg_after in enumerate(segments[1:]):
             x = seg_after.lo
             y = a.function(metric, seg_after.winner).at(x)
-            ax.plot([float(x)], [float(y)], marker, color="black", markersize=5)
+            ax.plot([float(x)], [float(y)], marker, color="black", markersize=6, zorder=4,
+                    label=f"switch point, {metric}" if k == 0 else None)
             ax.annotate(f"{float(x):.2f} {a.spec.unit}", (float(x), float(y)), textcoords="offset points",
                         xytext=(5, -12 if metric == "parallel" else 6), fontsize=8)
