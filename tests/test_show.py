@@ -73,7 +73,7 @@ def test_show_prints_tree_listing_schedule_and_sources(door):
     assert header(ev.plans[number - 1]) in out  # "Plan with 63.8 (74.5) cost and 6 steps:"
     assert "Plan with 63.8 (74.5) cost and 6 steps:" in out
     assert "method #1, branch" in out and "Schedule (nested): 63.8 s parallel, 74.5 s sequential" in out
-    assert "Durations from csv = durations CSV" in out and out.rstrip().endswith(": 6")
+    assert re.search(r"^Durations: 6 from the durations CSV .*thesis\.csv \[csv\]$", out, re.M)
     # the tuck starts with the torso, after the blind move (10.9211875 s)
     assert "10.92 │ 21.67" in out
 

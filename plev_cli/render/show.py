@@ -22,8 +22,9 @@ from plev_cli.analysis.plans import action_text, plan_number, plan_starts
 from plev_cli.evaluator.schedule import to_json
 
 NO_OP = "(!!INOP)"
-SOURCES = {"csv": "durations CSV", "store": "TXX experience store", "estimate": "estimated from the world",
-           "estimated": "estimated from the world", "unknown": "unknown, costed 0"}
+SOURCES = {"csv": "from the durations CSV", "store": "from the TXX experience store",
+           "estimate": "estimated from the world", "estimated": "estimated from the world",
+           "unknown": "unknown (costed 0)"}
 
 
 def _where(path: str | None) -> str:
@@ -85,9 +86,9 @@ def sources_note(plan: Any, inputs: dict[str, str]) -> str:
         counts[a.source] = counts.get(a.source, 0) + 1
     parts = []
     for source in sorted(counts):
-        where = f" ({inputs[source]})" if source in inputs else ""
-        parts.append(f"{source} = {SOURCES.get(source, source)}{where}: {counts[source]}")
-    return "Durations from " + "; ".join(parts)
+        where = f" {inputs[source]}" if source in inputs else ""
+        parts.append(f"{counts[source]} {SOURCES.get(source, source)}{where} [{source}]")
+    return "Durations: " + "; ".join(parts)
 
 
 def _tree_json(node: TreeNode) -> dict:
