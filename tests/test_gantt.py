@@ -275,3 +275,34 @@ def test_the_records_gantt_has_plev_gantts_lanes_and_measured_bars(tmp_path):
     out = gantt.record_drawer(ev.problem, plan, "nested", MODEL.holds, MODEL.resources, records)(tmp_path / "g.png")
     # 4 actions and the measured entry in the legend: 1.3 + 5·0.55 + 5·0.2 = 5.05 in
     assert png_size(out) == (1000, 505)
+
+
+def test_terminal_panels_share_the_time_axis_and_the_colours():
+    short = gantt.build_chart("short", [(STEPS[2][0], STEPS[2][1:], 10.7535128205)], [0.0], MODEL.holds,
+                              MODEL.resources)
+    b = plan_b()
+    colours = gantt.palette([b, short])
+    horizon = max(b.horizon, short.horizon)
+    console = Console(width=120, record=True, color_system="truecolor")
+    lines = gantt.render_text(short, width=60, horizon=horizon, colours=colours)
+    for line in lines:
+        console.print(line)
+    text = console.export_text()
+    # the tuck alone, 10.75 s of plan B's 48.18 s: 60 · 10.7535 / 48.1801 = 13.4 → 13 columns, not all 60
+    row = next(l for l in text.splitlines() if l.startswith("left_arm"))
+    assert row[gantt.LANE_WIDTH:].rstrip() == "[1 TUCK_ARMS]"
+    # and it has plan B's colour for the tuck (B's third action, the third colour handed out)
+    tuck_style = next(span.style for span in lines[1].spans if span.style)
+    assert tuck_style == gantt.COLOURS[colours[" ".join(STEPS[2])]] == gantt.COLOURS[2]
+
+
+def test_gantt_command_rejects_a_log_of_another_plan(tmp_path):
+    log = tmp_path / "run.csv"
+    # plan A of attend table 1 (blind, tuck, SLOW) is M3's choice there; this log drives FAST after lowering
+    # the torso (plan B): the torso row is the first that plan A does not have
+    log.write_text("operator,arguments,start,end,outcome\n"
+                   "!MOVE_BASE_BLIND,PREMANIPULATIONAREAEASTCOUNTER1 MANIPULATIONAREAEASTCOUNTER1,0,11.6,success\n"
+                   "!MOVE_TORSO,TORSODOWNPOSTURE,11.6,30.6,success\n")
+    r = CliRunner().invoke(main, ["gantt", "--problem", "attend_table1", "--log", str(log)])
+    assert r.exit_code == 2 and len(r.output.strip().splitlines()) == 1
+    assert r.output.startswith(f"{log}:3:1: !MOVE_TORSO TORSODOWNPOSTURE is not a step of plan #1")

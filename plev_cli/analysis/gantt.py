@@ -252,12 +252,14 @@ def _tick_step(horizon: float) -> float:
     return next(m * mag for m in (1, 2, 5, 10) if m * mag >= raw)
 
 
-def render_text(chart: Chart, width: int = 80, horizon: float | None = None) -> list[Text]:
+def render_text(chart: Chart, width: int = 80, horizon: float | None = None,
+                colours: dict[str, int] | None = None) -> list[Text]:
     """The chart as lines of rich Text: a title, one row per lane (and one for measured bars), an axis.
-    ``horizon``: the time the full width stands for (give the largest of several charts to share it)."""
+    Several charts drawn together share ``horizon`` (the time the full width stands for: the largest
+    chart's) and ``colours`` (``palette`` over all of them)."""
     horizon = horizon or chart.horizon or 1.0
     scale = width / horizon
-    colours = palette([chart])
+    colours = colours if colours is not None else palette([chart])
     out = [Text(f"{chart.title}  (predicted {chart.makespan:.1f} s)", style="bold")]
     for lane in chart.lanes:
         pred = [b for b in chart.bars if b.lane == lane and not b.measured]

@@ -278,14 +278,15 @@ def gantt_command(problem, domain, durations, store, unknown, fmt, resources, sc
         console.print(f"Gantt chart written to {out}")
         return
     for chart in charts:
-        _print_chart(console, chart, max(c.horizon for c in charts))  # one time axis for every panel
+        _print_chart(console, chart, max(c.horizon for c in charts), gantt_mod.palette(charts))  # shared axis, colours
     note = estimated_note(ev)
     if note:
         console.print(note)
 
 
-def _print_chart(console: Console, chart: gantt_mod.Chart, horizon: float | None = None) -> None:
-    for line in gantt_mod.render_text(chart, width=max(40, min(100, console.width - 14)), horizon=horizon):
+def _print_chart(console: Console, chart: gantt_mod.Chart, horizon: float | None = None,
+                 colours: dict[str, int] | None = None) -> None:
+    for line in gantt_mod.render_text(chart, max(40, min(100, console.width - 14)), horizon, colours):
         console.print(line)
     table = Table()
     for col in ("#", "action", "start (s)", "predicted (s)", "measured (s)"):
