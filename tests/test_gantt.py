@@ -273,6 +273,12 @@ def test_the_records_gantt_has_plev_gantts_lanes_and_measured_bars(tmp_path):
     assert [(b.lane, b.start) for b in chart.bars if not b.measured] == \
         [(b.lane, pytest.approx(b.start)) for b in plan_b().bars]
     out = gantt.record_drawer(ev.problem, plan, "nested", MODEL.holds, MODEL.resources, records)(tmp_path / "g.png")
+    # an attempt that did not succeed says so in its label
+    failed = records[:3] + [ActionRecord(3, plan.actions[3].op, plan.actions[3].args, 30.0, 31.0, "collision")]
+    labels = {b.action: b.label for b in gantt.plan_chart(ev.problem, plan, "nested", MODEL.holds, MODEL.resources,
+                                                          gantt.measured_from_records(failed, 4),
+                                                          ["success"] * 3 + ["measured: collision"]).bars}
+    assert labels[3].endswith("(measured: collision)") and not labels[2].endswith(")")
     # 4 actions and the measured entry in the legend: 1.3 + 5·0.55 + 5·0.2 = 5.05 in
     assert png_size(out) == (1000, 505)
 

@@ -121,14 +121,18 @@ def build_chart(title: str, actions: Sequence[Action], starts: Sequence[float],
 
 
 def plan_chart(problem: str, plan: Any, mode: str, holds: Callable[[tuple], frozenset[str]],
-               resources: Sequence[str], measured: Sequence[Measured] | None = None) -> Chart:
+               resources: Sequence[str], measured: Sequence[Measured] | None = None,
+               outcomes: Sequence[str] | None = None) -> Chart:
     """The chart of an evaluated plan (``evaluate.PlanResult``) under schedule ``mode``; unknown and
-    estimated durations are flagged in the labels."""
+    estimated durations are flagged in the labels, and so is every ``outcomes[i]`` but "success"."""
     acts = [(a.op, a.args, a.duration) for a in plan.actions]
     title = (f"{problem} plan #{plan_number(plan)}: {len(acts)} steps, {plan.parallel(mode):.1f} s parallel "
              f"({plan.sequential:.1f} s sequential)")
-    notes = ["unknown, costed 0" if not a.known else "estimated" if a.source == "estimated" else ""
-             for a in plan.actions]
+    notes = []
+    for i, a in enumerate(plan.actions):
+        flags = ["unknown, costed 0" if not a.known else "estimated" if a.source == "estimated" else ""]
+        flags.append(outcomes[i] if outcomes and outcomes[i] not in ("", "success") else "")
+        notes.append(", ".join(f for f in flags if f))
     return build_chart(title, acts, plan_starts(plan, mode), holds, resources, measured, notes)
 
 
@@ -375,7 +379,12 @@ def record_drawer(problem: str, plan: Any, mode: str, holds: Callable[[tuple], f
                   resources: Sequence[str], records: Sequence[Any]) -> Callable[[Path], Path]:
     """What ``sim.record.write_record`` calls to draw its Gantt: the plan's chart as ``plev gantt`` draws
     it (the same lanes), with the simulator's measured bars below the predicted ones."""
-    chart = plan_chart(problem, plan, mode, holds, resources, measured_from_records(records, len(plan.actions)))
+    n = len(plan.actions)
+    outcomes = [""] * n
+    for r in records:
+        if 0 <= r.index < n:
+            outcomes[r.index] = r.outcome if r.outcome == "success" else f"measured: {r.outcome}"
+    chart = plan_chart(problem, plan, mode, holds, resources, measured_from_records(records, n), outcomes)
 
     def draw(path: Path) -> Path:
         return save([chart], path)
