@@ -8,7 +8,16 @@ from pathlib import Path
 import pytest
 
 REPO = Path(__file__).resolve().parent.parent
-CONFORMANCE = Path(os.environ.get("PLEV_CONFORMANCE", REPO.parent / "shared" / "conformance"))
+SHARED = Path(os.environ.get("PLEV_SHARED", REPO.parent / "shared"))  # ../shared beside the checkout
+CONFORMANCE = Path(os.environ.get("PLEV_CONFORMANCE", SHARED / "conformance"))
+
+
+@pytest.fixture(autouse=True)
+def private_store(tmp_path_factory: pytest.TempPathFactory, monkeypatch: pytest.MonkeyPatch) -> Path:
+    """Every test (and every process it starts) gets its own default TXX store, never the user's."""
+    store = tmp_path_factory.mktemp("plev-store") / "experience.sqlite"
+    monkeypatch.setenv("PLEV_STORE", str(store))
+    return store
 
 
 def conformance_dir() -> Path:

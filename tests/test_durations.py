@@ -11,11 +11,12 @@ import pytest
 
 from plev_cli import paths
 from plev_cli.evaluator.durations import (
-    UNKNOWN, WINDOW, DurationTable, Estimate, LogRow, TxxStore, algorithm1, load_csv, load_table,
+    UNKNOWN, WINDOW, DurationTable, Estimate, LogRow, TxxStore, algorithm1, export_csv, load_csv, load_table,
 )
 from plev_cli.errors import DataError
+from conftest import SHARED
 
-RESULTS = Path("/work/shared/reference/thesis-results.md")
+RESULTS = SHARED / "reference" / "thesis-results.md"
 THESIS_CSV = paths.DEFAULT_DURATIONS
 
 
@@ -292,8 +293,8 @@ def test_log_duration_column_checks(tmp_path):
         store.import_log(write(tmp_path / "a.csv", head + "!A,,0,1,success,3\n"))
     with pytest.raises(DataError, match=r":2:17: duration -1 is negative"):
         store.import_log(write(tmp_path / "b.csv", head + "!A,,0,1,success,-1\n"))
-    with pytest.raises(DataError, match=r":1:\d+: missing column 'outcome'"):
-        store.import_log(write(tmp_path / "c.csv", "operator,arguments,start,end\n!A,,0,1\n"))
+    with pytest.raises(DataError, match=r":1:\d+: missing column 'operator'"):
+        store.import_log(write(tmp_path / "c.csv", "arguments,start,end,outcome\n,0,1,success\n"))
     # failures need no timing; they are counted, not turned into durations
     report = store.import_log(write(tmp_path / "d.csv", head + "!A,,,,precondition,\n!A,,0,1.5,success,1.5\n"))
     assert (report.added, report.durations_added) == (2, 1)
@@ -320,10 +321,15 @@ def test_export_reads_back_as_durations_csv(tmp_path):
     store.record([LogRow("!MOVE_TORSO", ("TORSODOWNPOSTURE",), duration=d) for d in (19.1, 18.7, 19.4, 40.0)]
                  + [LogRow("!MOVE_ARMS_TO_CARRYPOSTURE", (), duration=13.5)])
     out = tmp_path / "learned.csv"
-    assert store.export(out) == 2
-    assert load_csv(out).items() == [(k, Estimate(e.mean, e.std, e.n, "csv")) for k, e in store.table().items()]
+    assert export_csv(store.table(), out) == 2
+    # 19.1, 18.7, 19.4, 40: mean 24.3, population std ≈ 8.9; 40 is 15.7 away and goes; the rest are
+    # within 0.4 → mean (19.1 + 18.7 + 19.4)/3 = 57.2/3 = 19.0666…; deviations 0.1/3, -1.1/3, 1/3, so
+    # std = sqrt((0.01 + 1.21 + 1)/9/3) = sqrt(2.22/27) = 0.286744175568…; n 3 (12 significant digits written)
+    assert load_csv(out).items() == [
+        (("!MOVE_ARMS_TO_CARRYPOSTURE", ()), Estimate(13.5, 0.0, 1, "csv")),
+        (("!MOVE_TORSO", ("TORSODOWNPOSTURE",)), Estimate(19.0666666667, 0.286744175568, 3, "csv"))]
     stream = io.StringIO()
-    store.export(stream)
+    export_csv(store.table(), stream)
     assert stream.getvalue().splitlines()[:2] == ["operator,arguments,mean,std,n", "!MOVE_ARMS_TO_CARRYPOSTURE,,13.5,0,1"]
 
 

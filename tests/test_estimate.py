@@ -79,7 +79,7 @@ def test_an_unknown_drive_is_estimated_not_zero(tmp_path):
     table, estimated = with_estimates(TABLE, [action, ("!MOVE_TORSO", ("TORSODOWNPOSTURE",))], geo)
     est = table.get(*action)
     # 7 m on the SLOW line: 26.0026 + (7 − 4.6) · 3.685541 = 34.8479 s
-    assert est.source == "estimated" and est.known
+    assert est.source == "estimate" and est.known
     assert est.mean == pytest.approx(26.0026 + 2.4 * (44.06175 - 26.0026) / 4.9)
     assert estimated == (action,)
     assert table.get("!MOVE_TORSO", ("TORSODOWNPOSTURE",)).source == "csv"  # known ones untouched
@@ -168,7 +168,7 @@ def test_evaluate_and_plan_estimate_unknown_drives_and_flag_them(tmp_path):
     drive = chosen["actions"][-1]
     # M3 still chooses plan A (blind, tuck, SLOW), as the thesis did for table 2 (§4)
     assert [a["op"] for a in chosen["actions"]] == ["!MOVE_BASE_BLIND", "!TUCK_ARMS", "!MOVE_BASE_PARAM"]
-    assert drive["args"][1] == "SLOW" and drive["source"] == "estimated" and drive["known"] is True
+    assert drive["args"][1] == "SLOW" and drive["source"] == "estimate" and drive["known"] is True
     assert drive["duration"] == pytest.approx(want.mean, abs=1e-12)
     text = CliRunner().invoke(main, ["evaluate", *base, "--estimate-unknown"]).stdout
     assert "Plan with 36.2 (36.2) cost and 3 steps (1 estimated duration):" in text.splitlines()

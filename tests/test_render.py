@@ -164,7 +164,7 @@ def test_estimated_actions_are_flagged_in_the_listing_and_the_table():
     from rich.console import Console
     from test_evaluate import table
     # the left arm's move estimated at 2 s (a made-up figure; only the flagging is tested)
-    durations = table().overlay(type(table())({(LEFT_SIDE[0], LEFT_SIDE[1:]): Estimate(2.0, 0.5, 3, "estimated")}))
+    durations = table().overlay(type(table())({(LEFT_SIDE[0], LEFT_SIDE[1:]): Estimate(2.0, 0.5, 3, "estimate")}))
     ev = evaluate([(BLIND, TUCK, LEFT_SIDE, SLOW4)], durations=durations)
     lines = listing_lines(ev.plans[0])
     # 11.6365 + 10.7535128205 + 2 + 26.9018636364 = 51.2918764569; nothing parallel (all hold the arms)

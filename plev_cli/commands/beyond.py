@@ -211,7 +211,7 @@ def _chart(ev: Evaluation, index: int, model, log_rows) -> gantt_mod.Chart:
     measured = gantt_mod.measured_from_log(log_rows, acts, starts) if log_rows else None
     title = f"{ev.problem} plan #{index + 1}: {len(acts)} steps, {plan.parallel(ev.settings.schedule):.1f} s " \
             f"parallel ({plan.sequential:.1f} s sequential)"
-    notes = ["unknown, costed 0" if not a.known else "estimated" if a.source == "estimated" else ""
+    notes = ["unknown, costed 0" if not a.known else "estimated" if a.source == "estimate" else ""
              for a in plan.actions]
     return gantt_mod.build_chart(title, acts, starts, model.holds, model.resources, measured, notes)
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import sys
 from pathlib import Path
 
@@ -10,8 +11,13 @@ import click
 from rich.console import Console
 from rich.table import Table
 
-from plev_cli.evaluator.durations import ActionStats, ImportReport, TxxStore, default_store_path
 from plev_cli.commands.options import format_option, store_option
+from plev_cli.evaluator.durations import export_csv
+from plev_cli.evaluator.files import format_number
+from plev_cli.evaluator.table import Key, make_key
+from plev_cli.evaluator.txx import WINDOW, ActionStats, ImportReport, Removal, TxxStore, default_store_path
+
+PIPE_WIDTH = 132  # text written to a file or pipe (no terminal to fit, COLUMNS unset): one line per action
 
 output_option = click.option(
     "-o", "--output", "output", default=None, type=click.Path(dir_okay=False), metavar="FILE",
@@ -24,19 +30,21 @@ def _store(path: str | None, create: bool) -> TxxStore:
 
 
 @click.group("txx")
-def txx():
+def txx() -> None:
     """The TXX experience store: learned action durations (thesis Algorithm 1).
 
     The store keeps every imported duration; each action's estimate is the mean of its
     50 newest successful durations after dropping those more than one (population)
     standard deviation from their mean.  Default store: $PLEV_STORE, else
-    durations/experience.sqlite.  Log format: docs/txx.md.
+    experience.sqlite in your data directory (~/.local/share/plev on Linux).
+    Log format: docs/txx.md.
 
     \b
     Examples:
-      plev txx import runs/door.csv --store exp.sqlite
-      plev txx show --store exp.sqlite
-      plev txx export --store exp.sqlite -o learned.csv
+      plev txx import runs/door.csv
+      plev txx show
+      plev txx export -o learned.csv
+      plev txx remove --run door/seed0/run3/plan8
       plev evaluate --problem door --durations learned.csv
     """
 
@@ -45,11 +53,12 @@ def txx():
 @click.argument("log", metavar="LOG.csv")
 @store_option
 @format_option
-def import_cmd(log: str, store: str | None, fmt: str):
+def import_cmd(log: str, store: str | None, fmt: str) -> None:
     """Import an execution log (operator,arguments,start,end,outcome[,duration][,run]).
 
     One transaction: a bad row anywhere means nothing is imported.  Importing the same
-    log again adds nothing.
+    log again adds nothing.  A log without an outcome column is taken as completed
+    actions: every row is imported as a success (the summary says so).
 
     \b
     Example:
@@ -61,6 +70,8 @@ def import_cmd(log: str, store: str | None, fmt: str):
         click.echo(json.dumps({"store": str(txx_store.path), **report.to_json()}, indent=2))
     else:
         click.echo(_import_summary(report, txx_store.path))
+        for line in report.notes:
+            click.echo(f"note: {line}")
 
 
 def _import_summary(report: ImportReport, store: Path) -> str:
@@ -74,8 +85,10 @@ def _import_summary(report: ImportReport, store: Path) -> str:
 @txx.command("show")
 @store_option
 @format_option
-def show_cmd(store: str | None, fmt: str):
+def show_cmd(store: str | None, fmt: str) -> None:
     """Per action: n kept, mean, std, filtered out, window (newest 50), stored, failed.
+
+    The first line names the store read.
 
     \b
     Example:
@@ -84,20 +97,27 @@ def show_cmd(store: str | None, fmt: str):
     txx_store = _store(store, create=False)
     stats = txx_store.stats()
     if fmt == "json":
-        click.echo(json.dumps({"store": str(txx_store.path), "window": 50,
+        click.echo(json.dumps({"store": str(txx_store.path), "window": WINDOW,
                                "actions": [s.to_json() for s in stats]}, indent=2))
         return
-    console = Console(highlight=False)
-    if not console.is_terminal:
-        console = Console(highlight=False, width=132)  # files and pipes: don't squeeze to 80 columns
-    console.print(_stats_table(stats, txx_store.path))
+    console = Console(highlight=False, markup=False, emoji=False)
+    if not console.is_terminal and "COLUMNS" not in os.environ:
+        console = Console(highlight=False, markup=False, emoji=False, width=PIPE_WIDTH)
+    console.print(f"TXX store {txx_store.path}", soft_wrap=True)
+    console.print(_stats_table(stats))
 
 
-def _stats_table(stats: list[ActionStats], store: Path) -> Table:
-    table = Table(title=f"TXX store {store}", title_justify="left")
-    table.add_column("action", overflow="fold", min_width=32)
-    for name in ("n", "mean", "std", "filtered out", "window", "stored", "failed"):
-        table.add_column(name, justify="right")
+# (header, justify) of the columns after "action"; short headers so that 80 columns hold them all
+STATS_COLUMNS = (("n", "right"), ("mean", "right"), ("std", "right"), ("out", "right"),
+                 ("window", "right"), ("stored", "right"), ("failed", "right"))
+
+
+def _stats_table(stats: list[ActionStats]) -> Table:
+    table = Table(caption="n: kept by Algorithm 1 of the window (newest 50); out: filtered out; "
+                  "mean and std in seconds", caption_justify="left")
+    table.add_column("action", overflow="fold", ratio=1, min_width=16)
+    for name, justify in STATS_COLUMNS:
+        table.add_column(name, justify=justify, no_wrap=True)
     for s in stats:
         failed = sum(n for _, n in s.unsuccessful)
         table.add_row(" ".join((s.operator,) + s.arguments), str(s.kept), _seconds(s.mean), _seconds(s.std),
@@ -108,24 +128,59 @@ def _stats_table(stats: list[ActionStats], store: Path) -> Table:
 
 
 def _seconds(x: float | None) -> str:
-    return "-" if x is None else f"{x:.12g}"
+    """Seconds to 4 decimals (the full value: --format json or txx export)."""
+    return "-" if x is None else format_number(round(x, 4))
 
 
 @txx.command("export")
 @store_option
 @output_option
-def export_cmd(store: str | None, output: str | None):
+def export_cmd(store: str | None, output: str | None) -> None:
     """Write the store's estimates as a durations CSV (operator,arguments,mean,std,n),
-    readable by --durations.
+    readable by --durations.  Numbers are rounded to 12 significant digits.
 
     \b
     Example:
       plev txx export --store exp.sqlite -o learned.csv
     """
-    txx_store = _store(store, create=False)
+    table = _store(store, create=False).table()
     if output is None:
-        txx_store.export(sys.stdout)
+        export_csv(table, sys.stdout)
     else:
-        rows = txx_store.export(output)
+        rows = export_csv(table, output)
         click.echo(f"{rows} actions -> {output}", err=True)
 
+
+def _action(text: str) -> Key:
+    words = text.split()
+    if not words or not words[0].startswith("!"):
+        raise click.BadParameter(f"{text!r} is not an action like '!MOVE_TORSO TORSODOWNPOSTURE'",
+                                 param_hint="--action")
+    return make_key(words[0], words[1:])
+
+
+@txx.command("remove")
+@click.option("--id", "ids", type=int, multiple=True, metavar="ID", help="A row id (repeatable).")
+@click.option("--run", "runs", multiple=True, metavar="RUN", help="Every row of a run (repeatable).")
+@click.option("--action", "actions", multiple=True, metavar="'!OP ARGS'",
+              help="Every row of an action, operator and all its arguments (repeatable).")
+@store_option
+@format_option
+def remove_cmd(ids: tuple[int, ...], runs: tuple[str, ...], actions: tuple[str, ...], store: str | None,
+               fmt: str) -> None:
+    """Delete rows from the store: those matching every kind given (any value within a kind),
+    in one transaction.  Importing their log again brings them back.
+
+    \b
+    Examples:
+      plev txx remove --id 17
+      plev txx remove --action '!MOVE_TORSO TORSODOWNPOSTURE' --run door/seed0/run1/plan8
+    """
+    if not (ids or runs or actions):
+        raise click.UsageError("say which rows to remove: --id, --run or --action")
+    txx_store = _store(store, create=False)
+    removed = txx_store.remove(Removal(ids, runs, tuple(_action(a) for a in actions)))
+    if fmt == "json":
+        click.echo(json.dumps({"store": str(txx_store.path), "removed": removed}, indent=2))
+    else:
+        click.echo(f"{removed} rows removed from {txx_store.path}")

@@ -4,7 +4,7 @@ The world description (``sim/world.json``: areas with poses and rooms, doors wit
 drive between two areas a path length: the straight line inside a room; between rooms, through the door
 that makes it shortest.  Over the drives whose durations are known, a least-squares line
 ``duration = a + b·length`` is fitted per *speed group* — the operator with its non-area arguments, e.g.
-``!MOVE_BASE_PARAM SLOW`` — and an unknown drive gets ``a + b·length``, flagged ``source="estimated"``
+``!MOVE_BASE_PARAM SLOW`` — and an unknown drive gets ``a + b·length``, flagged ``source="estimate"``
 (with the fit's residual standard deviation as its std) instead of costing 0.
 
 Only the world JSON is read (sim/ and plev talk through files); the parts used are ``areas`` (``pose``,
@@ -184,7 +184,7 @@ def estimate(op: str, args: Sequence[str], fits: Mapping[tuple[str, ...], Fit], 
     if key is None or key.group not in fits:
         return None
     fit = fits[key.group]
-    return Estimate(max(0.0, fit.predict(geo.length(*key.ends))), fit.residual_std, fit.n, "estimated")
+    return Estimate(max(0.0, fit.predict(geo.length(*key.ends))), fit.residual_std, fit.n, "estimate")
 
 
 @dataclass(frozen=True, slots=True)
@@ -216,7 +216,7 @@ def with_estimates(table: DurationTable, actions: Iterable[tuple[str, tuple[str,
     added = {}
     for op, args in actions:
         est = lookup.get(op, tuple(args))
-        if est.source == "estimated":
+        if est.source == "estimate":
             added[(op, tuple(args))] = est
     return table.overlay(DurationTable(added)), tuple(sorted(added))
 

@@ -527,7 +527,7 @@ def evaluate_problem(sources: Sources, settings: Settings = Settings(), *, table
         search = _search(stats, settings.prune)
     if not results and not search.pruned:  # (pruned away, under skip: no plan is eligible, best is None)
         raise PlanningError("the planner found no plan for this problem", Loc(str(loaded.problem_path)))
-    estimated = tuple(sorted({(a.op, a.args) for p in results for a in p.actions if a.source == "estimated"}))
+    estimated = tuple(sorted({(a.op, a.args) for p in results for a in p.actions if a.source == "estimate"}))
     used = base.overlay(durations_mod.DurationTable({k: lookup.get(*k) for k in estimated})) if estimated else base
     return Evaluation(loaded.problem_name, loaded.domain_name, results, decompositions, settings,
                       _choices(results, settings), search, used, estimated)

@@ -44,7 +44,7 @@ def one_decimal(x: float) -> str:
 
 def action_text(a: Action) -> str:
     words = " ".join((a.op,) + a.args)
-    flag = " (unknown)" if not a.known else " (estimated)" if a.source == "estimated" else ""
+    flag = " (unknown)" if not a.known else " (estimated)" if a.source == "estimate" else ""
     return f"-{words}- {seconds(a.duration)}{flag}"
 
 
@@ -54,7 +54,7 @@ def _plural(n: int, word: str) -> str:
 
 def header(plan: PlanResult, mode: str = "nested") -> str:
     unknown = len(plan.unknown_actions)
-    estimated = sum(a.source == "estimated" for a in plan.actions)
+    estimated = sum(a.source == "estimate" for a in plan.actions)
     notes = ([f"{_plural(unknown, 'unknown action')} costed 0"] if unknown else []) + \
         ([f"{_plural(estimated, 'estimated duration')}"] if estimated else [])
     note = f" ({'; '.join(notes)})" if notes else ""
@@ -152,7 +152,7 @@ def choices_table(ev: Evaluation, choice: StochasticChoice | None = None) -> Tab
 def _known(plan: PlanResult) -> str:
     if not plan.known:
         return "NO"
-    return "est." if any(a.source == "estimated" for a in plan.actions) else "yes"
+    return "est." if any(a.source == "estimate" for a in plan.actions) else "yes"
 
 
 def _saving(ev: Evaluation, plan: PlanResult | None) -> Saving | None:

@@ -1,0 +1,265 @@
+"""Reading and writing plev's data files: UTF-8 text, headed CSV files whose every cell keeps its
+``file:line:col``, numbers written so they read back, and the one atomic write (fsync, then rename).
+
+Lines end only at ``\\n`` or ``\\r\\n``: U+2028, U+0085 or a form feed inside a cell stay in the cell,
+and a quoted cell may hold a newline (RFC 4180).  Parsing is the stdlib ``csv`` module's; this module
+only adds the positions, so that every complaint can point at the cell it is about.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+import os
+import re
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+from types import MappingProxyType
+from typing import Callable, Iterator, Mapping, TextIO
+
+from plev_cli.errors import DataError, Loc
+
+MEASUREMENT_DIGITS = 12  # significant digits kept of a measured value (float noise sits near the 16th)
+
+# Where a cell starts: a quoted cell runs to its closing quote ("" is an escaped quote), any other
+# cell to the next comma.  Used only to locate cells; their values come from ``csv``.
+_CELL_SPAN = re.compile(r'"(?:[^"]|"")*"|[^,]*', re.S)
+
+
+def read_text(path: str | Path) -> str:
+    """A file's UTF-8 text, or a DataError at ``file:1:1`` saying why it cannot be read."""
+    where = Loc(str(path), 1, 1)
+    try:
+        return Path(path).read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise DataError("no such file", where) from None
+    except IsADirectoryError:
+        raise DataError("is a directory, not a file", where) from None
+    except UnicodeDecodeError as e:
+        raise DataError(f"not UTF-8 text ({e.reason})", where) from None
+    except OSError as e:
+        raise DataError(f"cannot read: {e.strerror}", where) from None
+
+
+# --------------------------------------------------------------------------- CSV with positions
+
+
+@dataclass(frozen=True, slots=True)
+class Cell:
+    """One CSV value (surrounding spaces stripped) with the position of its first character."""
+
+    value: str
+    loc: Loc
+
+
+@dataclass(frozen=True, slots=True)
+class CsvRow:
+    """One data record: its cells by (lower-case) column name, and the line it starts on."""
+
+    cells: Mapping[str, Cell]
+    line: int
+
+    def get(self, name: str) -> Cell | None:
+        """The cell of an optional column, None when the file has no such column."""
+        return self.cells.get(name)
+
+
+@dataclass(frozen=True, slots=True)
+class _Record:
+    """A record as ``csv`` parsed it, with its raw text and first line number."""
+
+    values: list[str]
+    raw: str
+    line: int
+
+
+class _LineFeeder:
+    """The physical lines of a text, ending only at ``\\n``, remembered as ``csv`` pulls them."""
+
+    def __init__(self, text: str) -> None:
+        self._lines = iter(io.StringIO(text, newline="\n"))
+        self.taken: list[str] = []
+        self.next_line = 1  # number of the next line csv will pull
+
+    def __iter__(self) -> Iterator[str]:
+        return self
+
+    def __next__(self) -> str:
+        line = next(self._lines)
+        self.taken.append(line)
+        self.next_line += 1
+        return line
+
+    def take(self) -> tuple[str, int]:
+        """The raw text pulled since the last call and the number of its first line."""
+        raw, first = "".join(self.taken), self.next_line - len(self.taken)
+        self.taken = []
+        return raw, first
+
+
+def _cell_starts(raw: str, count: int) -> list[int]:
+    """Offsets in ``raw`` at which each of ``count`` cells starts."""
+    starts, pos = [], 0
+    body = raw[:-2] if raw.endswith("\r\n") else raw[:-1] if raw.endswith("\n") else raw
+    for _ in range(count):
+        starts.append(min(pos, len(body)))
+        match = _CELL_SPAN.match(body, min(pos, len(body)))
+        pos = (match.end() if match else pos) + 1
+    return starts
+
+
+def _position(name: str, raw: str, first_line: int, offset: int) -> Loc:
+    """The ``file:line:col`` of a character offset inside a record that starts on ``first_line``."""
+    before = raw[:offset]
+    newlines = before.count("\n")
+    col = offset - (before.rfind("\n") + 1) + 1
+    return Loc(name, first_line + newlines, col)
+
+
+def _records(name: str, text: str) -> Iterator[_Record]:
+    """Every record of a CSV text (blank lines skipped), or a positioned DataError."""
+    feeder = _LineFeeder(text)
+    reader = csv.reader(feeder, strict=True)
+    while True:
+        try:
+            values = next(reader)
+        except StopIteration:
+            return
+        except csv.Error as e:
+            raw, first = feeder.take()
+            starts = _cell_starts(raw, raw.count(",") + 1)
+            culprit = next((s for s in reversed(starts) if raw[s:s + 1] == '"'), starts[-1])
+            raise DataError(f"malformed CSV ({e})", _position(name, raw, first, culprit)) from None
+        raw, first = feeder.take()
+        if raw.strip(" \t\r\n"):
+            yield _Record(values, raw, first)
+
+
+def _header(name: str, record: _Record, required: tuple[str, ...], optional: tuple[str, ...]) -> list[str]:
+    header = [v.strip().lower() for v in record.values]
+    starts = _cell_starts(record.raw, len(header))
+    for column, (value, start) in enumerate(zip(record.values, starts)):
+        here = _position(name, record.raw, record.line, start)
+        if header[column] not in required and header[column] not in optional:
+            raise DataError(f"unknown column {value.strip()!r}; expected {','.join(required + optional)}", here)
+        if header.count(header[column]) > 1:
+            raise DataError(f"column {header[column]!r} appears twice", here)
+    missing = [c for c in required if c not in header]
+    if missing:
+        end = len(record.raw.rstrip("\r\n")) + 1
+        raise DataError(f"missing column {missing[0]!r}; the header must be {','.join(required)}",
+                        Loc(name, record.line, end))
+    return header
+
+
+def _row(name: str, header: list[str], record: _Record) -> CsvRow:
+    starts = _cell_starts(record.raw, len(record.values))
+    if len(record.values) != len(header):
+        last = starts[min(len(starts), len(header)) - 1]
+        raise DataError(f"expected {len(header)} columns ({','.join(header)}), found {len(record.values)}",
+                        _position(name, record.raw, record.line, last))
+    cells = {}
+    for column, value, start in zip(header, record.values, starts):
+        cells[column] = Cell(value.strip(), _position(name, record.raw, record.line, start))
+    return CsvRow(MappingProxyType(cells), record.line)
+
+
+def read_csv_rows(path: str | Path, required: tuple[str, ...], optional: tuple[str, ...] = ()) -> list[CsvRow]:
+    """Read a headed CSV file (columns in any order, case-insensitive); every cell keeps its position.
+
+    A missing, unknown or repeated column, a record with the wrong number of cells or malformed
+    quoting is a DataError at its ``file:line:col``.
+    """
+    name = str(path)
+    text = read_text(path)
+    records = _records(name, text[1:] if text.startswith("\ufeff") else text)
+    first = next(records, None)
+    if first is None:
+        raise DataError(f"empty file; expected the header {','.join(required)}", Loc(name, 1, 1))
+    header = _header(name, first, required, optional)
+    return [_row(name, header, record) for record in records]
+
+
+# --------------------------------------------------------------------------- cells → values
+
+
+def finite_number(cell: Cell, what: str) -> float:
+    """A cell's finite number, or a DataError at the cell."""
+    try:
+        value = float(cell.value)
+    except ValueError:
+        raise DataError(f"{what} {cell.value!r} is not a number", cell.loc) from None
+    if not math.isfinite(value):
+        raise DataError(f"{what} {cell.value!r} is not a finite number", cell.loc)
+    return value
+
+
+def seconds(cell: Cell, what: str) -> float:
+    """A finite, non-negative number of seconds."""
+    value = finite_number(cell, what)
+    if value < 0:
+        raise DataError(f"{what} {cell.value} is negative", cell.loc)
+    return value
+
+
+# --------------------------------------------------------------------------- numbers out
+
+
+def round_measurement(x: float) -> float:
+    """A measured value (or a statistic of measurements) to MEASUREMENT_DIGITS significant digits,
+    which drops float noise such as 24.279999999999998 → 24.28."""
+    if x == 0 or not math.isfinite(x):
+        return x
+    return float(f"{x:.{MEASUREMENT_DIGITS}g}")
+
+
+def format_number(x: float | None, measured: bool = False) -> str:
+    """The shortest text that reads back as the same float (after ``round_measurement`` when the
+    value is a measurement); whole numbers without '.0'; None as ''."""
+    if x is None:
+        return ""
+    value = round_measurement(x) if measured else x
+    if value == int(value) and abs(value) < 1e15:
+        return str(int(value))
+    return repr(value)
+
+
+# --------------------------------------------------------------------------- the atomic write
+
+
+def fsync_directory(directory: Path) -> None:
+    """Make a rename inside ``directory`` durable (a no-op where directories cannot be opened)."""
+    try:
+        fd = os.open(directory, os.O_RDONLY)
+    except OSError:
+        return
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass  # some file systems refuse fsync on a directory; the rename itself is still atomic
+    finally:
+        os.close(fd)
+
+
+def write_atomically(path: str | Path, write: Callable[[TextIO], None]) -> None:
+    """Write a text file whole or not at all: ``write`` fills a temporary file beside ``path``, which
+    is flushed and fsynced before it is renamed over ``path``.  On any error ``path`` is untouched."""
+    target = Path(path)
+    tmp_name: str | None = None
+    try:
+        with tempfile.NamedTemporaryFile("w", encoding="utf-8", newline="", dir=target.parent,
+                                         prefix=f".{target.name}.", suffix=".tmp", delete=False) as tmp:
+            tmp_name = tmp.name
+            write(tmp)
+            tmp.flush()
+            os.fsync(tmp.fileno())
+        os.replace(tmp_name, target)
+        tmp_name = None
+        fsync_directory(target.parent)
+    except OSError as e:
+        raise DataError(f"cannot write: {e.strerror}", Loc(str(target), 1, 1)) from None
+    finally:
+        if tmp_name is not None and os.path.exists(tmp_name):
+            os.unlink(tmp_name)
