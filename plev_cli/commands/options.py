@@ -17,13 +17,14 @@ domain_option = click.option(
     help="SHOP2 domain file. Default: shop2_domains/race_restaurant.lisp.",
 )
 durations_option = click.option(
-    "--durations", "durations", default=None, type=click.Path(dir_okay=False), metavar="FILE.csv",
-    help="Durations CSV (operator,arguments,mean,std,n). Default: durations/thesis.csv.",
+    "--durations", "durations", default=None, type=click.Path(dir_okay=False), metavar="FILE.csv|none",
+    help="Durations CSV (operator,arguments,mean,std,n): the prior for actions the store has not seen. "
+    "Default: the thesis's durations/thesis.csv; 'none': no prior (docs/txx.md).",
 )
 store_option = click.option(
     "--store", "store", default=None, type=click.Path(dir_okay=False), metavar="PATH",
-    help="TXX experience store (SQLite). Its durations win; an explicit --durations fills the actions "
-    "the store has not seen (docs/txx.md).",
+    help="TXX experience store (SQLite); its learned durations win over --durations. Default: $PLEV_STORE, "
+    "else experience.sqlite in your data directory (~/.local/share/plev on Linux).",
 )
 unknown_option = click.option(
     "--unknown", "unknown", type=click.Choice(["zero", "skip"]), default="zero", show_default=True,

@@ -113,9 +113,8 @@ STATS_COLUMNS = (("n", "right"), ("mean", "right"), ("std", "right"), ("out", "r
 
 
 def _stats_table(stats: list[ActionStats]) -> Table:
-    table = Table(caption="n: kept by Algorithm 1 of the window (newest 50); out: filtered out; "
-                  "mean and std in seconds", caption_justify="left")
-    table.add_column("action", overflow="fold", ratio=1, min_width=16)
+    table = Table(caption="n: kept of the window (newest 50), out: filtered out; seconds", caption_justify="left")
+    table.add_column("action", overflow="fold", min_width=16)
     for name, justify in STATS_COLUMNS:
         table.add_column(name, justify=justify, no_wrap=True)
     for s in stats:

@@ -29,10 +29,12 @@ _CELL_SPAN = re.compile(r'"(?:[^"]|"")*"|[^,]*', re.S)
 
 
 def read_text(path: str | Path) -> str:
-    """A file's UTF-8 text, or a DataError at ``file:1:1`` saying why it cannot be read."""
+    """A file's UTF-8 text, line ends untranslated (a lone \\r stays a \\r), or a DataError at
+    ``file:1:1`` saying why it cannot be read."""
     where = Loc(str(path), 1, 1)
     try:
-        return Path(path).read_text(encoding="utf-8")
+        with open(path, encoding="utf-8", newline="") as stream:
+            return stream.read()
     except FileNotFoundError:
         raise DataError("no such file", where) from None
     except IsADirectoryError:
@@ -110,6 +112,21 @@ def _cell_starts(raw: str, count: int) -> list[int]:
     return starts
 
 
+def _lone_carriage_return(raw: str) -> int | None:
+    """The offset of a ``\r`` that is neither part of the ``\r\n`` line end nor inside a quoted cell
+    (``csv`` would end the record there, but only ``\n`` and ``\r\n`` end a line)."""
+    body = raw[:-2] if raw.endswith("\r\n") else raw[:-1] if raw.endswith("\n") else raw
+    pos = 0
+    while pos <= len(body):
+        match = _CELL_SPAN.match(body, pos)
+        if match is None:
+            return None
+        if not match.group().startswith('"') and "\r" in match.group():
+            return pos + match.group().index("\r")
+        pos = match.end() + 1
+    return None
+
+
 def _position(name: str, raw: str, first_line: int, offset: int) -> Loc:
     """The ``file:line:col`` of a character offset inside a record that starts on ``first_line``."""
     before = raw[:offset]
@@ -129,6 +146,10 @@ def _records(name: str, text: str) -> Iterator[_Record]:
             return
         except csv.Error as e:
             raw, first = feeder.take()
+            lone = _lone_carriage_return(raw)
+            if lone is not None:
+                raise DataError("a carriage return (\\r) inside an unquoted cell: quote the cell (lines end only "
+                                "at \\n or \\r\\n)", _position(name, raw, first, lone)) from None
             starts = _cell_starts(raw, raw.count(",") + 1)
             culprit = next((s for s in reversed(starts) if raw[s:s + 1] == '"'), starts[-1])
             raise DataError(f"malformed CSV ({e})", _position(name, raw, first, culprit)) from None
@@ -155,14 +176,19 @@ def _header(name: str, record: _Record, required: tuple[str, ...], optional: tup
 
 
 def _row(name: str, header: list[str], record: _Record) -> CsvRow:
-    starts = _cell_starts(record.raw, len(record.values))
+    if '"' not in record.raw and record.raw.count("\n") <= 1:  # the common case: cells are the raw text
+        starts, col = [], 0
+        for value in record.values:
+            starts.append(col)
+            col += len(value) + 1
+        locs = [Loc(name, record.line, start + 1) for start in starts]
+    else:
+        starts = _cell_starts(record.raw, len(record.values))
+        locs = [_position(name, record.raw, record.line, start) for start in starts]
     if len(record.values) != len(header):
-        last = starts[min(len(starts), len(header)) - 1]
-        raise DataError(f"expected {len(header)} columns ({','.join(header)}), found {len(record.values)}",
-                        _position(name, record.raw, record.line, last))
-    cells = {}
-    for column, value, start in zip(header, record.values, starts):
-        cells[column] = Cell(value.strip(), _position(name, record.raw, record.line, start))
+        last = locs[min(len(locs), len(header)) - 1]
+        raise DataError(f"expected {len(header)} columns ({','.join(header)}), found {len(record.values)}", last)
+    cells = {column: Cell(value.strip(), loc) for column, value, loc in zip(header, record.values, locs)}
     return CsvRow(MappingProxyType(cells), record.line)
 
 
