@@ -5,12 +5,10 @@ from __future__ import annotations
 
 import csv
 import io
-import os
-import tempfile
 from pathlib import Path
 from typing import Iterable, Sequence
 
-from plev_cli.errors import DataError, Loc
+from plev_cli.evaluator.files import write_atomically
 
 from .executor import ActionRecord
 
@@ -36,19 +34,6 @@ def render(all_rows: Sequence[tuple[str, ...]]) -> str:
 
 
 def write(path, all_rows: Sequence[tuple[str, ...]]) -> None:
-    """Write the whole log at once (a temporary file renamed into place: never half a log)."""
-    path = Path(path)
+    """Write the whole log at once (fsynced temporary file renamed into place: never half a log)."""
     text = render(all_rows)
-    tmp = None
-    try:
-        fd, tmp = tempfile.mkstemp(dir=path.parent if str(path.parent) else ".", prefix=f".{path.name}.",
-                                   suffix=".tmp")
-        with os.fdopen(fd, "w", encoding="utf-8", newline="") as f:
-            f.write(text)
-        os.replace(tmp, path)
-        tmp = None
-    except OSError as e:
-        raise DataError(f"cannot write the log: {e.strerror or e}", Loc(str(path))) from None
-    finally:
-        if tmp is not None and os.path.exists(tmp):
-            os.unlink(tmp)
+    write_atomically(Path(path), lambda stream: stream.write(text))

@@ -15,7 +15,7 @@ from plev_cli.commands.options import format_option, store_option
 from plev_cli.evaluator.durations import export_csv
 from plev_cli.evaluator.files import format_number
 from plev_cli.evaluator.table import Key, make_key
-from plev_cli.evaluator.txx import WINDOW, ActionStats, ImportReport, Removal, TxxStore, default_store_path
+from plev_cli.evaluator.txx import WINDOW, ActionStats, ImportReport, Removal, TxxStore, store_path
 
 PIPE_WIDTH = 132  # text written to a file or pipe (no terminal to fit, COLUMNS unset): one line per action
 
@@ -26,7 +26,7 @@ output_option = click.option(
 
 
 def _store(path: str | None, create: bool) -> TxxStore:
-    return TxxStore(Path(path) if path else default_store_path(), create=create)
+    return TxxStore(store_path(path), create=create)
 
 
 @click.group("txx")

@@ -25,14 +25,14 @@ from plev_cli.evaluator.logs import OUTCOMES, LogRow, ParsedLog, check_row, pars
 from plev_cli.evaluator.table import (CSV, ESTIMATE, SOURCES, STORE, UNKNOWN, UNKNOWN_SOURCE, DurationTable, Estimate,
                                       Key, format_action, make_key, parse_arguments, parse_operator)
 from plev_cli.evaluator.txx import (WINDOW, ActionStats, Filtered, ImportReport, Removal, TxxStore, algorithm1,
-                                    default_store_path, pstd)
+                                    default_store_path, pstd, store_path)
 
 __all__ = [
     "CSV", "DURATION_COLUMNS", "ESTIMATE", "NO_DURATIONS", "OUTCOMES", "SOURCES", "STORE", "UNKNOWN",
     "UNKNOWN_SOURCE", "WINDOW", "ActionStats", "DurationTable", "Estimate", "Filtered", "ImportReport", "Key",
     "LogRow", "ParsedLog", "Removal", "TxxStore", "algorithm1", "check_row", "default_store_path", "export_csv",
     "format_action", "format_number", "load_csv", "load_table", "lookup_table", "make_key", "parse_log",
-    "prior_path", "pstd", "read_log", "read_text", "row_digests", "write_csv",
+    "prior_path", "pstd", "read_log", "read_text", "row_digests", "store_path", "write_csv",
 ]
 
 DURATION_COLUMNS = ("operator", "arguments", "mean", "std", "n")

@@ -17,7 +17,7 @@ import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 from types import MappingProxyType
-from typing import Callable, Iterator, Mapping, TextIO
+from typing import IO, Any, Callable, Iterator, Mapping
 
 from plev_cli.errors import DataError, Loc
 
@@ -269,14 +269,16 @@ def fsync_directory(directory: Path) -> None:
         os.close(fd)
 
 
-def write_atomically(path: str | Path, write: Callable[[TextIO], None]) -> None:
-    """Write a text file whole or not at all: ``write`` fills a temporary file beside ``path``, which
-    is flushed and fsynced before it is renamed over ``path``.  On any error ``path`` is untouched."""
+def write_atomically(path: str | Path, write: Callable[[IO[Any]], None], binary: bool = False) -> None:
+    """Write a file whole or not at all: ``write`` fills a temporary file beside ``path`` (UTF-8 text
+    with untranslated newlines, or bytes when ``binary``), which is flushed and fsynced before it is
+    renamed over ``path``.  On any error ``path`` is untouched and the temporary file removed."""
     target = Path(path)
     tmp_name: str | None = None
+    text_mode: dict[str, Any] = {} if binary else {"encoding": "utf-8", "newline": ""}
     try:
-        with tempfile.NamedTemporaryFile("w", encoding="utf-8", newline="", dir=target.parent,
-                                         prefix=f".{target.name}.", suffix=".tmp", delete=False) as tmp:
+        with tempfile.NamedTemporaryFile("wb" if binary else "w", dir=target.parent, prefix=f".{target.name}.",
+                                         suffix=".tmp", delete=False, **text_mode) as tmp:
             tmp_name = tmp.name
             write(tmp)
             tmp.flush()

@@ -9,6 +9,7 @@ schema and rows in a temporary file that is linked into place after it committed
 
 from __future__ import annotations
 
+import glob
 import math
 import os
 import secrets
@@ -40,6 +41,11 @@ def default_store_path() -> Path:
     if env:
         return Path(env)
     return platformdirs.user_data_path("plev", appauthor=False) / STORE_FILE
+
+
+def store_path(option: str | Path | None) -> Path:
+    """The ``--store`` option as a path: the option's value, or ``default_store_path()`` when not given."""
+    return Path(option) if option else default_store_path()
 
 
 # --------------------------------------------------------------------------- Algorithm 1
@@ -167,6 +173,9 @@ class TxxStore:
     def _loc(self) -> Loc:
         return Loc(str(self.path), 1, 1)
 
+    def _missing(self) -> DataError:
+        return DataError("no such TXX store (create one with `plev txx import LOG.csv`)", self._loc())
+
     # -- connections
     def _run(self, action: Callable[[], T], failure: str) -> T:
         """``action`` with retries while busy; SQLite's other errors become one-line DataErrors."""
@@ -184,7 +193,7 @@ class TxxStore:
         if self.path.is_dir():
             raise DataError("is a directory, not a TXX store", self._loc())
         if not self.path.exists():
-            raise DataError("no such TXX store (create one with `plev txx import LOG.csv`)", self._loc())
+            raise self._missing()
         uri = self.path.resolve().as_uri() + "?mode=rw"
         return sqlite3.connect(uri, uri=True, timeout=BUSY_TIMEOUT, isolation_level=None)
 
@@ -239,7 +248,7 @@ class TxxStore:
         counts: tuple[int, int] | None = None
         if not self.path.exists() and not self.path.is_symlink():
             if not self.create:
-                self._connect()  # raises "no such TXX store"
+                raise self._missing()
             counts = self._run(lambda: self._create_with(batch), "cannot create the TXX store, nothing was stored")
         if counts is None:
             counts = self._run(lambda: self._transaction(lambda con: self._append(con, batch), write=True),
@@ -263,7 +272,7 @@ class TxxStore:
         """Remove the temporary files of first imports whose process died (kill -9) before the rename."""
         if os.name != "posix":
             return
-        for leftover in self.path.parent.glob(f".{self.path.name}.*.tmp*"):
+        for leftover in self.path.parent.glob(f".{glob.escape(self.path.name)}.*.tmp*"):
             pid = leftover.name[len(self.path.name) + 2:].split(".")[0]
             if pid.isdigit() and not pid_alive(int(pid)):
                 leftover.unlink(missing_ok=True)
@@ -285,15 +294,26 @@ class TxxStore:
                 rollback(con)
                 con.close()  # the last connection checkpoints and removes the -wal file
             fsync_file(tmp)
-            try:
-                os.link(tmp, self.path)  # atomic, and never replaces a store another process made
-            except FileExistsError:
+            if not self._place(tmp):
                 return None
             fsync_directory(self.path.parent)
             return counts
         finally:
             for suffix in ("", "-journal", "-wal", "-shm"):
                 Path(f"{tmp}{suffix}").unlink(missing_ok=True)
+
+    def _place(self, tmp: Path) -> bool:
+        """Put the finished temporary store at ``path``; False if a store appeared there meanwhile."""
+        try:
+            os.link(tmp, self.path)  # atomic, and never replaces a store another process made
+            return True
+        except FileExistsError:
+            return False
+        except OSError:  # a file system without hard links: rename, unless a store appeared
+            if self.path.exists():
+                return False
+            os.replace(tmp, self.path)
+            return True
 
     def remove(self, removal: Removal) -> int:
         """Delete the rows ``removal`` selects, in one transaction; returns how many were deleted."""

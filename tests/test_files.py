@@ -1,0 +1,77 @@
+"""The shared file helpers: the atomic write (fsync before rename) and numbers written without noise."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pytest
+
+from plev_cli.errors import DataError
+from plev_cli.evaluator import files
+from plev_cli.evaluator.files import format_number, read_text, round_measurement, write_atomically
+
+
+def test_atomic_write_fsyncs_before_the_rename(tmp_path, monkeypatch):
+    events: list[str] = []
+    real_fsync, real_replace = os.fsync, os.replace
+
+    def fsync(fd: int) -> None:
+        events.append("fsync")
+        real_fsync(fd)
+
+    def replace(src: str, dst: Path) -> None:
+        events.append("replace")
+        real_replace(src, dst)
+
+    monkeypatch.setattr(files.os, "fsync", fsync)
+    monkeypatch.setattr(files.os, "replace", replace)
+    target = tmp_path / "out.csv"
+    write_atomically(target, lambda stream: stream.write("a,b\r\nc\n"))
+    assert target.read_bytes() == b"a,b\r\nc\n"  # newlines written as given
+    # the file's data, then the rename, then the directory that holds the new name
+    assert events == ["fsync", "replace", "fsync"]
+
+
+def test_atomic_write_leaves_the_target_alone_on_error(tmp_path):
+    target = tmp_path / "keep.csv"
+    target.write_text("precious\n", encoding="utf-8")
+
+    def half_then_fail(stream) -> None:
+        stream.write("half")
+        raise OSError(28, "No space left on device")
+
+    with pytest.raises(DataError, match=r"keep\.csv:1:1: cannot write: No space left on device"):
+        write_atomically(target, half_then_fail)
+    assert target.read_text(encoding="utf-8") == "precious\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["keep.csv"]  # no temporary file left
+
+
+def test_atomic_write_binary(tmp_path):
+    target = tmp_path / "picture.png"
+    write_atomically(target, lambda stream: stream.write(b"\x89PNG\r\n"), binary=True)
+    assert target.read_bytes() == b"\x89PNG\r\n"
+
+
+def test_read_text_keeps_line_ends(tmp_path):
+    path = tmp_path / "t.csv"
+    path.write_bytes(b"a\rb\r\nc\n")
+    assert read_text(path) == "a\rb\r\nc\n"
+    path.write_bytes(b"\xff")
+    with pytest.raises(DataError, match=r"t\.csv:1:1: not UTF-8 text"):
+        read_text(path)
+
+
+@pytest.mark.parametrize("value, measured, text", [
+    (24.38 - 0.1, True, "24.28"),  # 24.279999999999998 is float noise on a measured 24.28 s
+    (24.38 - 0.1, False, "24.279999999999998"),  # not a measurement: written exactly, so it reads back
+    (19.0144878049, True, "19.0144878049"),  # the thesis's 12 significant digits survive
+    (13.0, True, "13"),
+    (0.0, True, "0"),
+    (None, True, ""),
+    (1e-7 / 3, True, "3.33333333333e-08"),  # small values keep 12 significant digits, not 12 decimals
+])
+def test_format_number(value, measured, text):
+    assert format_number(value, measured) == text
+    if value is not None:
+        assert float(text) == (round_measurement(value) if measured else value)
