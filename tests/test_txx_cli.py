@@ -106,7 +106,7 @@ def test_missing_inputs_exit_2(runner, tmp_path, monkeypatch, argv, message):
 
 
 def test_help_has_examples(runner):
-    for sub in ("import", "show", "export"):
+    for sub in ("import", "show", "export", "remove"):
         result = run(runner, "txx", sub, "--help")
         assert result.exit_code == 0 and "Example" in result.stdout
     assert "plev txx import" in run(runner, "txx", "--help").stdout
