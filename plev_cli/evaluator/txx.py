@@ -212,10 +212,13 @@ class TxxStore:
     def _use_wal(con: sqlite3.Connection) -> None:
         """Switch a store made before WAL mode (best effort: a store in use keeps its mode for now)."""
         if con.execute("PRAGMA journal_mode").fetchone()[0] != "wal":
+            con.execute("PRAGMA busy_timeout = 0")  # don't wait for the switch: the write itself will wait
             try:
                 con.execute("PRAGMA journal_mode = WAL")
             except sqlite3.OperationalError:
                 pass
+            finally:
+                con.execute(f"PRAGMA busy_timeout = {int(BUSY_TIMEOUT * 1000)}")
 
     def _transaction(self, work: Callable[[sqlite3.Connection], T], write: bool) -> T:
         """Run ``work`` in one transaction (IMMEDIATE when writing) on a fresh connection."""
