@@ -413,7 +413,8 @@ def test_show_fits_80_columns_without_losing_a_column(tmp_path):
     store.record([LogRow(*drive, duration=d) for d in (17.0, 18.0, 17.0, 18.0)] + [LogRow(*TORSO, duration=19.0)])
     result = cli("txx", "show", "--store", store.path, env={"COLUMNS": "80"})
     assert result.exit_code == 0
-    lines = result.stdout.splitlines()
+    title, *lines = result.stdout.splitlines()
+    assert title == f"TXX store {store.path}"  # a path is printed whole, for copying
     assert max(len(line) for line in lines) <= 80
     header = next(line for line in lines if "action" in line)
     assert [c.strip() for c in header.split("┃")[1:-1]] == ["action", "n", "mean", "std", "out", "window", "stored",

@@ -36,6 +36,17 @@ SCHEMA = (
 )
 INSERT = ('INSERT OR IGNORE INTO experience (digest, operator, arguments, outcome, start, "end", duration, run, '
           "source) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)")
+# The first row that is not what plev writes (a hand edit): readers refuse the store until it is removed.
+FIRST_BAD_ROW = """SELECT id, operator, arguments, outcome, duration FROM experience
+WHERE typeof(operator) != 'text' OR typeof(arguments) != 'text'
+   OR outcome IS NULL OR outcome NOT IN ('success', 'failure', 'collision', 'precondition')
+   OR (outcome = 'success' AND NOT (typeof(duration) IN ('real', 'integer') AND duration >= 0
+                                    AND duration <= 1.7976931348623157e308))
+ORDER BY id LIMIT 1"""
+# One action's newest successful durations, newest first, at most ? of them (walks the action index).
+WINDOW_OF = """SELECT duration FROM experience WHERE operator = ? AND arguments = ? AND outcome = 'success'
+ORDER BY id DESC LIMIT ?"""
+COUNTS = "SELECT operator, arguments, outcome, count(*) FROM experience GROUP BY operator, arguments, outcome"
 _BUSY_CODES = (sqlite3.SQLITE_BUSY, sqlite3.SQLITE_LOCKED)
 
 

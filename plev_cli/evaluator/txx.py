@@ -10,7 +10,6 @@ schema and rows in a temporary file that is linked into place after it committed
 from __future__ import annotations
 
 import glob
-import math
 import os
 import secrets
 import sqlite3
@@ -24,9 +23,9 @@ import platformdirs
 from plev_cli.errors import DataError, Loc
 from plev_cli.evaluator.files import fsync_directory, round_measurement
 from plev_cli.evaluator.logs import OUTCOMES, LogRow, check_row, parse_log
-from plev_cli.evaluator.storedb import (BUSY_TIMEOUT, SCHEMA, SCHEMA_VERSION, Batch, fsync_file, insert, pid_alive,
-                                        rollback, with_retries)
-from plev_cli.evaluator.table import STORE, DurationTable, Estimate, Key, make_key
+from plev_cli.evaluator.storedb import (BUSY_TIMEOUT, COUNTS, FIRST_BAD_ROW, SCHEMA, SCHEMA_VERSION, WINDOW_OF, Batch,
+                                        fsync_file, insert, pid_alive, rollback, with_retries)
+from plev_cli.evaluator.table import STORE, DurationTable, Estimate, Key
 
 WINDOW = 50  # durations kept per action (thesis 4.2: "the 50 newest time duration values")
 STORE_FILE = "experience.sqlite"
@@ -332,50 +331,51 @@ class TxxStore:
         return self._run(lambda: self._transaction(delete, write=True), "cannot remove rows from the TXX store")
 
     # -- reading
-    def _rows(self) -> list[tuple[object, ...]]:
-        def select(con: sqlite3.Connection) -> list[tuple[object, ...]]:
-            if not self._has_schema(con):
-                raise DataError("the TXX store is empty (import a log with `plev txx import LOG.csv`)", self._loc())
-            return con.execute("SELECT id, operator, arguments, outcome, duration FROM experience "
-                               "ORDER BY id DESC").fetchall()
-
-        return self._run(lambda: self._transaction(select, write=False), "cannot read the TXX store")
-
-    def _bad_row(self, row_id: object, what: str) -> DataError:
+    def _bad_row(self, row: tuple[object, ...]) -> DataError:
+        """The one-line error for a row FIRST_BAD_ROW found, naming its id and what is wrong."""
+        row_id, op, args, outcome, duration = row
+        if not isinstance(op, str) or not isinstance(args, str):
+            what = "operator and arguments must be text"
+        elif outcome not in OUTCOMES:
+            what = f"outcome {outcome!r} is not one of {', '.join(OUTCOMES)}"
+        else:
+            what = f"duration {duration!r} is not a finite number of seconds >= 0"
         return DataError(f"row id {row_id}: {what}; remove it with `plev txx remove --id {row_id}`", self._loc())
 
     def _fetch(self) -> tuple[dict[Key, list[float]], dict[Key, dict[str, int]]]:
-        """Success durations per action, newest first, and non-success counts per action.  A row whose
-        fields are not what plev writes (a hand edit: NULL, text, 9e999) is an error naming its id."""
-        durations: dict[Key, list[float]] = {}
-        others: dict[Key, dict[str, int]] = {}
-        for row_id, op, args, outcome, duration in self._rows():
-            if not isinstance(op, str) or not isinstance(args, str):
-                raise self._bad_row(row_id, "operator and arguments must be text")
-            key = make_key(op, args.split())
-            if outcome not in OUTCOMES:
-                raise self._bad_row(row_id, f"outcome {outcome!r} is not one of {', '.join(OUTCOMES)}")
-            if outcome != "success":
-                counts = others.setdefault(key, {})
-                counts[str(outcome)] = counts.get(str(outcome), 0) + 1
-                continue
-            if isinstance(duration, bool) or not isinstance(duration, (int, float)) \
-                    or not math.isfinite(duration) or duration < 0:
-                raise self._bad_row(row_id, f"duration {duration!r} is not a finite number of seconds >= 0")
-            durations.setdefault(key, []).append(float(duration))
-        return durations, others
+        """The WINDOW newest success durations per action (newest first) and the rows per outcome,
+        read in one snapshot.  A row that is not what plev writes is an error naming its id."""
+
+        def select(con: sqlite3.Connection) -> tuple[dict[Key, list[float]], dict[Key, dict[str, int]]]:
+            if not self._has_schema(con):
+                raise DataError("the TXX store is empty (import a log with `plev txx import LOG.csv`)", self._loc())
+            bad = con.execute(FIRST_BAD_ROW).fetchone()
+            if bad is not None:
+                raise self._bad_row(bad)
+            counts: dict[Key, dict[str, int]] = {}
+            windows: dict[Key, list[float]] = {}
+            for op, args, outcome, n in con.execute(COUNTS).fetchall():
+                key = (op, tuple(args.split()))
+                counts.setdefault(key, {})[outcome] = n
+                if outcome == "success":
+                    windows[key] = [float(d) for (d,) in con.execute(WINDOW_OF, (op, args, WINDOW))]
+            return windows, counts
+
+        return self._run(lambda: self._transaction(select, write=False), "cannot read the TXX store")
 
     def stats(self) -> list[ActionStats]:
         """Per action (sorted): stored, window, kept and filtered-out counts, mean and std."""
-        durations, others = self._fetch()
+        windows, counts = self._fetch()
         out = []
-        for key in sorted(set(durations) | set(others)):
-            newest = durations.get(key, [])[:WINDOW]
-            fails = tuple((o, others.get(key, {}).get(o, 0)) for o in OUTCOMES[1:])
+        for key in sorted(set(windows) | set(counts)):
+            newest = windows.get(key, [])
+            per_outcome = counts.get(key, {})
+            fails = tuple((o, per_outcome.get(o, 0)) for o in OUTCOMES[1:])
+            stored = per_outcome.get("success", 0)
             if newest:
                 f = algorithm1(newest)
-                out.append(ActionStats(key[0], key[1], len(durations[key]), len(newest), len(f.kept),
-                                       len(f.dropped), f.mean, f.std, fails))
+                out.append(ActionStats(key[0], key[1], stored, len(newest), len(f.kept), len(f.dropped), f.mean,
+                                       f.std, fails))
             else:
                 out.append(ActionStats(key[0], key[1], 0, 0, 0, 0, None, None, fails))
         return out
