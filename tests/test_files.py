@@ -3,13 +3,16 @@
 from __future__ import annotations
 
 import os
+import random
 from pathlib import Path
 
 import pytest
 
 from plev_cli.errors import DataError
 from plev_cli.evaluator import files
+from plev_cli.evaluator.durations import load_csv
 from plev_cli.evaluator.files import format_number, read_text, round_measurement, write_atomically
+from plev_cli.evaluator.logs import parse_log
 
 
 def test_atomic_write_fsyncs_before_the_rename(tmp_path, monkeypatch):
@@ -75,3 +78,41 @@ def test_format_number(value, measured, text):
     assert format_number(value, measured) == text
     if value is not None:
         assert float(text) == (round_measurement(value) if measured else value)
+
+
+# --------------------------------------------------------------------------- mutated CSV files
+
+LOG = ('operator,arguments,start,end,outcome,duration,run\n!MOVE_TORSO,TORSODOWNPOSTURE,12.0,31.5,success,,door\n'
+       '!TUCK_ARMS,A B,,,success,10.75,door\n"!X","Q ""R""",1,2,failure,,"a,b"\n')
+DURATIONS = 'operator,arguments,mean,std,n\n!MOVE_TORSO,TORSODOWNPOSTURE,19,1,3\n"!A","B\nC",1e3,,\n'
+PIECES = ['"', ",", "\r", "\n", "\r\n", "\u2028", "\x85", "\x0c", "\x00", " ", "x", "1e999", "-", "\ufeff", "nan",
+          "9" * 400, '"""']
+
+
+def _mutate(text: str, rnd: random.Random) -> str:
+    chars = list(text)
+    for _ in range(rnd.randint(1, 4)):
+        pos = rnd.randrange(len(chars) + 1)
+        roll = rnd.random()
+        if roll < 0.5:
+            chars.insert(pos, rnd.choice(PIECES))
+        elif roll < 0.8 and chars:
+            del chars[min(pos, len(chars) - 1)]
+        else:
+            chars = chars[:pos]
+    return "".join(chars)
+
+
+def test_mutated_csv_files_give_one_positioned_line_or_load(tmp_path):
+    rnd = random.Random(11)  # fixed seed: the same 400 files on every run
+    path = tmp_path / "f.csv"
+    for _ in range(400):
+        base = rnd.choice([LOG, DURATIONS])
+        text = _mutate(base, rnd)
+        path.write_text(text, encoding="utf-8", newline="")
+        try:
+            parse_log(path) if base is LOG else load_csv(path)
+        except DataError as e:
+            where, line, col, _ = str(e).split(":", 3)
+            assert where == str(path) and "\n" not in str(e) and "\r" not in str(e), repr(text)
+            assert 1 <= int(line) <= text.count("\n") + 1 and int(col) >= 1, (repr(text), str(e))

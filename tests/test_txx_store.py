@@ -21,7 +21,7 @@ from plev_cli.cli import main
 from plev_cli.errors import DataError
 from plev_cli.evaluator import storedb, txx
 from plev_cli.evaluator.durations import (UNKNOWN, Estimate, LogRow, Removal, TxxStore, default_store_path, load_csv,
-                                          lookup_table, prior_path)
+                                          load_table, lookup_table, prior_path)
 from plev_cli import paths
 
 REPO = Path(__file__).resolve().parent.parent
@@ -400,6 +400,7 @@ def test_lookup_table_precedence_and_sources(tmp_path):
     assert fresh.get(*TORSO).source == "csv" and not (tmp_path / "not-yet.sqlite").exists()
     with pytest.raises(DataError, match="no such TXX store"):
         lookup_table(tmp_path / "typo.sqlite", thesis, require_store=True)
+    assert len(load_table("none")) == 0 and load_table("NONE", store.path).get(*TUCK) == UNKNOWN
     with pytest.raises(ValueError):
         Estimate(1.0, None, 0, "estimated")  # the four sources are the only ones
 

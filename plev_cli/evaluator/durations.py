@@ -143,8 +143,11 @@ def load_table(durations_path: str | Path | None = None, store_path: str | Path 
 
     - no store: the CSV, ``durations_path`` or else ``durations/thesis.csv``;
     - a store only: the store alone (it must exist; unseen actions cost 0);
-    - both: the store wins for every action it has, the CSV fills the rest.
+    - both: the store wins for every action it has, the CSV fills the rest;
+    - ``durations_path`` ``none``: no CSV at all (``--durations none``).
     """
+    if durations_path is not None and str(durations_path).lower() == NO_DURATIONS:
+        return lookup_table(store_path, None, require_store=True)
     if store_path is None:
         return load_csv(durations_path if durations_path is not None else paths.DEFAULT_DURATIONS)
     return lookup_table(store_path, durations_path, require_store=True)
