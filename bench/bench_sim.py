@@ -15,9 +15,9 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(REPO))
 
-from sim.calibrate import scenarios  # noqa: E402
-from sim.executor import DEFAULT_DT, Simulator, nested_predecessors  # noqa: E402
-from sim.world import load_world  # noqa: E402
+from plev_sim.calibrate import scenarios  # noqa: E402
+from plev_sim.executor import DEFAULT_DT, Simulator, nested_predecessors  # noqa: E402
+from plev_sim.world import load_world  # noqa: E402
 
 GATE = 20.0
 

@@ -1,5 +1,5 @@
 """Calibration: run the thesis's scenario plans in the simulator and compare every action's duration with
-the thesis's (durations/thesis.csv, thesis-results.md §1).  ``python -m sim.calibrate`` prints the table
+the thesis's (durations/thesis.csv, thesis-results.md §1).  ``python -m plev_sim.calibrate`` prints the table
 that sim/CALIBRATION.md discusses.
 """
 

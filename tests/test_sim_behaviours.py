@@ -5,10 +5,10 @@ from __future__ import annotations
 
 import pytest
 
-from sim.behaviours import Status, make_behaviour
-from sim.executor import Simulator
-from sim.state import TORSO_DOWN, TORSO_UP, InitialState, RunContext
-from sim.world import load_world
+from plev_sim.behaviours import Status, make_behaviour
+from plev_sim.executor import Simulator
+from plev_sim.state import TORSO_DOWN, TORSO_UP, InitialState, RunContext
+from plev_sim.world import load_world
 
 DT = 0.05
 AT_C2 = InitialState("MANIPULATIONAREAEASTCOUNTER2")

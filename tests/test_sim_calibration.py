@@ -9,8 +9,8 @@ import pytest
 
 from plev_cli import paths
 from plev_cli.evaluator.durations import load_csv
-from sim.calibrate import measure
-from sim.world import load_world
+from plev_sim.calibrate import measure
+from plev_sim.world import load_world
 
 C1 = "PREMANIPULATIONAREAEASTCOUNTER1"
 

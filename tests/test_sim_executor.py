@@ -9,10 +9,10 @@ import pytest
 from plev_cli.evaluator.durations import TxxStore, read_log
 from plev_cli.errors import DataError, Loc
 from plev_cli.evaluator.schedule import Par, Seq
-from sim import log as simlog
-from sim.executor import Simulator, nested_predecessors, sequential_predecessors
-from sim.state import InitialState
-from sim.world import load_world
+from plev_sim import log as simlog
+from plev_sim.executor import Simulator, nested_predecessors, sequential_predecessors
+from plev_sim.state import InitialState
+from plev_sim.world import load_world
 
 DT = 0.05
 C2 = "PREMANIPULATIONAREAEASTCOUNTER2"

@@ -100,7 +100,7 @@ class Execution:
 
 
 def _predecessors(plan: PlanResult, mode: str):
-    from sim.executor import nested_predecessors
+    from plev_sim.executor import nested_predecessors
 
     n = len(plan.actions)
     if mode == "earliest":
@@ -110,8 +110,8 @@ def _predecessors(plan: PlanResult, mode: str):
 
 def _execute(sim, pipe: Pipeline, plan: PlanResult, mode: str, seed: int, run: int, noise: bool,
              on_tick=None, trace_every: int = 0) -> Execution:
-    from sim import log as simlog
-    from sim.scenario import initial_state
+    from plev_sim import log as simlog
+    from plev_sim.scenario import initial_state
 
     where = Loc(str(pipe.problem_path))
     sim.validate(plan.steps, Loc(sim.world.source))
@@ -158,8 +158,8 @@ def execute_command(use_sim, plan_no, gui, record, metric, problem, domain, dura
       plev execute --problem attend_table4 --plan 2 --store exp.sqlite --seed 3
       plev execute --problem door --schedule earliest --record out/
     """
-    from sim.executor import Simulator
-    from sim.world import load_world
+    from plev_sim.executor import Simulator
+    from plev_sim.world import load_world
 
     if not use_sim:
         raise click.UsageError("only the simulator can execute plans (use --sim)")
@@ -178,7 +178,7 @@ def execute_command(use_sim, plan_no, gui, record, metric, problem, domain, dura
                             trace_every=max(1, round(0.1 / dt)) if record else 0)
     _save(done, log, store)
     if record:
-        from sim.record import write_record
+        from plev_sim.record import write_record
 
         write_record(Path(record), w, done.result, plan)
     _report_execution(done, plan, ev, metric, schedule, fmt)
@@ -200,7 +200,7 @@ def _pick(ev: Evaluation, metric: str, plan_no: int | None) -> PlanResult:
 
 def _save(done: Execution, log: str | None, store: str | None) -> None:
     """The log first (atomically), then the store (one transaction): both get exactly the same rows."""
-    from sim import log as simlog
+    from plev_sim import log as simlog
 
     if log:
         simlog.write(log, done.rows)
@@ -283,8 +283,8 @@ def learn_command(runs, explore, metric, problem, domain, durations, store, unkn
       plev learn --problem door --runs 20 --store exp.sqlite
       plev learn --problem attend_table4 --runs 3 --explore all --store exp.sqlite --format json
     """
-    from sim.executor import Simulator
-    from sim.world import load_world
+    from plev_sim.executor import Simulator
+    from plev_sim.world import load_world
 
     metric = _metric(metric)
     store = store or str(durations_mod.default_store_path())
@@ -314,7 +314,7 @@ def learn_command(runs, explore, metric, problem, domain, durations, store, unkn
                                 else chosen.parallel(schedule), res.total, len(chosen.unknown_actions),
                                 "success" if res.succeeded else (res.failure or "failure"), len(todo)))
     if log:
-        from sim import log as simlog
+        from plev_sim import log as simlog
 
         simlog.write(log, all_rows)
     final = pipe.evaluate(_table(durations, store))
