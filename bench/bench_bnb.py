@@ -22,7 +22,7 @@ REPO = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(REPO))
 
 from plev_cli import paths  # noqa: E402
-from plev_cli.commands.plev_cmds import world_geometry  # noqa: E402
+from plev_cli.analysis.drives import world_geometry  # noqa: E402
 from plev_cli.evaluator.evaluate import METRICS, Settings, Sources, evaluate_problem  # noqa: E402
 
 TOUR = paths.PROBLEMS / "tour_tables.lisp"

@@ -1,29 +1,57 @@
-"""The thin command-line layer: a click group, one error console, the command registry."""
+"""The thin command-line layer: a click group, one error style, the command registry.
+
+Every user error is one line on stderr and exit status 2: ``plev: error: …`` for a mistake in the
+command line (click's usage errors included), ``file:line:col: …`` for a mistake inside a file.
+"""
 
 from __future__ import annotations
 
 import sys
 
 import click
-from rich.console import Console
 
 from plev_cli import __version__
 from plev_cli.commands import load_commands
-from plev_cli.commands.common import NORMAL, QUIET, VERBOSE
+from plev_cli.commands.common import NORMAL, QUIET, VERBOSE, error_text, print_error
 from plev_cli.errors import PlevError
 
-err_console = Console(stderr=True, highlight=False, soft_wrap=True)
+USAGE_ERROR = 2
+
+
+def _usage_text(error: click.ClickException) -> str:
+    """Click's message on one line, with where to find the usage."""
+    if isinstance(error, click.BadParameter) and error.param is not None and error.param.opts:
+        message = f"{error.param.opts[0]}: {error.message}"  # the option's name, as a PlevError names it
+    else:
+        message = error.format_message()
+    message = " ".join(message.split())
+    ctx = getattr(error, "ctx", None)
+    hint = f" (see '{ctx.command_path} --help')" if ctx is not None else ""
+    return f"plev: error: {message}{hint}"
 
 
 class PlevGroup(click.Group):
     """Turns every user error into one line on stderr and exit status 2."""
 
+    def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
+        try:
+            status = super().main(args, prog_name, complete_var, standalone_mode=False, **extra)
+        except click.ClickException as e:
+            print_error(_usage_text(e))
+            sys.exit(USAGE_ERROR if isinstance(e, click.UsageError) else e.exit_code)
+        except click.Abort:
+            print_error("plev: error: aborted")
+            sys.exit(1)
+        if not standalone_mode:
+            return status
+        sys.exit(status if isinstance(status, int) else 0)
+
     def invoke(self, ctx):
         try:
             return super().invoke(ctx)
         except PlevError as e:
-            err_console.print(str(e), markup=False)
-            sys.exit(2)
+            print_error(error_text(e))
+            sys.exit(USAGE_ERROR)
         except BrokenPipeError:
             sys.exit(0)
 
@@ -38,8 +66,10 @@ def main(ctx, verbose, quiet):
 
     \b
     Examples:
+      plev problems
       plev plan --problem door
       plev evaluate --problem door --metric parallel
+      plev execute --sim --problem door
       plev find-plans shop2_domains/basic.lisp shop2_domains/basic.lisp --which all
     """
     if verbose and quiet:

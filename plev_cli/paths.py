@@ -1,37 +1,72 @@
-"""Where plev finds its shipped data, from any working directory.
+"""Where plev finds its shipped data, from any working directory, with no environment variable.
 
-The data folders sit beside the package (``shop2_domains/``, ``problems/``, ``durations/``);
-``PLEV_HOME`` overrides the root.
+Installed from a wheel, the data is package data read through ``importlib.resources``:
+``plev_cli/data/shop2_domains``, ``plev_cli/data/problems``, ``plev_cli/data/durations`` and the
+simulator's ``plev_sim/world.json``.  In a checkout (or an editable install) the same folders sit at
+the top of the repository (``shop2_domains/``, ``problems/``, ``durations/``, ``sim/world.json``);
+pyproject.toml maps them into the package when a wheel is built.
 """
 
 from __future__ import annotations
 
-import os
+import importlib.util
+from importlib import resources
 from pathlib import Path
 
-ROOT = Path(os.environ.get("PLEV_HOME", Path(__file__).resolve().parent.parent))
-DOMAINS = ROOT / "shop2_domains"
-PROBLEMS = ROOT / "problems"
-DURATIONS = ROOT / "durations"
+_CHECKOUT = Path(__file__).resolve().parent.parent
+
+
+def _data_folder(folder: str) -> Path:
+    """A shipped data folder: the installed package's copy if there is one, else the checkout's."""
+    installed = resources.files("plev_cli") / "data" / folder
+    if installed.is_dir():
+        return Path(str(installed))
+    return _CHECKOUT / folder
+
+
+def _world_file() -> Path:
+    """The simulator's world description: ``plev_sim``'s package data (``sim/world.json`` in a checkout)."""
+    if importlib.util.find_spec("plev_sim") is not None:
+        shipped = resources.files("plev_sim") / "world.json"
+        if shipped.is_file():
+            return Path(str(shipped))
+    return _CHECKOUT / "sim" / "world.json"
+
+
+DOMAINS = _data_folder("shop2_domains")
+PROBLEMS = _data_folder("problems")
+DURATIONS = _data_folder("durations")
+WORLD = _world_file()
 
 DEFAULT_DOMAIN = DOMAINS / "race_restaurant.lisp"
 DEFAULT_DURATIONS = DURATIONS / "thesis.csv"
 DEFAULT_RESOURCES = DURATIONS / "resources.json"
+DEFAULT_WORLD = WORLD
 DEFAULT_PROBLEM = "door"
 
 
 def resolve_problem(name_or_path: str) -> Path:
-    """``door`` → ``problems/door.lisp``; an existing path is taken as it is."""
-    p = Path(name_or_path)
-    if p.suffix and p.exists():
-        return p
-    if p.exists() and p.is_file():
-        return p
+    """``door`` → the shipped ``problems/door.lisp``; an existing file is taken as it is."""
+    given = Path(name_or_path)
+    if given.is_file():
+        return given
     candidate = PROBLEMS / f"{name_or_path}.lisp"
     if candidate.exists():
         return candidate
-    return p  # the caller reports it as missing, with its name
+    return given  # the caller reports it as missing, with its name
+
+
+def resolve_domain(name_or_path: str) -> Path:
+    """``race_restaurant`` → the shipped ``shop2_domains/race_restaurant.lisp``; an existing file as it is."""
+    given = Path(name_or_path)
+    if given.is_file():
+        return given
+    candidate = DOMAINS / f"{name_or_path}.lisp"
+    if candidate.exists():
+        return candidate
+    return given
 
 
 def available_problems() -> list[str]:
+    """The shipped problems' names, sorted."""
     return sorted(q.stem for q in PROBLEMS.glob("*.lisp"))

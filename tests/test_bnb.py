@@ -15,7 +15,7 @@ from plev_cli import paths
 from plev_cli.cli import main
 from plev_cli.evaluator.evaluate import (METRICS, SLACK, Incumbent, Partial, Settings, Sources, bound_extender, choose,
                                evaluate_problem)
-from plev_cli.commands.plev_cmds import world_geometry
+from plev_cli.analysis.drives import world_geometry
 from plev_cli.evaluator.parallel import load_resources
 
 from test_evaluate import BLIND, FAST4, LEFT_SIDE, PLAN_A, PLAN_B, SLOW4, TORSO, TUCK, evaluate, table
@@ -221,8 +221,8 @@ def test_evaluate_prune_json():
     assert r.exit_code == 0, r.output
     doc = json.loads(r.stdout)
     assert doc["best"]["steps"] is None and doc["best"]["sequential"] is None
-    chosen = doc["plans"][doc["best"]["parallel"]]["actions"]
-    assert chosen == full["plans"][full["best"]["parallel"]]["actions"]  # plan A, Listing 6.3
+    chosen = next(p for p in doc["plans"] if p["plan"] == doc["best"]["parallel"])["actions"]
+    assert chosen == next(p for p in full["plans"] if p["plan"] == full["best"]["parallel"])["actions"]  # plan A, Listing 6.3
     assert doc["search"]["prune"] == ["parallel"] and doc["search"]["pruned"] > 0
     assert full["search"] == {"plans": 54, "pruned": 0, "expansions": full["search"]["expansions"], "prune": []}
 
@@ -230,7 +230,7 @@ def test_evaluate_prune_json():
 def test_evaluate_prune_text_and_errors():
     r = CliRunner().invoke(main, ["evaluate", "--problem", "door", "--prune", "--metric", "M2"])
     assert r.exit_code == 0, r.output
-    assert "M2 (sequential) chooses plan" in r.stdout and "Plan with 63.8 (74.5) cost and 6 steps:" in r.stdout
+    assert "M2 (sequential) chooses plan" in r.stdout and " with 63.8 (74.5) cost and 6 steps:" in r.stdout
     assert "not computed" in r.stdout and "Branch and bound for sequential:" in r.stdout
     bad = CliRunner().invoke(main, ["evaluate", "--problem", "door", "--prune", "--metric", "quantile:0.9"])
-    assert bad.exit_code == 2 and bad.stderr.startswith("--prune:1:1: ") and len(bad.stderr.splitlines()) == 1
+    assert bad.exit_code == 2 and bad.stderr.startswith("plev: error: --prune: ") and len(bad.stderr.splitlines()) == 1

@@ -164,14 +164,15 @@ def test_evaluate_and_plan_estimate_unknown_drives_and_flag_them(tmp_path):
     doc = json.loads(r.stdout)
     assert doc["estimated"] == [f"!MOVE_BASE_PARAM PREMANIPULATIONAREASOUTHTABLE2 {s} PREMANIPULATIONAREAEASTCOUNTER1"
                                 for s in ("FAST", "SLOW")]
-    chosen = doc["plans"][doc["best"]["parallel"]]
+    chosen = next(p for p in doc["plans"] if p["plan"] == doc["best"]["parallel"])
     drive = chosen["actions"][-1]
     # M3 still chooses plan A (blind, tuck, SLOW), as the thesis did for table 2 (§4)
     assert [a["op"] for a in chosen["actions"]] == ["!MOVE_BASE_BLIND", "!TUCK_ARMS", "!MOVE_BASE_PARAM"]
     assert drive["args"][1] == "SLOW" and drive["source"] == "estimated" and drive["known"] is True
     assert drive["duration"] == pytest.approx(want.mean, abs=1e-12)
     text = CliRunner().invoke(main, ["evaluate", *base, "--estimate-unknown"]).stdout
-    assert "Plan with 36.2 (36.2) cost and 3 steps (1 estimated duration):" in text.splitlines()
+    assert any(line.startswith("Plan #") and line.endswith(" with 36.2 (36.2) cost and 3 steps (1 estimated duration):")
+               for line in text.splitlines())
     assert f"-{slow[0]} {' '.join(slow[1])}- {'%.12g' % want.mean} (estimated)" in text
     assert "Estimated (never driven): " in text
     # without the flag the drives are unknown and cost 0

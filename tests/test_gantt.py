@@ -136,7 +136,7 @@ def test_gantt_command_writes_png_and_svg(tmp_path):
 
 def test_gantt_command_errors_are_one_line(tmp_path):
     r = CliRunner().invoke(main, ["gantt", "--problem", "attend_table4", "--plans", "0"])
-    assert r.exit_code == 2 and r.output.strip().startswith("--plans:1:1: ")
+    assert r.exit_code == 2 and r.output.strip().startswith("plev: error: --plans: ")
     r = CliRunner().invoke(main, ["gantt", "--problem", "attend_table4", "--out", str(tmp_path / "x.gif")])
     assert r.exit_code == 2 and "use .png or .svg" in r.output and not (tmp_path / "x.gif").exists()
 
@@ -145,7 +145,7 @@ def test_sensitivity_plot_png_and_svg(tmp_path):
     vary = "!MOVE_BASE_PARAM * SLOW - !MOVE_BASE_PARAM * FAST"
     for name in ("attend.png", "attend.svg"):
         r = CliRunner().invoke(main, ["sensitivity", "--problem", "attend_table4", "--vary", vary,
-                                      "--plot", str(tmp_path / name)])
+                                      "--out", str(tmp_path / name)])
         assert r.exit_code == 0, r.output
     # 8 × 5 in at 100 dpi; in the SVG 576 × 360 pt
     assert png_size(tmp_path / "attend.png") == (800, 500)

@@ -10,7 +10,8 @@ from click.testing import CliRunner
 from plev_cli.cli import main
 from plev_cli.commands import plev_cmds
 from plev_cli.evaluator.evaluate import Settings
-from plev_cli.render.tables import evaluation_json, listing, listing_lines, seconds
+from plev_cli.render.json import evaluation_json
+from plev_cli.render.listing import listing, listing_lines, seconds
 from test_evaluate import LEFT_SIDE, PLAN_A, PLAN_B, PLAN_C, SLOW4, TUCK, BLIND, evaluate
 
 # thesis-results.md §2: the listing of attend table 4, plan B (Listing 6.2 / B.19), exactly.
@@ -58,12 +59,13 @@ def test_unknown_actions_are_flagged_in_the_listing():
 
 def test_json_has_the_documented_shape():
     ev = evaluate([PLAN_A, PLAN_B, PLAN_C])
-    doc = json.loads(json.dumps(evaluation_json(ev, "parallel")))
+    doc = json.loads(json.dumps(evaluation_json(ev)))
     assert doc["problem"] == "attend_table4" and doc["domain"] == "race_restaurant"
-    assert doc["best"] == {"steps": 0, "sequential": 0, "parallel": 1}
-    assert [p["index"] for p in doc["plans"]] == [0, 1, 2]
+    # plans are named by number from 1 in planner order: A is #1, B #2, C #3
+    assert doc["best"] == {"steps": 1, "sequential": 1, "parallel": 2}
+    assert [p["plan"] for p in doc["plans"]] == [1, 2, 3]
     b = doc["plans"][1]
-    assert {"index", "steps", "sequential", "parallel", "actions", "schedule"} <= set(b)
+    assert {"plan", "steps", "sequential", "parallel", "actions", "schedule"} <= set(b)
     assert b["steps"] == 4
     assert b["parallel"] == pytest.approx(48.1801468958) and b["sequential"] == pytest.approx(58.9336597163)
     assert b["schedule"] == {"seq": [0, {"seq": [{"par": [1, 2]}, 3]}]}
@@ -89,18 +91,21 @@ def fake_pipeline(monkeypatch):
 def test_plan_prints_every_plan_sorted_by_parallel_duration(fake_pipeline):
     r = CliRunner().invoke(main, ["plan", "--problem", "attend_table4"])
     assert r.exit_code == 0, r.output
-    headers = [line for line in r.stdout.splitlines() if line.startswith("Plan with")]
-    assert headers == ["Plan with 48.2 (58.9) cost and 4 steps:", "Plan with 49.3 (49.3) cost and 3 steps:",
-                       "Plan with 49.3 (49.3) cost and 4 steps (1 unknown action costed 0):",
-                       "Plan with 57.6 (68.3) cost and 4 steps:"]
-    assert B19 in r.stdout
+    headers = [line for line in r.stdout.splitlines() if line.startswith("Plan #")]
+    # planner order A #1, B #2, C #3, the unknown plan #4; listed by parallel duration, each header numbered
+    assert headers == ["Plan #2 with 48.2 (58.9) cost and 4 steps:", "Plan #1 with 49.3 (49.3) cost and 3 steps:",
+                       "Plan #4 with 49.3 (49.3) cost and 4 steps (1 unknown action costed 0):",
+                       "Plan #3 with 57.6 (68.3) cost and 4 steps:"]
+    assert B19.replace("Plan with", "Plan #2 with") in r.stdout
     assert fake_pipeline[0][0].problem == "attend_table4"
     assert "no --problem" not in r.stderr
 
 
-def test_without_problem_the_door_scenario_is_used_and_said_on_stderr(fake_pipeline):
+def test_without_problem_the_door_scenario_is_used_and_said_with_v(fake_pipeline):
     r = CliRunner().invoke(main, ["evaluate"])
     assert r.exit_code == 0, r.output
+    assert r.stderr == ""  # quiet by default
+    r = CliRunner().invoke(main, ["-v", "evaluate"])
     assert "using the shipped 'door' scenario" in r.stderr
     assert fake_pipeline[0][0].problem is None
 
@@ -108,7 +113,7 @@ def test_without_problem_the_door_scenario_is_used_and_said_on_stderr(fake_pipel
 def test_evaluate_prints_the_chosen_listing_and_the_choices_table(fake_pipeline):
     r = CliRunner().invoke(main, ["evaluate", "--problem", "x", "--metric", "parallel", "--unknown", "skip"])
     assert r.exit_code == 0, r.output
-    assert B19 in r.stdout
+    assert B19.replace("Plan with", "Plan #2 with") in r.stdout
     assert "M1 steps" in r.stdout and "M3 parallel" in r.stdout
     assert fake_pipeline[0][1] == Settings(unknown="skip", schedule="nested")
 
@@ -118,8 +123,8 @@ def test_evaluate_json(fake_pipeline):
     assert r.exit_code == 0, r.output
     doc = json.loads(r.stdout)
     assert doc["metric"] == "sequential"
-    # zero policy: the unknown plan (index 3) ties A's sequential 49.29 but A is earlier
-    assert doc["best"] == {"steps": 0, "sequential": 0, "parallel": 1}
+    # zero policy: the unknown plan (#4) ties A's sequential 49.29 but A (#1) is earlier
+    assert doc["best"] == {"steps": 1, "sequential": 1, "parallel": 2}
     assert doc["plans"][3]["known"] is False
     assert doc["savings"]["parallel"]["parallel"] == pytest.approx(49.2918764569 - 48.1801468958)
 
@@ -134,13 +139,13 @@ def test_plan_json(fake_pipeline):
 def test_bad_metric_is_a_usage_error(fake_pipeline):
     r = CliRunner().invoke(main, ["evaluate", "--problem", "x", "--metric", "fastest"])
     assert r.exit_code == 2
-    assert "fastest" in r.stderr
+    assert r.stderr.startswith("plev: error: ") and "fastest" in r.stderr and len(r.stderr.splitlines()) == 1
 
 
 def test_difference_note_names_the_earlier_steps():
     from plev_cli.evaluator.evaluate import DistinctPlan, evaluate_plans
     from plev_cli.evaluator.parallel import load_resources
-    from plev_cli.render.tables import difference_note
+    from plev_cli.render.listing import difference_note
     from test_evaluate import EFFECTS, Eff, table
     # 0 torso (19.01 s) ∥ 1 arm to side; 2 tuck waits only for 1 (same arms).  Nested: ( ( [0 1] 2 ) ) =
     # max(19.0144878049, 1) + 10.7535128205 = 29.7680006254; earliest: 2 starts at 1 s, ends 11.75 < 19.01.
@@ -184,4 +189,4 @@ def test_pruned_metrics_are_not_computed_rows():
     console.print(choices_table(ev))
     out = console.export_text()
     assert out.count("not computed") == 2 and "none eligible" not in out
-    assert evaluation_json(ev)["best"] == {"steps": None, "sequential": None, "parallel": 1}
+    assert evaluation_json(ev)["best"] == {"steps": None, "sequential": None, "parallel": 2}

@@ -134,7 +134,7 @@ def test_warm_dish_text_shows_scores():
     # P(N(45, 5) ≤ 50) = Φ(1) = 0.8413, P(N(40, 25) ≤ 50) = Φ(0.4) = 0.6554
     assert "0.8413" in r.output and "0.6554" in r.output and "← chosen" in r.output
     bad = CliRunner().invoke(main, ["gantt", *WARM, "--metric", "quantile:2"])
-    assert bad.exit_code == 2 and bad.output.startswith("--metric:1:10: ")
+    assert bad.exit_code == 2 and bad.output.startswith("plev: error: --metric: quantile level 2 ")
 
 
 def test_monte_carlo_through_the_cli_is_seeded_and_reports_its_error(tmp_path):
@@ -171,8 +171,9 @@ def evaluate_json(*args, command="evaluate"):
     return json.loads(r.stdout)
 
 
-def _ops(doc, index):
-    return [a["op"] for a in doc["plans"][index]["actions"]]
+def _ops(doc, number):
+    """The operators of the plan numbered ``number`` (JSON names plans by number, from 1)."""
+    return [a["op"] for a in next(p for p in doc["plans"] if p["plan"] == number)["actions"]]
 
 
 CAREFUL = ["!CARRY_DISH_CAREFULLY", "!PLACE_DISH_GENTLY"]  # 45 ± 5
@@ -213,7 +214,7 @@ def test_evaluate_text_lists_the_choice_with_its_method_and_the_metric_beside_m1
     assert r.exit_code == 0, r.output
     lines = r.stdout.splitlines()
     assert lines[0] == "deadline:50 chooses plan #1 of 2 (exact, closed form):"
-    assert lines[1] == "Plan with 45.0 (45.0) cost and 2 steps:"
+    assert lines[1] == "Plan #1 with 45.0 (45.0) cost and 2 steps:"
     assert "-!CARRY_DISH_CAREFULLY TABLE1- 35" in r.stdout
     # the choices table: a deadline:50 column beside M1–M3 and a row for its own choice
     rows = {line.split()[0] + " " + line.split()[1]: line.split() for line in lines
@@ -236,14 +237,14 @@ def test_evaluate_monte_carlo_is_seeded_and_printed(tmp_path):
     assert docs[0] == docs[1]  # seeded
     scores = {s["plan"]: s for s in docs[0]["stochastic"]["scores"]}
     # B = ( BLIND ( [DOWN TUCK] FAST ) ): a normal plus a maximum → sampled; A is a plain sequence → exact
-    assert scores[1]["method"] == "monte-carlo" and scores[1]["samples"] == 20000 and scores[1]["stderr"] > 0
-    assert scores[0]["method"] == "exact"
+    assert scores[2]["method"] == "monte-carlo" and scores[2]["samples"] == 20000 and scores[2]["stderr"] > 0
+    assert scores[1]["method"] == "exact"
     text = CliRunner().invoke(main, args).stdout
     chosen = docs[0]["best"]["quantile:0.9"]
     s = scores[chosen]
     how = "exact, closed form" if s["method"] == "exact" else \
         f"Monte-Carlo, 20000 samples, std. error {s['stderr']:.4f} s"
-    assert text.splitlines()[0] == f"quantile:0.9 chooses plan #{chosen + 1} of 3 ({how}):"
+    assert text.splitlines()[0] == f"quantile:0.9 chooses plan #{chosen} of 3 ({how}):"
 
 
 def test_plan_scores_every_plan_by_a_deviation_aware_metric():
@@ -254,5 +255,5 @@ def test_plan_scores_every_plan_by_a_deviation_aware_metric():
     from plev_cli.cli import main
     r = CliRunner().invoke(main, ["plan", *WARM, "--metric", "quantile:0.95"])
     assert r.exit_code == 0 and "quantile:0.95" in r.stdout and "81.12" in r.stdout  # 40 + 1.645·25
-    bad = CliRunner().invoke(main, ["plan", *WARM, "--metric", "parallel"])
-    assert bad.exit_code == 2 and bad.stderr.startswith("--metric:1:1: ")
+    bad = CliRunner().invoke(main, ["plan", *WARM, "--metric", "fastest"])
+    assert bad.exit_code == 2 and bad.stderr.startswith("plev: error: --metric: ")

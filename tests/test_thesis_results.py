@@ -17,12 +17,13 @@ from __future__ import annotations
 import csv
 import functools
 import math
+import re
 
 import pytest
 
 from plev_cli import paths
 from plev_cli.evaluator.evaluate import Settings, Sources, evaluate_problem
-from plev_cli.render.tables import listing_lines
+from plev_cli.render.listing import listing_lines
 
 # --------------------------------------------------------------------------- action lines, as printed
 
@@ -388,7 +389,8 @@ def test_make_demo_command_chooses_listing_6_3():
 
     r = CliRunner().invoke(main, ["evaluate", "--problem", "door", "--metric", "parallel"])
     assert r.exit_code == 0, r.output
-    lines = [line.strip() for line in r.stdout.splitlines()]
+    # the CLI names the plan in the header ("Plan #8 with …"); the thesis's listing has no number
+    lines = [re.sub(r"^Plan #\d+ with", "Plan with", line.strip()) for line in r.stdout.splitlines()]
     expected = expand(*DOOR["A"])  # Listing 6.3
     start = lines.index(expected[0])
     assert lines[start:start + len(expected)] == expected
@@ -402,16 +404,17 @@ def test_plan_command_json_from_another_directory(tmp_path, monkeypatch):
     from plev_cli.cli import main
 
     monkeypatch.chdir(tmp_path)
-    r = CliRunner().invoke(main, ["plan", "--format", "json"])
+    r = CliRunner().invoke(main, ["-v", "plan", "--format", "json"])
     assert r.exit_code == 0, r.output
     assert "using the shipped 'door' scenario" in r.stderr
     doc = json.loads(r.stdout)
     assert doc["problem"] == "door" and len(doc["plans"]) == 27
     ranked = sorted(doc["plans"], key=lambda p: p["rank"])
     assert [(p["steps"], round(p["parallel"], 1), round(p["sequential"], 1)) for p in ranked] == DOOR_TABLE
-    best = doc["plans"][doc["best"]["parallel"]]
+    by_number = {p["plan"]: p for p in doc["plans"]}
+    best = by_number[doc["best"]["parallel"]]
     assert round(best["parallel"], 1) == 63.8 and best["steps"] == 6
-    assert doc["plans"][doc["best"]["steps"]]["steps"] == 5
+    assert by_number[doc["best"]["steps"]]["steps"] == 5
 
 
 def test_unknown_problem_is_one_line_and_exit_2():

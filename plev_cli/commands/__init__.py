@@ -11,6 +11,7 @@ COMMANDS: dict[str, tuple[str, ...]] = {
     "txx": ("txx",),
     "plev_cmds": ("plan_command", "evaluate_command"),
     "beyond": ("sensitivity_command", "gantt_command"),
+    "problems": ("problems_command",),
     "execute": ("execute_command", "learn_command"),
 }
 

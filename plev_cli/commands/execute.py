@@ -13,6 +13,7 @@ from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
+from plev_cli.analysis import metric as metric_mod
 from plev_cli.evaluator import durations as durations_mod
 from plev_cli.errors import Loc, PlanningError
 from plev_cli.evaluator.evaluate import (METRIC_NAMES, METRICS, SCHEDULE_MODES, Evaluation, Planned, PlanResult, Settings, Sources,
@@ -39,14 +40,8 @@ def _shared(f):
     return f
 
 
-def _metric(value: str) -> str:
-    name = value.lower()
-    aliases = {METRIC_NAMES[m].lower(): m for m in METRICS}
-    name = aliases.get(name, name)
-    if name not in METRICS:
-        raise click.BadParameter(f"{value!r} is not one of {', '.join(METRICS)} (or M1, M2, M3)",
-                                 param_hint="--metric")
-    return name
+def _metric(value) -> str:
+    return metric_mod.deterministic_name(value, "plev execute/learn")
 
 
 # --------------------------------------------------------------------------- planning once, costing often

@@ -1,24 +1,55 @@
-"""Click options defined once and reused by every command (pip-tools style)."""
+"""Click options defined once and reused by every command (pip-tools style): one vocabulary.
+
+``--metric`` is one ParamType (METRIC) for every command that chooses a plan; ``--out PATH`` names
+every file a command writes (its format from the suffix); ``--format text|json`` every output a
+script may read.
+"""
 
 from __future__ import annotations
 
 import click
 
 from plev_cli import paths
+from plev_cli.analysis import metric as metric_mod
 from plev_cli.analysis.stochastic import DEFAULT_SAMPLES
+from plev_cli.errors import PlevError
+
+
+class MetricType(click.ParamType):
+    """``steps|sequential|parallel|M1|M2|M3|quantile:Q|deadline:D`` → analysis.metric.Metric."""
+
+    name = "metric"
+
+    def convert(self, value, param, ctx):
+        if isinstance(value, metric_mod.Metric):
+            return value
+        where = param.opts[0] if param is not None and param.opts else "--metric"
+        try:
+            return metric_mod.parse_metric(str(value), where)
+        except PlevError as e:
+            self.fail(e.message, param, ctx)
+
+    def get_metavar(self, param, ctx=None):
+        return "METRIC"
+
+
+METRIC = MetricType()
+METRIC_HELP = ("steps (M1, SHOP2's choice), sequential (M2), parallel (M3), quantile:Q (the smallest "
+               "Q-quantile of the parallel duration, durations normal with the TXX mean and std) or deadline:D "
+               "(the plan most likely to finish within D s).")
 
 problem_option = click.option(
     "--problem", "problem", default=None, metavar="NAME|PATH",
-    help=f"Problem name in problems/ (e.g. door) or a path to a problem file. "
+    help=f"A shipped problem (plev problems lists them, e.g. door) or a path to a problem file. "
     f"Default: the shipped '{paths.DEFAULT_PROBLEM}' scenario.",
 )
 domain_option = click.option(
-    "--domain", "domain", default=None, type=click.Path(dir_okay=False), metavar="FILE",
-    help="SHOP2 domain file. Default: shop2_domains/race_restaurant.lisp.",
+    "--domain", "domain", default=None, type=click.Path(dir_okay=False), metavar="NAME|PATH",
+    help="SHOP2 domain: a shipped one (race_restaurant, basic) or a file. Default: race_restaurant.",
 )
 durations_option = click.option(
     "--durations", "durations", default=None, type=click.Path(dir_okay=False), metavar="FILE.csv",
-    help="Durations CSV (operator,arguments,mean,std,n). Default: durations/thesis.csv.",
+    help="Durations CSV (operator,arguments,mean,std,n). Default: the thesis's durations (thesis.csv).",
 )
 store_option = click.option(
     "--store", "store", default=None, type=click.Path(dir_okay=False), metavar="PATH",
@@ -35,13 +66,19 @@ format_option = click.option(
     help="text for people, json for scripts.",
 )
 metric_option = click.option(
-    "--metric", "metric", default="parallel", show_default=True, metavar="METRIC",
-    help="steps (M1, SHOP2's choice), sequential (M2) or parallel (M3).",
+    "--metric", "metric", type=METRIC, default=None, metavar="METRIC",
+    help=METRIC_HELP + " Default: parallel.",
+)
+any_metric_option = metric_option
+deadline_option = click.option(
+    "--deadline", "deadline", type=float, default=None, metavar="SECONDS",
+    help="Alias of --metric deadline:SECONDS (the plan most likely to finish within SECONDS); "
+    "a different --metric with it is an error.",
 )
 seed_option = click.option("--seed", "seed", type=int, default=0, show_default=True, help="Random seed.")
 resources_option = click.option(
     "--resources", "resources", default=None, type=click.Path(dir_okay=False), metavar="FILE.json",
-    help="Robot resource model. Default: durations/resources.json.",
+    help="Robot resource model. Default: the shipped resources.json.",
 )
 schedule_option = click.option(
     "--schedule", "schedule", type=click.Choice(["nested", "earliest"]), default="nested", show_default=True,
@@ -50,30 +87,28 @@ schedule_option = click.option(
 )
 world_option = click.option(
     "--world", "world", default=None, type=click.Path(dir_okay=False), metavar="FILE.json",
-    help="World description (areas with poses, doors; sim/world.json's format). Default: sim/world.json.",
+    help="World description (areas with poses, doors; sim/world.json's format). Default: the shipped world.",
 )
 estimate_option = click.option(
     "--estimate-unknown", "estimate_unknown", is_flag=True,
     help="Estimate unknown !MOVE_BASE* drives from their path length in --world and a per-speed "
     "regression over the known drives (flagged 'estimated') instead of costing them 0.",
 )
-deadline_option = click.option(
-    "--deadline", "deadline", type=float, default=None, metavar="SECONDS",
-    help="Same as --metric deadline:SECONDS (the plan most likely to finish within SECONDS).",
-)
 samples_option = click.option(
     "--samples", "samples", type=click.IntRange(100, 10_000_000), default=DEFAULT_SAMPLES, show_default=True,
     help="Monte-Carlo samples where a deviation-aware metric has no closed form.",
-)
-any_metric_option = click.option(
-    "--metric", "metric", default="parallel", show_default=True, metavar="METRIC",
-    help="steps (M1, SHOP2's choice), sequential (M2), parallel (M3), quantile:Q (the smallest Q-quantile of "
-    "the parallel duration, durations normal with the TXX mean and std) or deadline:D (the plan most likely "
-    "to finish within D s).",
 )
 prune_option = click.option(
     "--prune", "prune", is_flag=True,
     help="Branch and bound for --metric (steps, sequential or parallel): cut every partial plan whose lower "
     "bound cannot beat the best plan found so far. Same choice as the exhaustive search, fewer plans "
-    "explored; only the plans the search kept are listed, and the other metrics' choices are not computed.",
+    "explored; only the plans the search kept are listed (with their numbers), and the other metrics' "
+    "choices are not computed.",
 )
+
+
+def out_option(formats: str, what: str):
+    """``--out PATH``: the one name for a file a command writes; ``formats`` e.g. ``png|svg``."""
+    return click.option("--out", "out", default=None, type=click.Path(dir_okay=False),
+                        metavar=f"FILE.{formats}", help=f"Write {what} to FILE (format from its suffix: {formats}).")
+
