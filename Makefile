@@ -3,7 +3,7 @@ PYTHON ?= python3
 VENV   ?= .venv
 BIN    := $(VENV)/bin
 
-.PHONY: install demo test bench clean
+.PHONY: install demo test bench dist clean
 
 install: $(VENV)/.installed
 
@@ -19,10 +19,17 @@ demo: install
 test: install
 	$(BIN)/python -m pytest
 
+# a wheel and an sdist in dist/ (the data folders travel as package data: pyproject.toml)
+dist: install
+	rm -rf dist build
+	$(BIN)/python -m pip wheel --quiet --no-deps -w dist .
+	$(BIN)/python -c "from setuptools import build_meta; build_meta.build_sdist('dist')"
+	rm -rf build
+
 bench: install
 	$(BIN)/python bench/bench_planner.py
 	$(BIN)/python bench/bench_sim.py
 	$(BIN)/python bench/bench_bnb.py
 
 clean:
-	rm -rf $(VENV) build *.egg-info
+	rm -rf $(VENV) build dist *.egg-info

@@ -1,0 +1,105 @@
+"""The packaged product (issue 10.1): the wheel and the sdist carry the shipped data, and a wheel
+installed into a fresh venv outside the checkout gives a ``plev`` that works from an empty directory
+with no environment variable.  Builds and installs for real (about 15 s; the pinned dependencies come
+from pip's usual index or cache)."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tarfile
+import zipfile
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parent.parent
+SHIPPED = ("shop2_domains/race_restaurant.lisp", "shop2_domains/basic.lisp", "problems/door.lisp",
+           "problems/restaurant.facts", "durations/thesis.csv", "durations/resources.json")
+
+
+def _run(args: list[str], cwd: Path, env: dict | None = None) -> subprocess.CompletedProcess:
+    return subprocess.run(args, cwd=cwd, env=env, capture_output=True, text=True, timeout=600)
+
+
+def _clean_env() -> dict:
+    """The environment of a new user: no plev variable, no PYTHONPATH pointing into the checkout."""
+    return {k: v for k, v in os.environ.items() if not k.startswith("PLEV_") and k != "PYTHONPATH"}
+
+
+@pytest.fixture(scope="module")
+def source(tmp_path_factory) -> Path:
+    """A copy of the checkout to build from, so no build/ or egg-info is left in the repository."""
+    copy = tmp_path_factory.mktemp("src") / "plev"
+    shutil.copytree(REPO, copy, ignore=shutil.ignore_patterns(".venv", ".git", "build", "dist", "*.egg-info",
+                                                              "__pycache__", ".pytest_cache", "out"))
+    return copy
+
+
+@pytest.fixture(scope="module")
+def wheel(source, tmp_path_factory) -> Path:
+    dist = tmp_path_factory.mktemp("dist")
+    built = _run([sys.executable, "-m", "pip", "wheel", "--no-deps", "--quiet", "-w", str(dist), str(source)],
+                 source)
+    assert built.returncode == 0, built.stderr
+    (found,) = dist.glob("plev-*.whl")
+    return found
+
+
+@pytest.fixture(scope="module")
+def venv(wheel, tmp_path_factory) -> Path:
+    root = tmp_path_factory.mktemp("venv")
+    made = _run([sys.executable, "-m", "venv", "--without-pip", str(root)], root)
+    assert made.returncode == 0, made.stderr
+    python = root / "bin" / "python"
+    installed = _run([sys.executable, "-m", "pip", "--python", str(python), "install", "--quiet", str(wheel)],
+                     root, _clean_env())
+    assert installed.returncode == 0, installed.stderr
+    return root
+
+
+def test_the_wheel_carries_the_data_and_no_generic_top_level_name(wheel):
+    with zipfile.ZipFile(wheel) as z:
+        names = set(z.namelist())
+    for rel in SHIPPED:
+        assert f"plev_cli/data/{rel}" in names
+    assert "plev_sim/world.json" in names
+    tops = {n.split("/")[0] for n in names if not n.startswith("plev-")}
+    assert tops == {"plev_cli", "plev_sim"}
+
+
+def test_the_sdist_carries_the_repository_layout(source, tmp_path):
+    built = _run([sys.executable, "-c", f"from setuptools import build_meta; build_meta.build_sdist({str(tmp_path)!r})"],
+                 source)
+    assert built.returncode == 0, built.stderr
+    (sdist,) = tmp_path.glob("plev-*.tar.gz")
+    with tarfile.open(sdist) as t:
+        names = {n.split("/", 1)[1] for n in t.getnames() if "/" in n}
+    assert set(SHIPPED) | {"sim/world.json", "pyproject.toml", "README.md"} <= names
+
+
+def test_installed_plev_works_from_an_empty_directory(venv, tmp_path):
+    plev = str(venv / "bin" / "plev")
+    env = _clean_env()
+    where = _run([str(venv / "bin" / "python"), "-c", "import plev_cli, plev_sim; print(plev_cli.__file__)"],
+                 tmp_path, env)
+    assert where.returncode == 0 and where.stdout.startswith(str(venv)), where.stdout + where.stderr
+
+    evaluated = _run([plev, "evaluate"], tmp_path, env)
+    assert evaluated.returncode == 0, evaluated.stderr
+    # the door scenario's M3 choice, Listing 6.3: 63.8 s parallel, 74.5 s sequential, 6 steps
+    assert " with 63.8 (74.5) cost and 6 steps:" in evaluated.stdout
+
+    executed = _run([plev, "execute", "--sim", "--problem", "door", "--format", "json"], tmp_path, env)
+    assert executed.returncode == 0, executed.stderr
+    doc = json.loads(executed.stdout)
+    assert doc["problem"] == "door"
+
+    listed = _run([plev, "problems", "--format", "json"], tmp_path, env)
+    assert listed.returncode == 0, listed.stderr
+    names = [p["name"] for p in json.loads(listed.stdout)["problems"]]
+    assert "door" in names and "attend_table4" in names
+    assert list(tmp_path.iterdir()) == []  # nothing written into the working directory
