@@ -20,7 +20,8 @@ USAGE_ERROR = 2
 
 def _usage_text(error: click.ClickException) -> str:
     """Click's message on one line, with where to find the usage."""
-    if isinstance(error, click.BadParameter) and error.param is not None and error.param.opts:
+    if isinstance(error, click.BadParameter) and not isinstance(error, click.MissingParameter) \
+            and error.param is not None and error.param.opts:
         message = f"{error.param.opts[0]}: {error.message}"  # the option's name, as a PlevError names it
     else:
         message = error.format_message()

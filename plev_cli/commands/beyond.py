@@ -37,6 +37,7 @@ def _common(f):
 def _evaluate(problem, domain, durations, store, unknown, resources, schedule, estimate_unknown, world
               ) -> Evaluation:
     """The evaluated plans, with drive estimates when asked."""
+    common.note_default_problem(problem)
     sources = Sources(problem, str(paths.resolve_domain(domain)) if domain else None, durations, store, resources)
     with common.progress("planning and evaluating"):
         return evaluate_problem(sources, Settings(unknown=unknown, schedule=schedule),

@@ -14,6 +14,7 @@ import click
 from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
+from plev_cli import paths
 from plev_cli.errors import PlevError
 
 QUIET, NORMAL, VERBOSE = -1, 0, 1
@@ -40,6 +41,13 @@ def warn(line: str) -> None:
     """Probably a mistake, but not an error: shown unless -q."""
     if verbosity() > QUIET:
         click.echo(escape(line), err=True)
+
+
+def note_default_problem(problem: str | None) -> None:
+    """With -v: which problem a command without --problem runs."""
+    if problem is None:
+        note(f"plev: no --problem given; using the shipped '{paths.DEFAULT_PROBLEM}' scenario "
+             f"({paths.resolve_problem(paths.DEFAULT_PROBLEM)})")
 
 
 def inform(line: str) -> None:

@@ -34,9 +34,7 @@ def _common(f):
 
 def _run(problem, domain, durations, store, unknown, resources, schedule, world, estimate_unknown,
          prune: tuple[str, ...] = ()) -> Evaluation:
-    if problem is None:
-        common.note(f"plev: no --problem given; using the shipped '{paths.DEFAULT_PROBLEM}' scenario "
-                    f"({paths.resolve_problem(paths.DEFAULT_PROBLEM)})")
+    common.note_default_problem(problem)
     sources = Sources(problem, str(paths.resolve_domain(domain)) if domain else None, durations, store, resources)
     with common.progress("planning and evaluating"):
         return evaluate_problem(sources, Settings(unknown=unknown, schedule=schedule, prune=prune),

@@ -1,0 +1,176 @@
+"""One vocabulary across the commands (issue 10.4, 10.5, 11 D12): the same --metric values everywhere,
+--deadline as an alias, one error style, quiet by default, tables that fit, plev problems."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import pytest
+from click.testing import CliRunner
+
+from plev_cli import paths
+from plev_cli.analysis.catalogue import describe, shipped_problems
+from plev_cli.analysis.metric import Metric, parse_metric, with_deadline
+from plev_cli.analysis.stochastic import MetricError
+from plev_cli.cli import main
+from plev_cli.commands.common import escape
+from plev_cli.render.json import dumps
+
+# every command that chooses a plan, with the arguments that make it run on the door scenario
+CHOOSERS = {
+    "evaluate": ["evaluate", "--problem", "door"],
+    "gantt": ["gantt", "--problem", "door"],
+    "execute": ["execute", "--problem", "door", "--no-noise"],
+    "learn": ["learn", "--problem", "door", "--runs", "1"],
+}
+
+
+def run(*args: str, **env: str):
+    return CliRunner(env=env or None).invoke(main, list(args))
+
+
+# --------------------------------------------------------------------------- the metric vocabulary
+
+
+@pytest.mark.parametrize("text, deterministic", [("steps", "steps"), ("M1", "steps"), ("m2", "sequential"),
+                                                 ("Sequential", "sequential"), ("M3", "parallel"),
+                                                 ("parallel", "parallel")])
+def test_deterministic_names_and_their_aliases(text, deterministic):
+    assert parse_metric(text) == Metric(deterministic=deterministic)
+
+
+def test_deviation_aware_metrics_parse_to_their_kind_and_value():
+    assert parse_metric("quantile:0.95").stochastic.kind == "quantile"
+    assert parse_metric("deadline:50").stochastic.value == 50.0
+    with pytest.raises(MetricError):
+        parse_metric("quantile:1.5")  # a level must lie strictly between 0 and 1
+
+
+def test_deadline_is_an_alias_and_a_different_metric_with_it_is_an_error():
+    alias = with_deadline(None, 50.0)
+    assert alias == parse_metric("deadline:50")
+    assert with_deadline(parse_metric("deadline:50"), 50.0) == alias  # the same thing said twice
+    with pytest.raises(MetricError, match="conflicts"):
+        with_deadline(parse_metric("M1"), 50.0)
+
+
+@pytest.mark.parametrize("command", sorted(CHOOSERS))
+def test_every_choosing_command_rejects_a_bad_metric_in_one_line(command):
+    r = run(*CHOOSERS[command], "--metric", "fastest")
+    assert r.exit_code == 2
+    lines = r.stderr.splitlines()
+    assert len(lines) == 1 and lines[0].startswith("plev: error: --metric: 'fastest' is not one of "
+                                                   "steps|sequential|parallel|M1|M2|M3|quantile:Q|deadline:D")
+    assert r.stdout == ""
+
+
+@pytest.mark.parametrize("command", ["evaluate", "gantt"])
+def test_metric_aliases_choose_the_same_plan(command):
+    by_alias = run(*CHOOSERS[command], "--metric", "M2", "--format", "json")
+    by_name = run(*CHOOSERS[command], "--metric", "sequential", "--format", "json")
+    assert by_alias.exit_code == 0, by_alias.output
+    assert json.loads(by_alias.stdout) == json.loads(by_name.stdout)
+
+
+@pytest.mark.parametrize("command", ["evaluate", "gantt"])
+def test_deadline_conflicting_with_metric_is_an_option_error(command):
+    r = run(*CHOOSERS[command], "--metric", "M1", "--deadline", "50")
+    assert r.exit_code == 2 and r.stderr.startswith("plev: error: --deadline: ") and "conflicts" in r.stderr
+    assert len(r.stderr.splitlines()) == 1
+
+
+# --------------------------------------------------------------------------- one error style
+
+
+@pytest.mark.parametrize("args, start", [
+    (["evaluate", "--frobnicate"], "plev: error: No such option '--frobnicate'"),
+    (["sensitivity", "--problem", "door"], "plev: error: Missing option '--vary'"),
+    (["evaluate", "--samples", "3"], "plev: error: --samples: 3 is not in the range"),
+    (["evaluate", "--unknown", "maybe"], "plev: error: --unknown: "),
+    (["no-such-command"], "plev: error: No such command 'no-such-command'"),
+    (["-v", "-q", "problems"], "plev: error: -v and -q exclude each other"),
+])
+def test_click_usage_errors_are_one_line_exit_2(args, start):
+    r = run(*args)
+    assert r.exit_code == 2, r.output
+    assert r.stderr.startswith(start) and len(r.stderr.splitlines()) == 1, r.stderr
+    assert "Usage:" not in r.output and "Traceback" not in r.output
+
+
+def test_a_mistake_inside_a_file_is_located_and_printed_verbatim(tmp_path):
+    # issue 11 D12: rich turned ':100:' into an emoji; the line must come out as written
+    bad = tmp_path / "bad.lisp"
+    bad.write_text("\n" * 99 + "(defproblem x race_restaurant ((foo)) ((bar))))\n")
+    r = run("evaluate", "--problem", str(bad))
+    assert r.exit_code == 2
+    # line 100, column 47: the closing parenthesis after the balanced form (46 characters)
+    assert r.stderr == f"{bad}:100:47: unbalanced ')'\n"
+
+
+def test_control_characters_in_an_error_are_escaped():
+    r = run("evaluate", "--problem", "bad\x1b[31mname\u2028x")
+    assert r.exit_code == 2
+    line = r.stderr.rstrip("\n")
+    assert "\x1b" not in line and "\u2028" not in line and "\n" not in line
+    assert line.startswith("bad\\x1b[31mname\\u2028x:1:1: no such problem file")
+    assert escape("a\tb\x00c") == "a\\tb\\x00c"
+
+
+# --------------------------------------------------------------------------- quiet by default
+
+
+def test_quiet_by_default_notes_with_v_nothing_with_q(tmp_path):
+    out = tmp_path / "door.svg"
+    plain = run("gantt", "--problem", "door", "--out", str(out))
+    assert plain.exit_code == 0, plain.output
+    assert plain.stderr == f"Gantt chart written to {out}\n"  # what it did, nothing more
+    quiet = run("-q", "gantt", "--problem", "door", "--out", str(out))
+    assert quiet.exit_code == 0 and quiet.stderr == ""
+    verbose = run("-v", "gantt", "--out", str(out))
+    assert "no --problem given; using the shipped 'door' scenario" in verbose.stderr
+    assert "no --problem" not in run("gantt", "--out", str(out)).stderr
+
+
+def test_tables_fit_80_columns_without_losing_a_column():
+    r = run("evaluate", "--problem", "door", "--metric", "quantile:0.9", COLUMNS="80")
+    assert r.exit_code == 0, r.output
+    table_lines = r.stdout.splitlines()[r.stdout.splitlines().index(""):]
+    assert max(len(line) for line in table_lines) <= 80
+    for header in ("metric", "plan", "steps", "seq", "par", "quantile:0.9", "known", "value", "method"):
+        assert header in r.stdout
+
+
+# --------------------------------------------------------------------------- JSON numbers
+
+
+def test_json_numbers_are_always_valid_json():
+    def strict(text):
+        return json.loads(text, parse_constant=lambda c: pytest.fail(f"not JSON: {c}"))
+    doc = strict(dumps({"a": math.inf, "b": -math.inf, "c": math.nan, "d": 0.1 + 0.2, "e": (1, 2.5)}))
+    assert doc == {"a": None, "b": None, "c": None, "d": 0.30000000000000004, "e": [1, 2.5]}
+    assert dumps(24.28) == "24.28"  # the shortest repr that round-trips
+
+
+# --------------------------------------------------------------------------- plev problems
+
+
+def test_description_is_the_first_sentence_of_the_leading_comment():
+    text = (";;;; door.lisp -- door (chapter 3.2, Appendix B.5): from counter 2 to table 4. More here,\n"
+            ";;;; on the next line.\n;;;; Domain: shop2_domains/race_restaurant.lisp.\n(defproblem door d)\n")
+    assert describe(text, "door") == "door (chapter 3.2, Appendix B.5): from counter 2 to table 4."
+    two_lines = ";;;; x.lisp -- a tour that goes on,\n;;;; and ends here. Second.\n(defproblem x d)\n"
+    assert describe(two_lines, "x") == "a tour that goes on, and ends here."
+    assert describe("(defproblem y d)\n", "y") == ""
+
+
+def test_problems_lists_every_shipped_problem_once_with_a_description():
+    r = run("problems")
+    assert r.exit_code == 0, r.output
+    lines = r.stdout.splitlines()
+    assert [line.split()[0] for line in lines] == paths.available_problems()
+    doc = json.loads(run("problems", "--format", "json").stdout)
+    assert [p["name"] for p in doc["problems"]] == paths.available_problems()
+    assert all(p["description"] for p in doc["problems"])
+    door = next(p for p in shipped_problems() if p.name == "door")
+    assert door.description.startswith("door (chapter 3.2, Appendix B.5)")
