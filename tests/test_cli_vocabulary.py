@@ -5,7 +5,9 @@ from __future__ import annotations
 
 import json
 import math
+import shlex
 
+import click
 import pytest
 from click.testing import CliRunner
 
@@ -174,3 +176,47 @@ def test_problems_lists_every_shipped_problem_once_with_a_description():
     assert all(p["description"] for p in doc["problems"])
     door = next(p for p in shipped_problems() if p.name == "door")
     assert door.description.startswith("door (chapter 3.2, Appendix B.5)")
+
+
+# --------------------------------------------------------------------------- --help examples
+
+
+def _examples(command) -> list[list[str]]:
+    """The command lines under 'Examples:' in a command's help text, joined across '\\' continuations."""
+    lines = (command.help or "").split("Examples:", 1)[-1].splitlines() if "Examples:" in (command.help or "") else []
+    joined, out = "", []
+    for line in lines:
+        text = line.strip()
+        if not text or text == "\b":
+            continue
+        joined = f"{joined} {text.rstrip(chr(92)).strip()}" if joined else text.rstrip(chr(92)).strip()
+        if not text.endswith("\\"):
+            out.append(shlex.split(joined))
+            joined = ""
+    return out
+
+
+def _all_commands():
+    for name, command in sorted(main.commands.items()):
+        if isinstance(command, click.Group):
+            yield from ((f"{name} {sub}", c) for sub, c in sorted(command.commands.items()))
+        else:
+            yield name, command
+
+
+@pytest.mark.parametrize("name, command", list(_all_commands()), ids=[n for n, _ in _all_commands()])
+def test_every_help_example_parses_with_the_current_options(name, command):
+    """Each example in --help names options the command has and values they accept."""
+    examples = _examples(command)
+    for argv in examples:
+        assert argv[0] == "plev", argv
+        words = argv[1:]
+        path = name.split()
+        assert words[:len(path)] == path, f"{argv}: not an example of plev {name}"
+        with command.make_context(f"plev {name}", words[len(path):], resilient_parsing=False) as ctx:
+            assert ctx.params is not None
+
+
+def test_the_group_help_examples_name_existing_commands():
+    for argv in _examples(main):
+        assert argv[0] == "plev" and argv[1] in main.commands, argv
