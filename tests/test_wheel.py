@@ -93,6 +93,11 @@ def test_installed_plev_works_from_an_empty_directory(venv, tmp_path):
     # the door scenario's M3 choice, Listing 6.3: 63.8 s parallel, 74.5 s sequential, 6 steps
     assert " with 63.8 (74.5) cost and 6 steps:" in evaluated.stdout
 
+    planned = _run([plev, "plan", "--problem", "attend_table4", "--format", "json"], tmp_path, env)
+    assert planned.returncode == 0, planned.stderr
+    # attend table 4 has three distinct plans (thesis Appendix B.4), numbered from 1
+    assert [p["plan"] for p in json.loads(planned.stdout)["plans"]] == [1, 2, 3]
+
     executed = _run([plev, "execute", "--sim", "--problem", "door", "--format", "json"], tmp_path, env)
     assert executed.returncode == 0, executed.stderr
     doc = json.loads(executed.stdout)
