@@ -37,6 +37,9 @@ class PlevGroup(click.Group):
     def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
         try:
             status = super().main(args, prog_name, complete_var, standalone_mode=False, **extra)
+        except click.exceptions.NoArgsIsHelpError as e:
+            e.show()  # a bare 'plev' or 'plev txx': the help text, as click shows it
+            sys.exit(USAGE_ERROR)
         except click.ClickException as e:
             print_error(_usage_text(e))
             sys.exit(USAGE_ERROR if isinstance(e, click.UsageError) else e.exit_code)
@@ -57,7 +60,7 @@ class PlevGroup(click.Group):
             sys.exit(0)
 
 
-@click.group(cls=PlevGroup, context_settings={"help_option_names": ["-h", "--help"]})
+@click.group("plev", cls=PlevGroup, context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(__version__, prog_name="plev")
 @click.option("-v", "--verbose", "verbose", is_flag=True, help="Also print notes (ignored forms, limits, sources).")
 @click.option("-q", "--quiet", "quiet", is_flag=True, help="Print nothing on stderr but errors.")

@@ -220,3 +220,9 @@ def test_every_help_example_parses_with_the_current_options(name, command):
 def test_the_group_help_examples_name_existing_commands():
     for argv in _examples(main):
         assert argv[0] == "plev" and argv[1] in main.commands, argv
+
+
+def test_a_bare_group_shows_its_help_not_an_error_line():
+    r = run()
+    assert r.exit_code == 2 and r.stderr.startswith("Usage: plev [OPTIONS] COMMAND") and "problems" in r.stderr
+    assert not r.stderr.startswith("plev: error")
