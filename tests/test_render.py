@@ -190,3 +190,21 @@ def test_pruned_metrics_are_not_computed_rows():
     out = console.export_text()
     assert out.count("not computed") == 2 and "none eligible" not in out
     assert evaluation_json(ev)["best"] == {"steps": None, "sequential": None, "parallel": 2}
+
+
+def test_each_duration_says_where_it_came_from_in_text_and_json():
+    from plev_cli.evaluator.durations import DurationTable, Estimate
+    from plev_cli.render.listing import sources_note
+    from test_evaluate import table
+    # the tuck learned from the store (a made-up 9.5 s), the left arm unknown, the rest from the CSV
+    learned = DurationTable({(TUCK[0], TUCK[1:]): Estimate(9.5, 0.2, 12, "store")})
+    ev = evaluate([(BLIND, TUCK, LEFT_SIDE, SLOW4)], durations=table().overlay(learned))
+    lines = listing_lines(ev.plans[0])
+    assert "  -!TUCK_ARMS ARMTUCKEDPOSTURE ARMTUCKEDPOSTURE- 9.5 (store)" in lines
+    assert "  -!MOVE_ARM_TO_SIDE LEFTARM1- 0 (unknown)" in lines
+    assert "  -!MOVE_BASE_BLIND PREMANIPULATIONAREAEASTCOUNTER1 MANIPULATIONAREAEASTCOUNTER1- 11.6365" in lines
+    assert sources_note(ev.plans) == ("Duration sources (actions listed): csv 2, store 1, unknown 1; unmarked "
+                                      "durations come from the durations CSV.")
+    doc = evaluation_json(ev)
+    assert [a["source"] for a in doc["plans"][0]["actions"]] == ["csv", "store", "unknown", "csv"]
+    assert sources_note(evaluate([PLAN_A]).plans) is None  # all from the CSV: nothing to say

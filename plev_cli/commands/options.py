@@ -49,7 +49,7 @@ domain_option = click.option(
 )
 durations_option = click.option(
     "--durations", "durations", default=None, type=click.Path(dir_okay=False), metavar="FILE.csv",
-    help="Durations CSV (operator,arguments,mean,std,n). Default: the thesis's durations (thesis.csv).",
+    help="Durations CSV (operator,arguments,mean,std,n). Default: durations/thesis.csv.",
 )
 store_option = click.option(
     "--store", "store", default=None, type=click.Path(dir_okay=False), metavar="PATH",
