@@ -10,7 +10,7 @@ from click.testing import CliRunner
 from plev_cli.analysis import decomposition as dec
 from plev_cli.cli import main
 from plev_cli.evaluator.evaluate import Sources, evaluate_problem, plan_problem
-from plev_cli.render.tables import header
+from plev_cli.render.listing import header
 
 
 @pytest.fixture(scope="module")
@@ -104,4 +104,4 @@ def test_a_plan_number_out_of_range_is_one_line():
     r = CliRunner().invoke(main, ["show", "--problem", "attend_table4", "--plan", "9"])
     # attend table 4 has three distinct plans A, B, C (thesis §4)
     assert r.exit_code == 2 and r.output.strip() == \
-        "--plan:1:1: attend_table4 has 3 distinct plans; there is no plan #9"
+        "plev: error: --plan: attend_table4 has 3 distinct plans; there is no plan #9"

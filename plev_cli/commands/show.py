@@ -16,7 +16,7 @@ from plev_cli.errors import DataError, Loc
 from plev_cli.evaluator.evaluate import Settings, Sources, evaluate_problem, plan_problem
 from plev_cli.evaluator.parallel import load_resources
 from plev_cli.render.show import decomposition_tree, schedule_table, show_json, sources_note
-from plev_cli.render.tables import listing
+from plev_cli.render.listing import listing
 
 
 @click.command("show")
