@@ -16,7 +16,8 @@ REPO = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(REPO))
 
 from sim.calibrate import scenarios  # noqa: E402
-from sim.executor import DEFAULT_DT, Simulator, nested_predecessors  # noqa: E402
+from plev_cli.evaluator.schedule import predecessors  # noqa: E402
+from sim.executor import DEFAULT_DT, Simulator  # noqa: E402
 from sim.world import load_world  # noqa: E402
 
 GATE = 20.0
@@ -36,7 +37,7 @@ def main() -> int:
         for sc in scenarios():
             s_sum = w_sum = 0.0
             for run in range(args.runs):
-                res = sim.run(sc.steps, nested_predecessors(sc.schedule, len(sc.steps)), sc.init, seed=0, run=run)
+                res = sim.run(sc.steps, predecessors(sc.schedule, len(sc.steps)), sc.init, seed=0, run=run)
                 if not res.succeeded:
                     print(f"{sc.name}: FAILED {res.failure}")
                     return 1

@@ -11,9 +11,11 @@ from dataclasses import dataclass
 from types import MappingProxyType
 from typing import Mapping
 
-from plev_cli.evaluator.schedule import Node, Par, Seq
+from plev_cli import paths
+from plev_cli.evaluator.durations import load_csv
+from plev_cli.evaluator.schedule import Node, Par, Seq, predecessors
 
-from .executor import DEFAULT_DT, Simulator, nested_predecessors
+from .executor import DEFAULT_DT, Simulator
 from .state import InitialState
 from .world import World, load_world
 
@@ -77,7 +79,7 @@ def measure(world: World, dt: float = DEFAULT_DT, noise: bool = False, seed: int
     with Simulator(world, dt) as sim:
         for run in range(runs):
             for sc in scenarios():
-                res = sim.run(sc.steps, nested_predecessors(sc.schedule, len(sc.steps)), sc.init, seed=seed,
+                res = sim.run(sc.steps, predecessors(sc.schedule, len(sc.steps)), sc.init, seed=seed,
                               run=run, noise=noise)
                 if not res.succeeded:
                     raise RuntimeError(f"calibration scenario {sc.name} failed: {res.failure}")
@@ -92,9 +94,6 @@ def measure(world: World, dt: float = DEFAULT_DT, noise: bool = False, seed: int
 
 
 def report(world: World, dt: float = DEFAULT_DT, noise: bool = False, runs: int = 1, stream=sys.stdout) -> None:
-    from plev_cli.evaluator.durations import load_csv
-    from plev_cli import paths
-
     thesis = load_csv(paths.DEFAULT_DURATIONS)
     sim = measure(world, dt, noise, runs=runs)
     print(f"{'action':<100} {'sim':>8} {'thesis':>8} {'ratio':>6}", file=stream)

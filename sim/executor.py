@@ -3,7 +3,7 @@
 Both schedule modes come down to one rule, "an action starts when all its predecessors have finished":
 
 - ``nested`` (the thesis's SMACH executor): the nested sequential/parallel lists; an action waits for every
-  action of the siblings before it in each enclosing sequence;
+  action of the siblings before it in each enclosing sequence (``plev_cli.evaluator.schedule.predecessors``);
 - ``earliest`` (the DAG): an action waits for its predecessors in the dependency graph only.
 
 Each physics step: actions whose predecessors are done start (initialise; a violated precondition fails
@@ -19,7 +19,6 @@ from dataclasses import dataclass, field
 from typing import Callable, Sequence
 
 from plev_cli.errors import Loc
-from plev_cli.evaluator.schedule import Node, Seq
 
 from .behaviours import Behaviour, Status, make_behaviour, validate_step
 from .navigation import Navigator
@@ -63,28 +62,6 @@ class ExecutionResult:
         return max((r.end for r in self.records), default=0.0)
 
 
-def nested_predecessors(node: Node, n: int) -> list[frozenset[int]]:
-    """For each action of a nested schedule: the actions that must be done before it starts."""
-    preds: list[frozenset[int]] = [frozenset()] * n
-
-    def visit(nd: Node, gate: frozenset[int]) -> frozenset[int]:
-        if isinstance(nd, int):
-            preds[nd] = gate
-            return frozenset({nd})
-        if isinstance(nd, Seq):
-            done: frozenset[int] = frozenset()
-            for child in nd.children:
-                done |= visit(child, gate | done)
-            return done
-        out: frozenset[int] = frozenset()
-        for child in nd.children:
-            out |= visit(child, gate)
-        return out
-
-    visit(node, frozenset())
-    return preds
-
-
 def sequential_predecessors(n: int) -> list[frozenset[int]]:
     return [frozenset(range(i)) for i in range(n)]
 
@@ -113,10 +90,10 @@ class Simulator:
 
     def reset(self, init: InitialState) -> RobotState:
         state = RobotState.of(init)
+        self.scene.remove_objects()
         self.scene.reset_joints(joint_targets_for(self.world, state))
         for area, obj in sorted(init.tray.items()):
-            if obj not in self.scene.objects:
-                self.scene.add_object(obj)
+            self.scene.add_object(obj)
             x, y = self.world.robot.tray_areas[area]
             top = self.world.robot.tray_center[2] + self.world.robot.tray_size[2] / 2 + 0.09
             self.scene.attach(obj, "base_link", (x, y, top))

@@ -206,6 +206,14 @@ class Scene:
         self.objects[name] = body
         return body
 
+    def remove_objects(self) -> None:
+        """Take every object (and what holds it) out of the scene, so a run never inherits the last one's."""
+        c = self.client
+        for name in sorted(self.constraints):
+            p.removeConstraint(self.constraints.pop(name), physicsClientId=c)
+        for name in sorted(self.objects):
+            p.removeBody(self.objects.pop(name), physicsClientId=c)
+
     def attach(self, name: str, link: str, offset: tuple[float, float, float]) -> None:
         """Hold object ``name`` rigidly at ``offset`` in ``link``'s frame (the tray's base link or a gripper)."""
         c = self.client

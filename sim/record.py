@@ -15,10 +15,10 @@ OUTCOME_COLOURS = {"success": "#4c72b0", "failure": "#dd8452", "collision": "#c4
 
 def write_record(directory: Path, world: World, result: ExecutionResult, plan) -> list[Path]:
     """Write ``world.png`` and ``gantt.png`` into ``directory``; returns the paths written."""
-    import matplotlib
+    import matplotlib  # heavy and needed only with --record: loaded here, not when sim is imported
 
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    import matplotlib.pyplot as plt  # after choosing the headless backend (hence not at the top either)
 
     try:
         directory.mkdir(parents=True, exist_ok=True)
@@ -35,7 +35,7 @@ def write_record(directory: Path, world: World, result: ExecutionResult, plan) -
 
 
 def _top_down(plt, world: World, result: ExecutionResult):
-    from matplotlib.patches import Rectangle
+    from matplotlib.patches import Rectangle  # matplotlib is loaded lazily (see write_record)
 
     (x0, y0), (x1, y1) = world.bounds()
     fig, ax = plt.subplots(figsize=(10, 10 * (y1 - y0 + 1) / (x1 - x0 + 1)))

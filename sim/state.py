@@ -12,6 +12,7 @@ import numpy as np
 
 from .navigation import Navigator
 from .physics import Scene
+from .urdf import ARM_JOINTS
 from .world import World
 
 TORSO_UP, TORSO_DOWN = "TORSOUPPOSTURE", "TORSODOWNPOSTURE"
@@ -81,8 +82,6 @@ class RunContext:
 
 def joint_targets_for(world: World, state: RobotState) -> dict[str, float]:
     """Joint values that realise a symbolic state (used to place the robot at the start of a run)."""
-    from .urdf import ARM_JOINTS
-
     area = world.areas[state.area]
     values = {"base_x": area.pose.x, "base_y": area.pose.y, "base_yaw": area.pose.yaw,
               "torso": world.robot.torso.postures[state.torso]}

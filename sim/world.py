@@ -75,7 +75,6 @@ class Drive:
     blind_settle: float
     clearance: float  # obstacle inflation of the path planner (the base's inscribed radius + margin)
     grid: float
-    goal_tolerance: float
 
 
 @dataclass(frozen=True, slots=True)
@@ -147,12 +146,6 @@ class World:
         lo = (min(r[0][0] for r in self.rooms.values()), min(r[0][1] for r in self.rooms.values()))
         hi = (max(r[1][0] for r in self.rooms.values()), max(r[1][1] for r in self.rooms.values()))
         return lo, hi
-
-    def room_of(self, x: float, y: float) -> str | None:
-        for name, (lo, hi) in sorted(self.rooms.items()):
-            if lo[0] <= x <= hi[0] and lo[1] <= y <= hi[1]:
-                return name
-        return None
 
     def static_boxes(self) -> list[Box]:
         """Wall pieces (doors cut out, a lintel above each door) and furniture."""
@@ -346,7 +339,7 @@ def _robot(r, w: _Where) -> RobotSpec:
         modes[mode] = Speed(_positive(m, "speed", w, "drive", mode), _positive(m, "accel", w, "drive", mode))
     drive = Drive(MappingProxyType(modes), *(_nonneg_or_positive(d, k, w, "drive") for k in (
         "turn_speed", "turn_accel", "turn_min_path", "turn_blend", "door_speed", "door_zone", "planning_time",
-        "blind_settle", "clearance", "grid", "goal_tolerance")))
+        "blind_settle", "clearance", "grid")))
     n = _get(r, "noise", w, "robot", kind=dict)
     noise = Noise(*(_nonneg(n, k, w, "noise") for k in ("planning_time", "blind_settle", "speed", "joint_speed",
                                                           "latency", "arm_planning_time")))

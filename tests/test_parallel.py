@@ -350,7 +350,7 @@ def test_algorithm3_and_sound_deviation_by_hand():
 def test_check_structure_rejects_dependent_steps_in_parallel():
     g = build_graph(steps("!A", "!B"), [Eff(adds=(("P",),)), Eff(reads=(("P",),))], model(FREE))
     check_structure(Seq((0, 1)), g)
-    with pytest.raises(AssertionError, match="dependent"):
+    with pytest.raises(ValueError, match="dependent"):
         check_structure(Seq((Par((0, 1)),)), g)
-    with pytest.raises(AssertionError, match="covers"):
+    with pytest.raises(ValueError, match="covers"):
         check_structure(Seq((0,)), g)

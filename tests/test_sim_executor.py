@@ -8,9 +8,9 @@ import pytest
 
 from plev_cli.evaluator.durations import TxxStore, read_log
 from plev_cli.errors import DataError, Loc
-from plev_cli.evaluator.schedule import Par, Seq
+from plev_cli.evaluator.schedule import Par, Seq, predecessors
 from sim import log as simlog
-from sim.executor import Simulator, nested_predecessors, sequential_predecessors
+from sim.executor import Simulator, sequential_predecessors
 from sim.state import InitialState
 from sim.world import load_world
 
@@ -40,7 +40,7 @@ def _by_op(result):
 
 
 def test_nested_predecessors_follow_the_lists():
-    preds = nested_predecessors(SCHED_A, 6)
+    preds = predecessors(SCHED_A, 6)
     assert preds[0] == frozenset()
     assert preds[1] == preds[2] == frozenset({0})
     assert preds[3] == frozenset({0, 1, 2})
@@ -48,7 +48,7 @@ def test_nested_predecessors_follow_the_lists():
 
 
 def test_door_plan_a_runs_torso_and_tuck_together_and_base_motions_alone(sim):
-    res = sim.run(PLAN_A, nested_predecessors(SCHED_A, 6), AT_C2, seed=1)
+    res = sim.run(PLAN_A, predecessors(SCHED_A, 6), AT_C2, seed=1)
     assert res.succeeded, res.failure
     assert [r.outcome for r in res.records] == ["success"] * 6
     torso, tuck = res.records[1], res.records[2]
@@ -64,7 +64,7 @@ def test_door_plan_a_runs_torso_and_tuck_together_and_base_motions_alone(sim):
 
 
 def test_same_seed_same_log_other_seed_other_log(sim):
-    preds = nested_predecessors(SCHED_A, 6)
+    preds = predecessors(SCHED_A, 6)
     a = simlog.render(simlog.rows(sim.run(PLAN_A, preds, AT_C2, seed=7).records, "r"))
     b = simlog.render(simlog.rows(sim.run(PLAN_A, preds, AT_C2, seed=7).records, "r"))
     c = simlog.render(simlog.rows(sim.run(PLAN_A, preds, AT_C2, seed=8).records, "r"))
@@ -82,7 +82,7 @@ def test_earliest_start_mode_runs_the_dag(sim):
     # DAG: 0 → {1, 2}; the drive 3 waits for both; then a chain.  Same as the nested lists here.
     preds = [frozenset(), frozenset({0}), frozenset({0}), frozenset({1, 2}), frozenset({3}), frozenset({4})]
     dag = sim.run(PLAN_A, preds, AT_C2, seed=1, noise=False)
-    nested = sim.run(PLAN_A, nested_predecessors(SCHED_A, 6), AT_C2, seed=1, noise=False)
+    nested = sim.run(PLAN_A, predecessors(SCHED_A, 6), AT_C2, seed=1, noise=False)
     assert dag.succeeded and [r.end for r in dag.records] == [r.end for r in nested.records]
 
 
@@ -186,7 +186,7 @@ def test_left_arm_picks_from_the_right_tray_area_at_a_coarse_step():
 def test_the_base_drives_along_the_planned_path_without_jumps(sim):
     import math
 
-    res = sim.run(PLAN_A, nested_predecessors(SCHED_A, 6), AT_C2, seed=2, trace_every=1)
+    res = sim.run(PLAN_A, predecessors(SCHED_A, 6), AT_C2, seed=2, trace_every=1)
     assert res.succeeded and len(res.trace) > 100
     fast = load_world().robot.drive.modes["FAST"].speed * 1.1  # + 10 % for the speed jitter
     for (t0, x0, y0), (t1, x1, y1) in zip(res.trace, res.trace[1:]):

@@ -23,7 +23,8 @@ from types import MappingProxyType
 from typing import Callable, Mapping, Sequence
 
 from plev_cli.errors import Loc, PlevError
-from plev_cli.evaluator.schedule import Node, Seq
+from plev_cli.evaluator.graph import earliest_finishes
+from plev_cli.evaluator.schedule import Node, fold
 
 Bound = Fraction | None  # None: unbounded (−∞ below, +∞ above)
 
@@ -170,18 +171,13 @@ def sequential_function(lines: Sequence[Line]) -> Pwl:
 
 def nested_function(node: Node, lines: Sequence[Line]) -> Pwl:
     """The nested schedule's duration: sequences add, parallel blocks take the maximum (eq. 5.2–5.3)."""
-    if isinstance(node, int):
-        return affine(lines[node])
-    parts = [nested_function(c, lines) for c in node.children]
-    return pwl_sum(parts) if isinstance(node, Seq) else pwl_max(parts)
+    return fold(node, lambda i: affine(lines[i]), pwl_sum, pwl_max)
 
 
 def earliest_function(preds: Sequence[Sequence[int]], lines: Sequence[Line]) -> Pwl:
     """The critical path of a dependency graph: ``finish_j = max(finish of preds) + d_j``, then the max."""
-    finish: list[Pwl] = []
-    for j, ln in enumerate(lines):
-        start = pwl_max([finish[i] for i in preds[j]]) if preds[j] else affine(ZERO)
-        finish.append(pwl_sum([start, affine(ln)]))
+    finish = earliest_finishes(preds, lambda j: affine(lines[j]), lambda start, d: pwl_sum([start, d]), pwl_max,
+                               affine(ZERO))
     return pwl_max(finish)
 
 

@@ -25,7 +25,8 @@ from typing import Sequence
 import numpy as np
 
 from plev_cli.errors import Loc, PlevError
-from plev_cli.evaluator.schedule import Node, Seq
+from plev_cli.evaluator.graph import earliest_finishes
+from plev_cli.evaluator.schedule import Node, Seq, fold
 
 STANDARD = NormalDist()
 DEFAULT_SAMPLES = 100_000
@@ -111,14 +112,12 @@ def _is_constant(d) -> bool:
 
 def closed_form(node: Node, normals: Sequence[Normal]) -> Exact | None:
     """The exact distribution of a schedule's duration, or None where there is no closed form."""
-    if isinstance(node, int):
-        return normals[node]
-    parts = [closed_form(c, normals) for c in node.children]
-    if any(p is None for p in parts):
-        return None
-    if isinstance(node, Seq):
-        return _sum(parts)
-    return _max(parts)
+    return fold(node, normals.__getitem__, _unless_open(_sum), _unless_open(_max))
+
+
+def _unless_open(rule):
+    """A combination rule that keeps None (no closed form) once a member has none."""
+    return lambda parts: None if any(p is None for p in parts) else rule(parts)
 
 
 def _sum(parts: list[Exact]) -> Exact | None:
@@ -169,23 +168,15 @@ def exact_quantile(dist: Exact, q: float) -> float:
 
 def sample_durations(node: Node, draws: np.ndarray) -> np.ndarray:
     """Fold the schedule over sampled action durations (``draws[:, i]`` for action ``i``)."""
-    if isinstance(node, int):
-        return draws[:, node]
-    parts = [sample_durations(c, draws) for c in node.children]
-    if not parts:
-        return np.zeros(draws.shape[0])
-    if isinstance(node, Seq):
-        return np.sum(parts, axis=0)
-    return np.max(parts, axis=0)
+    zero = np.zeros(draws.shape[0])
+    return fold(node, lambda i: draws[:, i], lambda parts: np.sum(parts, axis=0) if parts else zero,
+                lambda parts: np.max(parts, axis=0) if parts else zero)
 
 
 def sample_dag(preds: Sequence[Sequence[int]], draws: np.ndarray) -> np.ndarray:
     """Makespan of the earliest-start schedule of a dependency graph over sampled durations."""
-    finish: list[np.ndarray] = []
     zero = np.zeros(draws.shape[0])
-    for j, ps in enumerate(preds):
-        start = np.max([finish[i] for i in ps], axis=0) if ps else zero
-        finish.append(start + draws[:, j])
+    finish = earliest_finishes(preds, lambda j: draws[:, j], np.add, lambda parts: np.max(parts, axis=0), zero)
     return np.max(finish, axis=0) if finish else zero
 
 

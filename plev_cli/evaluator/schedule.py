@@ -2,12 +2,18 @@
 
 A node is an ``int`` (index of an action in its plan), a ``Seq`` (children run one after
 another, durations add) or a ``Par`` (children run together, the longest counts).
+
+Every walk over the tree is one :func:`fold`: a value per action, one rule that combines the values
+of a sequence's children and one for a parallel block's.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
-from typing import Callable, Union
+from typing import Callable, Mapping, Sequence, TypeVar, Union
+
+T = TypeVar("T")
 
 
 @dataclass(frozen=True, slots=True)
@@ -23,31 +29,85 @@ class Par:
 Node = Union[int, Seq, Par]
 
 
-def fold(node: Node, leaf: Callable[[int], float], seq=sum, par=max) -> float:
-    """Evaluate a schedule bottom-up: ``leaf(i)`` per action, ``seq``/``par`` per list."""
+def longest(values: Sequence[float]) -> float:
+    """A parallel block's duration: its longest member (0 for an empty block)."""
+    return max(values, default=0.0)
+
+
+def fold(node: Node, leaf: Callable[[int], T], seq: Callable[[list[T]], T] = math.fsum,
+         par: Callable[[list[T]], T] = longest) -> T:
+    """Evaluate a schedule bottom-up: ``leaf(i)`` per action, ``seq(values)`` per sequential list and
+    ``par(values)`` per parallel list, each given its children's values in order (possibly none)."""
     if isinstance(node, int):
         return leaf(node)
     values = [fold(c, leaf, seq, par) for c in node.children]
-    if isinstance(node, Seq):
-        return seq(values) if values else 0.0
-    return par(values) if values else 0.0
+    return seq(values) if isinstance(node, Seq) else par(values)
 
 
 def leaves(node: Node) -> list[int]:
-    if isinstance(node, int):
-        return [node]
-    out: list[int] = []
-    for c in node.children:
-        out.extend(leaves(c))
+    """The actions of a schedule, left to right."""
+    return fold(node, lambda i: [i], _concat, _concat)
+
+
+def _concat(parts: list[list[int]]) -> list[int]:
+    return [i for part in parts for i in part]
+
+
+def predecessors(node: Node, n: int) -> list[frozenset[int]]:
+    """For each of the ``n`` actions of a nested schedule: the actions that must be done before it starts
+    (every action of the siblings before it, in each enclosing sequence; the thesis's SMACH executor)."""
+    waits = fold(node, lambda i: {i: frozenset()}, _in_sequence, _side_by_side)
+    return [waits.get(i, frozenset()) for i in range(n)]
+
+
+def _in_sequence(parts: list[Mapping[int, frozenset[int]]]) -> dict[int, frozenset[int]]:
+    out: dict[int, frozenset[int]] = {}
+    done: frozenset[int] = frozenset()
+    for part in parts:
+        out.update((i, before | done) for i, before in part.items())
+        done |= frozenset(part)
     return out
+
+
+def _side_by_side(parts: list[Mapping[int, frozenset[int]]]) -> dict[int, frozenset[int]]:
+    out: dict[int, frozenset[int]] = {}
+    for part in parts:
+        out.update(part)
+    return out
+
+
+def starts(node: Node, durations: Sequence[float]) -> dict[int, float]:
+    """Start time of every action when the nested schedule is executed as written."""
+    out: dict[int, float] = {}
+
+    def action(i: int) -> Timed:
+        def run(t: float) -> float:
+            out[i] = t
+            return t + durations[i]
+        return run
+
+    fold(node, action, _one_after_another, _all_at_once)(0.0)
+    return out
+
+
+Timed = Callable[[float], float]  # started at t, a schedule node ends at timed(t) (recording its actions' starts)
+
+
+def _one_after_another(parts: list[Timed]) -> Timed:
+    def run(t: float) -> float:
+        for part in parts:
+            t = part(t)
+        return t
+    return run
+
+
+def _all_at_once(parts: list[Timed]) -> Timed:
+    return lambda t: max((part(t) for part in parts), default=t)
 
 
 def to_json(node: Node):
     """``{"seq": [...]}``, ``{"par": [...]}`` or an action index (the documented JSON shape)."""
-    if isinstance(node, int):
-        return node
-    key = "seq" if isinstance(node, Seq) else "par"
-    return {key: [to_json(c) for c in node.children]}
+    return fold(node, lambda i: i, lambda parts: {"seq": parts}, lambda parts: {"par": parts})
 
 
 def from_json(data) -> Node:
