@@ -11,20 +11,31 @@ from pathlib import Path
 from typing import Iterable, Sequence
 
 from plev_cli.errors import DataError, Loc
+from plev_cli.evaluator.durations import LogRow
 
 from .executor import ActionRecord
 
 HEADER = ("operator", "arguments", "start", "end", "outcome", "duration", "run")
 
 
+DECIMALS = 3  # times are logged to the millisecond
+
+
 def _t(x: float) -> str:
-    return f"{x:.3f}"
+    return f"{x:.{DECIMALS}f}"
 
 
 def rows(records: Iterable[ActionRecord], run: str) -> list[tuple[str, ...]]:
     """CSV rows of one run's records (in the order given)."""
     return [(r.operator, " ".join(r.arguments), _t(r.start), _t(r.end), r.outcome, _t(r.end - r.start), run)
             for r in records]
+
+
+def experience(records: Iterable[ActionRecord], run: str) -> list[LogRow]:
+    """The same rows as :func:`rows`, for the TXX store: times rounded as the log writes them (Python's
+    ``round`` and ``format`` round the same way), so importing the log later stores exactly these."""
+    return [LogRow(r.operator, tuple(r.arguments), r.outcome, round(r.start, DECIMALS), round(r.end, DECIMALS),
+                   None, run) for r in records]
 
 
 def render(all_rows: Sequence[tuple[str, ...]]) -> str:

@@ -171,3 +171,22 @@ def test_gui_without_a_display_is_a_one_line_error(monkeypatch):
     monkeypatch.delenv("DISPLAY", raising=False)
     res = _plev("execute", "--problem", "attend_table1", "--gui", "--dt", DT)
     assert res.exit_code == 2 and "no display" in res.output
+
+
+def test_learn_with_two_workers_gives_the_same_store_and_choices_as_one(tmp_path):
+    """Issue 12.4: two problems learned together, each round's two executions in two processes."""
+    stores, outputs = [], []
+    for workers in ("1", "2"):
+        store = tmp_path / f"workers{workers}.sqlite"
+        res = _plev("learn", "--problem", "door", "--problem", "attend_table4", "--runs", "20", "--workers", workers,
+                    "--store", str(store), "--dt", DT, "--seed", "7", "--format", "json")
+        assert res.exit_code == 0, res.output
+        stores.append([s.to_json() for s in TxxStore(store).stats()])
+        doc = json.loads(res.output)
+        outputs.append([{k: v for k, v in p.items() if k != "store"} for p in doc["problems"]])
+    assert stores[0] == stores[1] and outputs[0] == outputs[1]
+    door, table4 = outputs[0]
+    assert [r["run"] for r in door["rounds"]] == list(range(1, 21)) and len(table4["rounds"]) == 20
+    # thesis-results.md §4, as learned from an empty store: M3 takes the narrow door, torso down first
+    settled = evaluate_problem(Sources(problem="door", store=str(tmp_path / "workers2.sqlite")), Settings())
+    assert any("NEARAREADOORNARROWHALLWAY" in step for step in settled.chosen("parallel").steps)

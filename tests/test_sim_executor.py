@@ -202,3 +202,21 @@ def test_the_base_drives_along_the_planned_path_without_jumps(sim):
         return best
 
     assert max(distance(x, y) for _, x, y in res.trace) < 0.05
+
+
+def test_a_run_does_not_inherit_the_last_runs_objects():
+    """A run's outcome depends on its own plan, start and seed only (what makes worker processes give the
+    same store as one): the door plan after a run that drove the pepper mill on the tray to table 4 (plan 1
+    of pepper_mill4) equals the door plan in a fresh simulator.  (Seed 3: with it, a mill left on the tray
+    changed the door plan's drive durations before a run's reset removed it.)"""
+    c1 = "PREMANIPULATIONAREAEASTCOUNTER1"
+    mill = InitialState("MANIPULATIONAREAEASTCOUNTER1", tray=MappingProxyType({"TRAYAREARIGHT1": "PEPPERMILL"}))
+    serve = (("!MOVE_BASE_BLIND", c1, "MANIPULATIONAREAEASTCOUNTER1"), TUCK, ("!MOVE_BASE_PARAM", T4, "SLOW", c1))
+    door = predecessors(SCHED_A, 6)
+    with Simulator(load_world(), dt=DT) as fresh:
+        alone = fresh.run(PLAN_A, door, AT_C2, seed=3, run=1)
+    with Simulator(load_world(), dt=DT) as used:
+        first = used.run(serve, sequential_predecessors(3), mill, seed=3, run=0)
+        after = used.run(PLAN_A, door, AT_C2, seed=3, run=1)
+    assert first.succeeded and alone.succeeded
+    assert after.records == alone.records

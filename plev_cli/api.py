@@ -1,0 +1,141 @@
+"""plev's public Python API: what the commands do, callable without click.
+
+    from plev_cli import api
+
+    plans = api.find_plans("shop2_domains/basic.lisp", "shop2_domains/basic.lisp", which="all")
+    ev = api.evaluate("door")                          # every distinct plan, its schedules, the choices
+    ev.chosen("parallel").steps                        # M3's plan
+    run = api.execute("door", store="exp.sqlite")      # the choice, executed in the simulator, stored
+    learned = api.learn(["door"], runs=20, store="exp.sqlite", workers=2)   # fig. 5.2's closed loop
+
+Problems are shipped names (``door``) or paths; ``None`` arguments mean the shipped defaults
+(``shop2_domains/race_restaurant.lisp``, ``durations/thesis.csv``, ``durations/resources.json``,
+``sim/world.json``).  User mistakes raise :class:`plev_cli.errors.PlevError` (one line,
+``file:line:col: message``); a wrong argument value raises ``ValueError``.
+
+This module wires the simulator (``sim``) into the evaluator's closed loop (``evaluator.loop``), which
+itself never imports it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable, Sequence
+
+from plev_cli.evaluator import durations as durations_mod
+from plev_cli.evaluator.estimate import Geometry
+from plev_cli.evaluator.evaluate import Evaluation, PlanResult, Settings, Sources, evaluate_problem
+from plev_cli.evaluator.loop import Experience, Learning, Options, Problem, choose_plan, learn as learn_loop
+from plev_cli.shop2.compiler import compile_domain
+from plev_cli.shop2.loader import load
+from plev_cli.shop2.search import Plan, SearchStats, find_plans as search
+from sim import log as simlog
+from sim.campaign import Executed, SimExecutor, Workers
+from sim.executor import DEFAULT_DT
+from sim.record import write_record
+from sim.world import World, load_world
+
+__all__ = ["Execution", "Learning", "evaluate", "execute", "find_plans", "learn"]
+
+
+def find_plans(domain_file: str | Path, problem_file: str | Path, problem: str | None = None, *,
+               which: str = "first", stats: SearchStats | None = None, **limits) -> list[Plan]:
+    """The plans of a SHOP2 problem, in SHOP3's order (``plev find-plans``).
+
+    ``problem``: which ``defproblem`` of ``problem_file`` (needed when it defines several); ``which``:
+    ``"first"`` or ``"all"``; ``limits``: ``plan_limit``, ``depth_limit``, ``time_limit`` (seconds),
+    ``tree`` (keep each plan's decomposition tree); ``stats``: a ``SearchStats`` the search fills in
+    (expansions, why it stopped).  Each plan has ``steps`` (tuples, upper-case symbols) and ``costs``."""
+    domain, chosen = load(domain_file, problem_file, problem)
+    return list(search(compile_domain(domain), chosen, which=which, stats=stats, **limits))
+
+
+def evaluate(problem: str | None = None, *, domain: str | None = None, durations: str | None = None,
+             store: str | None = None, resources: str | None = None, settings: Settings = Settings(),
+             geometry: Geometry | None = None) -> Evaluation:
+    """Plan, cost, parallelize and choose (``plev evaluate`` / ``plev plan``), thesis Algorithm 2.
+
+    ``durations`` (a CSV) and ``store`` (a TXX store) are where the durations come from (docs/txx.md);
+    ``settings``: the unknown-action policy, the schedule the parallel metric uses, branch and bound;
+    ``geometry`` (``estimate.load_geometry``): estimate unknown drives from their path lengths.
+    ``ev.chosen(metric)`` is each metric's plan (``"steps"``, ``"sequential"``, ``"parallel"``)."""
+    return evaluate_problem(Sources(problem, domain, durations, store, resources), settings, world=geometry)
+
+
+# --------------------------------------------------------------------------- executing one plan
+
+
+@dataclass(frozen=True, slots=True)
+class Execution:
+    """One plan executed in the simulator: what was predicted (``evaluation``, ``plan``), what was
+    measured (``executed.result``: one record per action, the totals), and what was written."""
+
+    evaluation: Evaluation
+    plan: PlanResult
+    executed: Executed
+    log: Path | None  # the execution log written, if asked for
+    pictures: tuple[Path, ...]  # the record's pictures written, if asked for
+
+
+def execute(problem: str | None = None, *, plan: int | None = None, metric: str = "parallel",
+            domain: str | None = None, durations: str | None = None, store: str | None = None,
+            settings: Settings = Settings(), world: str | None = None, dt: float = DEFAULT_DT, seed: int = 0,
+            noise: bool = True, gui: bool = False, log: str | None = None, record: str | None = None,
+            on_tick: Callable[[float, float], None] | None = None) -> Execution:
+    """Execute plan number ``plan`` (1-based), or ``metric``'s choice, in the simulated restaurant
+    (``plev execute``).
+
+    The durations to choose with are ``durations`` and ``store`` as in :func:`evaluate` (a store that
+    does not exist yet is empty).  Afterwards the measured rows go to ``log`` (a CSV, written atomically)
+    and then into ``store`` (one transaction) — both get exactly the same rows.  ``record``: a directory
+    for a top-down picture of the driven path and a Gantt chart of the measured schedule.
+    ``on_tick(t, predicted)``: after every physics step, with the plan's predicted duration."""
+    problem_ = Problem.load(Sources(problem, domain), settings)
+    ev = problem_.evaluate(Experience(Path(store), durations).table() if store else
+                           durations_mod.load_table(durations, None))
+    chosen = choose_plan(ev, metric, plan)
+    predicted = chosen.parallel(settings.schedule)
+    tick = None if on_tick is None else (lambda t: on_tick(t, predicted))
+    the_world = load_world(world)
+    with SimExecutor(the_world, dt, gui=gui) as executor:
+        done = executor.run(problem_.episode(chosen, seed, 0, noise), on_tick=tick,
+                            trace_every=max(1, round(0.1 / dt)) if record else 0)
+    if log:
+        simlog.write(log, done.log)
+    if store:
+        Experience(Path(store)).record(done.rows)
+    pictures = write_record(Path(record), the_world, done.result, chosen) if record else []
+    return Execution(ev, chosen, done, Path(log) if log else None, tuple(pictures))
+
+
+# --------------------------------------------------------------------------- the closed loop
+
+
+def learn(problems: Sequence[str] = ("door",), *, runs: int = 20, explore: str = "chosen",
+          metric: str = "parallel", store: str | None = None, durations: str | None = None,
+          domain: str | None = None, settings: Settings = Settings(), world: str | None = None,
+          dt: float = DEFAULT_DT, seed: int = 0, noise: bool = True, workers: int = 1, log: str | None = None,
+          done: Callable[[int], None] | None = None) -> Learning:
+    """The closed loop of thesis fig. 5.2 (``plev learn``): ``runs`` rounds of plan → execute → learn.
+
+    Each round every problem is evaluated with the store as it is, and its ``metric`` choice (``explore=
+    "chosen"``) or every distinct plan (``"all"``) is executed; the round's rows go into ``store``
+    (default ``$PLEV_STORE`` or ``durations/experience.sqlite``; a missing store starts empty) in one
+    transaction, ``durations`` filling what the store has not seen.  ``workers`` > 1 runs a round's
+    executions in that many processes; the store and the choices are the same as with one.  ``log``: all
+    rows as one CSV at the end; ``done(k)``: k more executions finished."""
+    experience = Experience(Path(store) if store else durations_mod.default_store_path(), durations)
+    options = Options(runs, explore, metric, seed, noise)
+    planned = [Problem.load(Sources(p, domain), settings) for p in problems]
+    with _executor(load_world(world), dt, workers) as executor:
+        learned = learn_loop(planned, executor, experience, options, done)
+    if log:
+        simlog.write(log, [row for outcome in learned.outcomes for row in outcome.log])
+    return learned
+
+
+def _executor(world: World, dt: float, workers: int) -> SimExecutor | Workers:
+    if workers < 1:
+        raise ValueError(f"workers must be at least 1, not {workers}")
+    return SimExecutor(world, dt) if workers == 1 else Workers(world, dt, workers)

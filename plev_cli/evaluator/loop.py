@@ -1,0 +1,222 @@
+"""The closed loop of thesis fig. 5.2 as a library function: plan → evaluate → execute → learn → plan …
+
+A problem is planned once (:class:`Problem`); every round its plans are evaluated with the durations the
+experience store holds now, the metric's choice (or, exploring, every plan) is executed, and what was
+measured goes into the store before the next round.  Unknown actions cost 0 under ``--unknown zero``, so
+the robot tries them first (the thesis's rule).
+
+The executor is passed in (:class:`Executor`): this module never imports the simulator.  An executor takes
+a batch of independent :class:`Episode` s — plain, picklable descriptions: steps, predecessor sets, the
+initial facts, seed and run — and returns one :class:`Outcome` per episode, in the batch's order.  How it
+runs them (one physics engine, or one per worker process) cannot change the result: every round's rows go
+into the store in the batch's order, in one transaction.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable, Protocol, Sequence
+
+from plev_cli.errors import Loc, PlanningError
+from plev_cli.evaluator import durations as durations_mod
+from plev_cli.evaluator.evaluate import (METRIC_NAMES, METRICS, Evaluation, Planned, PlanResult, Settings, Sources,
+                                         evaluate_problem, plan_problem)
+from plev_cli.evaluator.schedule import predecessors
+
+EXPLORE = ("chosen", "all")
+
+
+# --------------------------------------------------------------------------- what an executor is given and gives
+
+
+@dataclass(frozen=True, slots=True)
+class Episode:
+    """One execution of one plan: everything an executor needs, in plain (picklable) values."""
+
+    problem: str  # the problem file (errors point at it)
+    facts: tuple[tuple[str, ...], ...]  # the problem's initial state, ground atoms in upper case
+    steps: tuple[tuple[str, ...], ...]  # the plan's actions
+    predecessors: tuple[frozenset[int], ...]  # per action: the actions that must be done before it starts
+    seed: int
+    run: int  # the round (noise depends on seed, run and the step, never on timing)
+    noise: bool
+    run_id: str  # problem/seed/run/plan, the log's ``run`` column
+
+
+class Outcome(Protocol):
+    """What an executor reports of one episode."""
+
+    @property
+    def rows(self) -> Sequence[durations_mod.LogRow]: ...  # the measured actions, as the store records them
+
+    @property
+    def total(self) -> float: ...  # measured makespan in seconds
+
+    @property
+    def succeeded(self) -> bool: ...
+
+    @property
+    def failure(self) -> str | None: ...
+
+
+class Executor(Protocol):
+    """Runs independent episodes; ``done(k)`` is called as each finishes (for a progress bar)."""
+
+    def execute(self, episodes: Sequence[Episode], done: Callable[[int], None] | None = None
+                ) -> Sequence[Outcome]: ...
+
+
+# --------------------------------------------------------------------------- a problem, planned once
+
+
+@dataclass(frozen=True, slots=True)
+class Problem:
+    """A problem's plans, found once; evaluated again whenever the durations change."""
+
+    sources: Sources
+    planned: Planned
+    settings: Settings
+
+    @classmethod
+    def load(cls, sources: Sources, settings: Settings) -> "Problem":
+        return cls(sources, plan_problem(sources), settings)
+
+    @property
+    def path(self) -> Path:
+        return self.planned.loaded.problem_path
+
+    @property
+    def n_plans(self) -> int:
+        return len(self.planned.effects)
+
+    def evaluate(self, table: durations_mod.DurationTable) -> Evaluation:
+        return evaluate_problem(self.sources, self.settings, table=table, planned=self.planned)
+
+    def facts(self) -> tuple[tuple[str, ...], ...]:
+        return tuple(tuple(str(x) for x in fact) for fact in self.planned.loaded.problem.state)
+
+    def episode(self, plan: PlanResult, seed: int, run: int, noise: bool) -> Episode:
+        """The execution of ``plan`` in round ``run``, scheduled as ``settings.schedule`` says."""
+        n = len(plan.actions)
+        if self.settings.schedule == "earliest":
+            preds = tuple(frozenset(plan.graph.preds(j)) for j in range(n))
+        else:
+            preds = tuple(predecessors(plan.schedule, n))
+        run_id = f"{self.path.stem}/seed{seed}/run{run}/plan{plan.index + 1}"
+        return Episode(str(self.path), self.facts(), plan.steps, preds, seed, run, noise, run_id)
+
+
+def choose_plan(ev: Evaluation, metric: str, number: int | None = None) -> PlanResult:
+    """Plan ``number`` (1-based, as ``plev plan`` numbers them), or the metric's choice."""
+    if number is not None:
+        if not 1 <= number <= len(ev.plans):
+            raise PlanningError(f"there is no plan #{number}: the problem has {len(ev.plans)} distinct plans "
+                                f"of {ev.problem}", Loc("--plan", 1, 1))
+        return ev.plans[number - 1]
+    chosen = ev.chosen(metric)
+    if chosen is None:
+        raise PlanningError(f"no plan is eligible for {METRIC_NAMES[metric]} (every plan has an action without a "
+                            f"duration; use --unknown zero)", Loc(ev.problem))
+    return chosen
+
+
+# --------------------------------------------------------------------------- the experience
+
+
+@dataclass(frozen=True, slots=True)
+class Experience:
+    """The TXX store the loop learns into, and the durations CSV that fills what it has not seen (None:
+    nothing; an action the store has not seen costs 0 and gets explored)."""
+
+    store: Path
+    prior: str | None = None
+
+    def table(self) -> durations_mod.DurationTable:
+        """The durations to evaluate with now; a store that does not exist yet is an empty one."""
+        if not self.store.exists():
+            return durations_mod.load_csv(self.prior) if self.prior else durations_mod.DurationTable({})
+        return durations_mod.load_table(self.prior, str(self.store))
+
+    def record(self, rows: Sequence[durations_mod.LogRow]) -> None:
+        """One transaction: all the rows or none."""
+        durations_mod.TxxStore(self.store).record(rows)
+
+
+# --------------------------------------------------------------------------- the loop
+
+
+@dataclass(frozen=True, slots=True)
+class Options:
+    runs: int = 20
+    explore: str = "chosen"  # chosen: the metric's choice each round; all: every distinct plan
+    metric: str = "parallel"
+    seed: int = 0
+    noise: bool = True
+
+    def __post_init__(self):
+        if self.runs < 1:
+            raise ValueError(f"runs must be at least 1, not {self.runs}")
+        if self.explore not in EXPLORE:
+            raise ValueError(f"explore {self.explore!r}")
+        if self.metric not in METRICS:
+            raise ValueError(f"metric {self.metric!r}")
+
+
+@dataclass(frozen=True, slots=True)
+class Round:
+    """One round of one problem: what was chosen, predicted and measured."""
+
+    run: int  # 1-based
+    plan: int  # 1-based
+    predicted: float
+    measured: float
+    unknown: int  # actions of the chosen plan without a duration before the round
+    outcome: str
+    executed: int  # plans executed in the round
+
+
+@dataclass(frozen=True, slots=True)
+class Learning:
+    """What the loop did: per problem its rounds and its evaluation with what was learned; every executed
+    episode's outcome, in the order the store got them."""
+
+    rounds: tuple[tuple[Round, ...], ...]  # rounds[k]: problem k's, in order
+    final: tuple[Evaluation, ...]  # final[k]: problem k evaluated with the store at the end
+    outcomes: tuple[Outcome, ...]
+    store: Path
+
+
+def learn(problems: Sequence[Problem], executor: Executor, experience: Experience, options: Options = Options(),
+          done: Callable[[int], None] | None = None) -> Learning:
+    """Run ``options.runs`` rounds of plan → execute → learn over ``problems`` (the episodes of a round are
+    independent: all are chosen from the store as it was when the round began)."""
+    rounds: list[list[Round]] = [[] for _ in problems]
+    outcomes: list[Outcome] = []
+    for run in range(options.runs):
+        table = experience.table()
+        batch: list[Episode] = []
+        chosen: list[tuple[PlanResult, int, int]] = []  # per problem: its choice, its episode, episodes run
+        for problem in problems:
+            ev = problem.evaluate(table)
+            choice = choose_plan(ev, options.metric)
+            todo = list(ev.plans) if options.explore == "all" else [choice]
+            chosen.append((choice, len(batch) + todo.index(choice), len(todo)))
+            batch.extend(problem.episode(plan, options.seed, run, options.noise) for plan in todo)
+        results = list(executor.execute(batch, done))
+        experience.record([row for result in results for row in result.rows])  # one transaction per round
+        outcomes.extend(results)
+        for k, (problem, (choice, at, executed)) in enumerate(zip(problems, chosen)):
+            rounds[k].append(_round(problem, choice, results[at], run, executed, options))
+    table = experience.table()
+    return Learning(tuple(map(tuple, rounds)), tuple(p.evaluate(table) for p in problems), tuple(outcomes),
+                    experience.store)
+
+
+def _round(problem: Problem, chosen: PlanResult, result: Outcome, run: int, executed: int, options: Options
+           ) -> Round:
+    mode = problem.settings.schedule
+    predicted = chosen.parallel(mode) if options.metric == "steps" else chosen.value(options.metric, mode)
+    outcome = "success" if result.succeeded else (result.failure or "failure")
+    return Round(run + 1, chosen.index + 1, predicted, result.total, len(chosen.unknown_actions),
+                 outcome, executed)
