@@ -4,16 +4,19 @@ from __future__ import annotations
 
 import json
 import math
+import operator
 from dataclasses import dataclass
 
+import numpy as np
 import pytest
 
 from plev_cli.errors import DataError
 from plev_cli.evaluator.parallel import (_Locator, build_graph, compare, deviation_algorithm3, deviation_sound,
                                earliest_schedule, load_resources, nested_structure, parse_resources,
-                               path_deviation, project, sequential_duration, structure_duration,
+                               path_deviation, project, sequential_duration, structure_duration, structure_starts,
                                transitive_reduction, check_structure)
-from plev_cli.evaluator.schedule import Par, Seq
+from plev_cli.evaluator.graph import earliest_finishes
+from plev_cli.evaluator.schedule import Par, Seq, fold, from_json, leaves, longest, predecessors, to_json
 
 
 @dataclass(frozen=True)
@@ -354,3 +357,45 @@ def test_check_structure_rejects_dependent_steps_in_parallel():
         check_structure(Seq((Par((0, 1)),)), g)
     with pytest.raises(ValueError, match="covers"):
         check_structure(Seq((0,)), g)
+
+
+# --------------------------------------------------------------------------- the one fold, the one makespan
+
+# Listing B.56's shape: ( 0 1 ( [2 3] 4 ( [5 6] 7 8 ) ) )
+B56 = Seq((0, 1, Seq((Par((2, 3)), 4, Seq((Par((5, 6)), 7, 8))))))
+
+
+def test_fold_leaves_and_json_round_trip():
+    assert leaves(B56) == list(range(9))
+    assert from_json(to_json(B56)) == B56
+    assert to_json(Seq((0, Par((1, 2))))) == {"seq": [0, {"par": [1, 2]}]}
+    assert fold(Seq(()), float) == 0.0 and fold(Par(()), float) == 0.0  # empty lists take no time
+    assert fold(B56, lambda i: 1, seq=len, par=len) == 3  # the top list has three members
+
+
+def test_nested_predecessors_wait_for_every_earlier_sibling():
+    preds = predecessors(B56, 9)
+    assert preds[0] == frozenset() and preds[1] == {0}
+    assert preds[2] == preds[3] == {0, 1}  # a parallel block's members wait for the same actions
+    assert preds[4] == {0, 1, 2, 3}
+    assert preds[5] == preds[6] == {0, 1, 2, 3, 4}
+    assert preds[8] == set(range(8))
+
+
+def test_structure_starts_follow_the_lists():
+    d = [1.0, 2.0, 3.0, 5.0, 1.0, 4.0, 2.0, 1.0, 1.0]
+    st = structure_starts(B56, d)
+    # 0 at 0, 1 at 1, [2 3] at 3 (5 long: 3's 5 s), 4 at 8, [5 6] at 9 (4 long), 7 at 13, 8 at 14
+    assert st == {0: 0.0, 1: 1.0, 2: 3.0, 3: 3.0, 4: 8.0, 5: 9.0, 6: 9.0, 7: 13.0, 8: 14.0}
+    assert structure_duration(B56, d) == 15.0
+
+
+def test_earliest_finishes_is_one_rule_for_numbers_and_arrays():
+    preds = ((), (), (0, 1), (0,))
+    d = [2.0, 5.0, 1.0, 1.0]
+    # 0: 0→2, 1: 0→5, 2 waits for both: 5→6, 3 waits for 0: 2→3
+    assert earliest_finishes(preds, d.__getitem__, operator.add, longest, 0.0) == [2.0, 5.0, 6.0, 3.0]
+    samples = np.array([d, [1.0, 1.0, 1.0, 4.0]])  # two samples of the four durations
+    finish = earliest_finishes(preds, lambda j: samples[:, j], np.add, lambda xs: np.max(xs, axis=0),
+                               np.zeros(2))
+    assert np.max(finish, axis=0).tolist() == [6.0, 5.0]  # the second sample: 3 ends at 1 + 4
