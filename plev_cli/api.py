@@ -91,15 +91,15 @@ def execute(problem: str | None = None, *, plan: int | None = None, metric: str 
     and then into ``store`` (one transaction) — both get exactly the same rows.  ``record``: a directory
     for a top-down picture of the driven path and a Gantt chart of the measured schedule.
     ``on_tick(t, predicted)``: after every physics step, with the plan's predicted duration."""
-    problem_ = Problem.load(Sources(problem, domain), settings)
-    ev = problem_.evaluate(Experience(Path(store), durations).table() if store else
+    planned = Problem.load(Sources(problem, domain), settings)
+    ev = planned.evaluate(Experience(Path(store), durations).table() if store else
                            durations_mod.load_table(durations, None))
     chosen = choose_plan(ev, metric, plan)
     predicted = chosen.parallel(settings.schedule)
     tick = None if on_tick is None else (lambda t: on_tick(t, predicted))
     the_world = load_world(world)
     with SimExecutor(the_world, dt, gui=gui) as executor:
-        done = executor.run(problem_.episode(chosen, seed, 0, noise), on_tick=tick,
+        done = executor.run(planned.episode(chosen, seed, 0, noise), on_tick=tick,
                             trace_every=max(1, round(0.1 / dt)) if record else 0)
     if log:
         simlog.write(log, done.log)
@@ -130,7 +130,7 @@ def learn(problems: Sequence[str] = ("door",), *, runs: int = 20, explore: str =
     planned = [Problem.load(Sources(p, domain), settings) for p in problems]
     with _executor(load_world(world), dt, workers) as executor:
         learned = learn_loop(planned, executor, experience, options, done)
-    if log:
+    if log:  # the outcomes of the simulator's executors are sim.campaign.Executed: they carry the CSV rows
         simlog.write(log, [row for outcome in learned.outcomes for row in outcome.log])
     return learned
 

@@ -96,7 +96,7 @@ class Workers:
             raise ValueError(f"Workers needs at least 2 processes, not {n}")
         context = multiprocessing.get_context("spawn")  # a fresh interpreter: no physics client inherited
         self.connections: list[Connection] = []
-        self.processes = []
+        self.processes: list[multiprocessing.process.BaseProcess] = []
         for _ in range(n):
             mine, theirs = context.Pipe()
             process = context.Process(target=_serve, args=(theirs, world.source, dt), daemon=True)
