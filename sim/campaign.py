@@ -157,7 +157,10 @@ def _receive(connection: Connection) -> tuple[str, object]:
         return "error", (PlevError, "a simulator worker process ended unexpectedly", None)
 
 
-def _rebuild(parts) -> PlevError:
+ErrorParts = tuple[type[PlevError], str, Loc | None]  # a worker's user error, as sent over the pipe
+
+
+def _rebuild(parts: ErrorParts) -> PlevError:
     kind, message, loc = parts
     return kind(message, loc)
 

@@ -105,12 +105,15 @@ def _all_at_once(parts: list[Timed]) -> Timed:
     return lambda t: max((part(t) for part in parts), default=t)
 
 
-def to_json(node: Node):
+Json = Union[int, dict[str, list["Json"]]]
+
+
+def to_json(node: Node) -> Json:
     """``{"seq": [...]}``, ``{"par": [...]}`` or an action index (the documented JSON shape)."""
     return fold(node, lambda i: i, lambda parts: {"seq": parts}, lambda parts: {"par": parts})
 
 
-def from_json(data) -> Node:
+def from_json(data: Json) -> Node:
     if isinstance(data, int):
         return data
     if "seq" in data:
