@@ -9,7 +9,9 @@ import pytest
 from plev_cli.evaluator.durations import TxxStore, read_log
 from plev_cli.errors import DataError, Loc
 from plev_cli.evaluator.schedule import Par, Seq, predecessors
+from plev_cli.evaluator.loop import Episode
 from sim import log as simlog
+from sim.campaign import SimExecutor, Workers
 from sim.executor import Simulator, sequential_predecessors
 from sim.state import InitialState
 from sim.world import load_world
@@ -220,3 +222,17 @@ def test_a_run_does_not_inherit_the_last_runs_objects():
         after = used.run(PLAN_A, door, AT_C2, seed=3, run=1)
     assert first.succeeded and alone.succeeded
     assert after.records == alone.records
+
+
+def test_a_workers_user_error_reaches_the_caller_with_its_location():
+    """A step the simulator has no command for fails in the worker as it would in one process."""
+    bad = Episode("problems/x.lisp", (), (("!FLY", "TABLE1"),), (frozenset(),), 0, 0, False, "x/seed0/run0/plan1")
+    good = Episode("problems/x.lisp", (("HASROBOT", "R1", "TRIXI1"), ("HASAREA", "R1", "MANIPULATIONAREAEASTCOUNTER2")),
+                   (BLIND2,), (frozenset(),), 0, 0, False, "x/seed0/run0/plan2")
+    world = load_world()
+    with Workers(world, DT, 2) as workers, SimExecutor(world, DT) as alone:
+        assert [e.succeeded for e in workers.execute([good, good])] == [True, True]
+        with pytest.raises(DataError, match="no command for !FLY") as err:
+            workers.execute([good, bad])
+        assert err.value.loc == Loc(world.source)
+        assert workers.execute([good])[0].rows == alone.execute([good])[0].rows  # and still serving
