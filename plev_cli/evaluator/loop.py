@@ -194,15 +194,7 @@ def learn(problems: Sequence[Problem], executor: Executor, experience: Experienc
     rounds: list[list[Round]] = [[] for _ in problems]
     outcomes: list[Outcome] = []
     for run in range(options.runs):
-        table = experience.table()
-        batch: list[Episode] = []
-        chosen: list[tuple[PlanResult, int, int]] = []  # per problem: its choice, its episode, episodes run
-        for problem in problems:
-            ev = problem.evaluate(table)
-            choice = choose_plan(ev, options.metric)
-            todo = list(ev.plans) if options.explore == "all" else [choice]
-            chosen.append((choice, len(batch) + todo.index(choice), len(todo)))
-            batch.extend(problem.episode(plan, options.seed, run, options.noise) for plan in todo)
+        batch, chosen = _round_plan(problems, experience.table(), run, options)
         results = list(executor.execute(batch, done))
         experience.record([row for result in results for row in result.rows])  # one transaction per round
         outcomes.extend(results)
@@ -211,6 +203,21 @@ def learn(problems: Sequence[Problem], executor: Executor, experience: Experienc
     table = experience.table()
     return Learning(tuple(map(tuple, rounds)), tuple(p.evaluate(table) for p in problems), tuple(outcomes),
                     experience.store)
+
+
+def _round_plan(problems: Sequence[Problem], table: durations_mod.DurationTable, run: int, options: Options
+                ) -> tuple[list[Episode], list[tuple[PlanResult, int, int]]]:
+    """A round's episodes, problem after problem (each problem's in plan order), and per problem its
+    choice, the position of the choice's episode in the batch and how many of its plans run."""
+    batch: list[Episode] = []
+    chosen: list[tuple[PlanResult, int, int]] = []
+    for problem in problems:
+        ev = problem.evaluate(table)
+        choice = choose_plan(ev, options.metric)
+        todo = list(ev.plans) if options.explore == "all" else [choice]
+        chosen.append((choice, len(batch) + (choice.index if options.explore == "all" else 0), len(todo)))
+        batch.extend(problem.episode(plan, options.seed, run, options.noise) for plan in todo)
+    return batch, chosen
 
 
 def _round(problem: Problem, chosen: PlanResult, result: Outcome, run: int, executed: int, options: Options
