@@ -121,6 +121,11 @@ def test_execute_errors_exit_2():
     assert len(res.output.strip().splitlines()) == 1 and "no such problem file" in res.output
     res = _plev("execute", "--no-sim", "--problem", "door")
     assert res.exit_code == 2
+    for command, metric in (("execute", "fastest"), ("learn", "quantile:0.9")):
+        res = _plev(command, "--problem", "door", "--metric", metric, "--runs" if command == "learn" else "--dt",
+                    "1" if command == "learn" else DT)
+        assert res.exit_code == 2 and res.output.startswith("--metric:1:1: ")
+        assert len(res.output.strip().splitlines()) == 1
 
 
 def test_record_writes_a_top_down_png_and_a_gantt(tmp_path):
