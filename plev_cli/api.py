@@ -115,18 +115,19 @@ def execute(problem: str | None = None, *, plan: int | None = None, metric: str 
 def learn(problems: Sequence[str] = ("door",), *, runs: int = 20, explore: str = "chosen",
           metric: str = "parallel", store: str | None = None, durations: str | None = None,
           domain: str | None = None, settings: Settings = Settings(), world: str | None = None,
-          dt: float = DEFAULT_DT, seed: int = 0, noise: bool = True, workers: int = 1, log: str | None = None,
-          done: Callable[[int], None] | None = None) -> Learning:
+          dt: float = DEFAULT_DT, seed: int = 0, seeds: int = 1, noise: bool = True, workers: int = 1,
+          log: str | None = None, done: Callable[[int], None] | None = None) -> Learning:
     """The closed loop of thesis fig. 5.2 (``plev learn``): ``runs`` rounds of plan → execute → learn.
 
     Each round every problem is evaluated with the store as it is, and its ``metric`` choice (``explore=
     "chosen"``) or every distinct plan (``"all"``) is executed; the round's rows go into ``store``
     (default ``$PLEV_STORE`` or ``durations/experience.sqlite``; a missing store starts empty) in one
-    transaction, ``durations`` filling what the store has not seen.  ``workers`` > 1 runs a round's
+    transaction, ``durations`` filling what the store has not seen.  ``seeds`` > 1 executes each of them
+    under that many seeds (``seed``, ``seed`` + 1, …) every round.  ``workers`` > 1 runs a round's
     executions in that many processes; the store and the choices are the same as with one.  ``log``: all
     rows as one CSV at the end; ``done(k)``: k more executions finished."""
     experience = Experience(Path(store) if store else durations_mod.default_store_path(), durations)
-    options = Options(runs, explore, metric, seed, noise)
+    options = Options(runs, explore, metric, seed, noise, seeds)
     planned = [Problem.load(Sources(p, domain), settings) for p in problems]
     with _executor(load_world(world), dt, workers) as executor:
         learned = learn_loop(planned, executor, experience, options, done)

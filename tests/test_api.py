@@ -86,3 +86,14 @@ def test_learn_in_two_processes_gives_the_same_store_and_rounds(tmp_path):
     assert _rows(one.store) == _rows(two.store) and len(_rows(one.store)) > 100
     assert one.rounds == two.rounds
     assert [[o.log for o in one.outcomes]] == [[o.log for o in two.outcomes]]
+
+
+def test_learn_under_several_seeds_measures_each_choice_once_per_seed(tmp_path):
+    one = api.learn(["attend_table1"], runs=3, seeds=3, seed=7, store=str(tmp_path / "one.sqlite"), dt=DT)
+    assert [(o.episode.seed, o.episode.run) for o in one.outcomes] == [(s, r) for r in range(3) for s in (7, 8, 9)]
+    run_ids = [o.episode.run_id for o in one.outcomes]
+    assert len(set(run_ids)) == 9 and all(f"/seed{o.episode.seed}/run{o.episode.run}/" in o.episode.run_id
+                                         for o in one.outcomes)
+    assert {row[-1] for row in _rows(one.store)} == set(run_ids)  # every execution's rows were stored
+    two = api.learn(["attend_table1"], runs=3, seeds=3, seed=7, store=str(tmp_path / "two.sqlite"), dt=DT, workers=2)
+    assert _rows(one.store) == _rows(two.store) and one.rounds == two.rounds

@@ -147,6 +147,8 @@ def _report_execution(done: api.Execution, metric: str, mode: str, fmt: str) -> 
 @click.option("--explore", "explore", type=click.Choice(["chosen", "all"]), default="chosen", show_default=True,
               help="'chosen': execute the metric's choice each round (unknown actions cost 0, so the robot "
               "explores them first); 'all': execute every distinct plan each round.")
+@click.option("--seeds", "seeds", type=click.IntRange(1), default=1, show_default=True, metavar="K",
+              help="Execute each round's plans under K seeds (--seed, --seed + 1, …): K measurements a round.")
 @click.option("--workers", "workers", type=click.IntRange(1, 64), default=1, show_default=True,
               help="Processes that run a round's executions side by side (one physics engine each); the "
               "store and the choices are the same as with 1.")
@@ -155,7 +157,7 @@ def _report_execution(done: api.Execution, metric: str, mode: str, fmt: str) -> 
               "together (each round executes every problem's choice). Default: the shipped 'door' scenario.")
 @metric_option
 @_shared
-def learn_command(runs, explore, workers, problems, metric, domain, durations, store, unknown, schedule, fmt, log,
+def learn_command(runs, explore, seeds, workers, problems, metric, domain, durations, store, unknown, schedule, fmt, log,
                   world, seed, dt, noise):
     """Repeat plan → execute → import and show how the choice and the predicted totals evolve.
 
@@ -173,7 +175,7 @@ def learn_command(runs, explore, workers, problems, metric, domain, durations, s
         task = progress.add_task("learning", total=None)
         learned = api.learn(problems or (None,), runs=runs, explore=explore, metric=metric, store=store,
                             durations=durations, domain=domain, settings=Settings(unknown=unknown, schedule=schedule),
-                            world=world, dt=dt, seed=seed, noise=noise, workers=workers, log=log,
+                            world=world, dt=dt, seed=seed, seeds=seeds, noise=noise, workers=workers, log=log,
                             done=lambda k: progress.advance(task, k))
     _report_learning(learned, metric, fmt)
 

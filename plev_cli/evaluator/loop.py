@@ -153,10 +153,11 @@ class Options:
     metric: str = "parallel"
     seed: int = 0
     noise: bool = True
+    seeds: int = 1  # each round executes every plan under seeds seed, seed + 1, …, seed + seeds - 1
 
     def __post_init__(self):
-        if self.runs < 1:
-            raise ValueError(f"runs must be at least 1, not {self.runs}")
+        if self.runs < 1 or self.seeds < 1:
+            raise ValueError(f"runs and seeds must be at least 1, not {self.runs} and {self.seeds}")
         if self.explore not in EXPLORE:
             raise ValueError(f"explore {self.explore!r}")
         if self.metric not in METRICS:
@@ -207,8 +208,9 @@ def learn(problems: Sequence[Problem], executor: Executor, experience: Experienc
 
 def _round_plan(problems: Sequence[Problem], table: durations_mod.DurationTable, run: int, options: Options
                 ) -> tuple[list[Episode], list[tuple[PlanResult, int, int]]]:
-    """A round's episodes, problem after problem (each problem's in plan order), and per problem its
-    choice, the position of the choice's episode in the batch and how many of its plans run."""
+    """A round's episodes, problem after problem (each problem's by seed, then in plan order), and per
+    problem its choice, the position of the choice's first-seed episode in the batch and how many plans
+    it executes."""
     batch: list[Episode] = []
     chosen: list[tuple[PlanResult, int, int]] = []
     for problem in problems:
@@ -216,7 +218,8 @@ def _round_plan(problems: Sequence[Problem], table: durations_mod.DurationTable,
         choice = choose_plan(ev, options.metric)
         todo = list(ev.plans) if options.explore == "all" else [choice]
         chosen.append((choice, len(batch) + (choice.index if options.explore == "all" else 0), len(todo)))
-        batch.extend(problem.episode(plan, options.seed, run, options.noise) for plan in todo)
+        for seed in range(options.seed, options.seed + options.seeds):
+            batch.extend(problem.episode(plan, seed, run, options.noise) for plan in todo)
     return batch, chosen
 
 
