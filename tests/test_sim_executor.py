@@ -8,9 +8,11 @@ import pytest
 
 from plev_cli.evaluator.durations import TxxStore, read_log
 from plev_cli.errors import DataError, Loc
-from plev_cli.evaluator.schedule import Par, Seq
+from plev_cli.evaluator.schedule import Par, Seq, predecessors
+from plev_cli.evaluator.loop import Episode
 from plev_sim import log as simlog
-from plev_sim.executor import Simulator, nested_predecessors, sequential_predecessors
+from plev_sim.campaign import SimExecutor, Workers
+from plev_sim.executor import Simulator, sequential_predecessors
 from plev_sim.state import InitialState
 from plev_sim.world import load_world
 
@@ -40,7 +42,7 @@ def _by_op(result):
 
 
 def test_nested_predecessors_follow_the_lists():
-    preds = nested_predecessors(SCHED_A, 6)
+    preds = predecessors(SCHED_A, 6)
     assert preds[0] == frozenset()
     assert preds[1] == preds[2] == frozenset({0})
     assert preds[3] == frozenset({0, 1, 2})
@@ -48,7 +50,7 @@ def test_nested_predecessors_follow_the_lists():
 
 
 def test_door_plan_a_runs_torso_and_tuck_together_and_base_motions_alone(sim):
-    res = sim.run(PLAN_A, nested_predecessors(SCHED_A, 6), AT_C2, seed=1)
+    res = sim.run(PLAN_A, predecessors(SCHED_A, 6), AT_C2, seed=1)
     assert res.succeeded, res.failure
     assert [r.outcome for r in res.records] == ["success"] * 6
     torso, tuck = res.records[1], res.records[2]
@@ -64,7 +66,7 @@ def test_door_plan_a_runs_torso_and_tuck_together_and_base_motions_alone(sim):
 
 
 def test_same_seed_same_log_other_seed_other_log(sim):
-    preds = nested_predecessors(SCHED_A, 6)
+    preds = predecessors(SCHED_A, 6)
     a = simlog.render(simlog.rows(sim.run(PLAN_A, preds, AT_C2, seed=7).records, "r"))
     b = simlog.render(simlog.rows(sim.run(PLAN_A, preds, AT_C2, seed=7).records, "r"))
     c = simlog.render(simlog.rows(sim.run(PLAN_A, preds, AT_C2, seed=8).records, "r"))
@@ -82,7 +84,7 @@ def test_earliest_start_mode_runs_the_dag(sim):
     # DAG: 0 → {1, 2}; the drive 3 waits for both; then a chain.  Same as the nested lists here.
     preds = [frozenset(), frozenset({0}), frozenset({0}), frozenset({1, 2}), frozenset({3}), frozenset({4})]
     dag = sim.run(PLAN_A, preds, AT_C2, seed=1, noise=False)
-    nested = sim.run(PLAN_A, nested_predecessors(SCHED_A, 6), AT_C2, seed=1, noise=False)
+    nested = sim.run(PLAN_A, predecessors(SCHED_A, 6), AT_C2, seed=1, noise=False)
     assert dag.succeeded and [r.end for r in dag.records] == [r.end for r in nested.records]
 
 
@@ -186,7 +188,7 @@ def test_left_arm_picks_from_the_right_tray_area_at_a_coarse_step():
 def test_the_base_drives_along_the_planned_path_without_jumps(sim):
     import math
 
-    res = sim.run(PLAN_A, nested_predecessors(SCHED_A, 6), AT_C2, seed=2, trace_every=1)
+    res = sim.run(PLAN_A, predecessors(SCHED_A, 6), AT_C2, seed=2, trace_every=1)
     assert res.succeeded and len(res.trace) > 100
     fast = load_world().robot.drive.modes["FAST"].speed * 1.1  # + 10 % for the speed jitter
     for (t0, x0, y0), (t1, x1, y1) in zip(res.trace, res.trace[1:]):
@@ -202,3 +204,35 @@ def test_the_base_drives_along_the_planned_path_without_jumps(sim):
         return best
 
     assert max(distance(x, y) for _, x, y in res.trace) < 0.05
+
+
+def test_a_run_does_not_inherit_the_last_runs_objects():
+    """A run's outcome depends on its own plan, start and seed only (what makes worker processes give the
+    same store as one): the door plan after a run that drove the pepper mill on the tray to table 4 (plan 1
+    of pepper_mill4) equals the door plan in a fresh simulator.  (Seed 3: with it, a mill left on the tray
+    changed the door plan's drive durations before a run's reset removed it.)"""
+    c1 = "PREMANIPULATIONAREAEASTCOUNTER1"
+    mill = InitialState("MANIPULATIONAREAEASTCOUNTER1", tray=MappingProxyType({"TRAYAREARIGHT1": "PEPPERMILL"}))
+    serve = (("!MOVE_BASE_BLIND", c1, "MANIPULATIONAREAEASTCOUNTER1"), TUCK, ("!MOVE_BASE_PARAM", T4, "SLOW", c1))
+    door = predecessors(SCHED_A, 6)
+    with Simulator(load_world(), dt=DT) as fresh:
+        alone = fresh.run(PLAN_A, door, AT_C2, seed=3, run=1)
+    with Simulator(load_world(), dt=DT) as used:
+        first = used.run(serve, sequential_predecessors(3), mill, seed=3, run=0)
+        after = used.run(PLAN_A, door, AT_C2, seed=3, run=1)
+    assert first.succeeded and alone.succeeded
+    assert after.records == alone.records
+
+
+def test_a_workers_user_error_reaches_the_caller_with_its_location():
+    """A step the simulator has no command for fails in the worker as it would in one process."""
+    bad = Episode("problems/x.lisp", (), (("!FLY", "TABLE1"),), (frozenset(),), 0, 0, False, "x/seed0/run0/plan1")
+    good = Episode("problems/x.lisp", (("HASROBOT", "R1", "TRIXI1"), ("HASAREA", "R1", "MANIPULATIONAREAEASTCOUNTER2")),
+                   (BLIND2,), (frozenset(),), 0, 0, False, "x/seed0/run0/plan2")
+    world = load_world()
+    with Workers(world, DT, 2) as workers, SimExecutor(world, DT) as alone:
+        assert [e.succeeded for e in workers.execute([good, good])] == [True, True]
+        with pytest.raises(DataError, match="no command for !FLY") as err:
+            workers.execute([good, bad])
+        assert err.value.loc == Loc(world.source)
+        assert workers.execute([good])[0].rows == alone.execute([good])[0].rows  # and still serving

@@ -112,14 +112,6 @@ def insert(con: sqlite3.Connection, batch: Batch) -> tuple[int, int]:
 
 
 def fsync_file(path: Path) -> None:
-    fd = os.open(path, os.O_RDONLY)
-    try:
-        os.fsync(fd)
-    finally:
-        os.close(fd)
-
-
-def fsync_file(path: Path) -> None:
     """Flush a closed file's data to the disk."""
     fd = os.open(path, os.O_RDONLY)
     try:
