@@ -23,7 +23,8 @@ sys.path.insert(0, str(REPO))
 
 from plev_cli import paths  # noqa: E402
 from plev_cli.commands.plev_cmds import world_geometry  # noqa: E402
-from plev_cli.evaluator.evaluate import METRICS, Settings, Sources, evaluate_problem  # noqa: E402
+from plev_cli.evaluator.evaluate import METRICS, Settings  # noqa: E402
+from plev_cli.evaluator.pipeline import Sources, evaluate_problem  # noqa: E402
 
 TOUR = paths.PROBLEMS / "tour_tables.lisp"
 

@@ -13,8 +13,9 @@ from click.testing import CliRunner
 
 from plev_cli import paths
 from plev_cli.cli import main
-from plev_cli.evaluator.evaluate import (METRICS, SLACK, Incumbent, Partial, Settings, Sources, bound_extender, choose,
-                               evaluate_problem)
+from plev_cli.evaluator.evaluate import METRICS, Settings, choose
+from plev_cli.evaluator.optimise import SLACK, Incumbent, Partial, bound_extender
+from plev_cli.evaluator.pipeline import Sources, evaluate_problem
 from plev_cli.commands.plev_cmds import world_geometry
 from plev_cli.evaluator.parallel import load_resources
 
@@ -224,13 +225,15 @@ def test_evaluate_prune_json():
     chosen = doc["plans"][doc["best"]["parallel"]]["actions"]
     assert chosen == full["plans"][full["best"]["parallel"]]["actions"]  # plan A, Listing 6.3
     assert doc["search"]["prune"] == ["parallel"] and doc["search"]["pruned"] > 0
-    assert full["search"] == {"plans": 54, "pruned": 0, "expansions": full["search"]["expansions"], "prune": []}
+    assert full["search"] == {"plans": 54, "pruned": 0, "expansions": full["search"]["expansions"], "prune": [],
+                              "method": "exhaustive", "merged": 0, "automatic": False, "distinct": None}
+    assert doc["search"]["method"] == "optimise" and doc["search"]["distinct"] == 27  # chapter 6.2: 27 plans
 
 
 def test_evaluate_prune_text_and_errors():
     r = CliRunner().invoke(main, ["evaluate", "--problem", "door", "--prune", "--metric", "M2"])
     assert r.exit_code == 0, r.output
     assert "M2 (sequential) chooses plan" in r.stdout and "Plan with 63.8 (74.5) cost and 6 steps:" in r.stdout
-    assert "not computed" in r.stdout and "Branch and bound for sequential:" in r.stdout
+    assert "not computed" in r.stdout and "Optimised exactly for sequential over the merged search space" in r.stdout
     bad = CliRunner().invoke(main, ["evaluate", "--problem", "door", "--prune", "--metric", "quantile:0.9"])
     assert bad.exit_code == 2 and bad.stderr.startswith("--prune:1:1: ") and len(bad.stderr.splitlines()) == 1

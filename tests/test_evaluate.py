@@ -219,7 +219,7 @@ def _door_choices(ev):
 def test_evaluate_problem_with_a_prepared_table_and_with_plans_found_earlier():
     from plev_cli import paths
     from plev_cli.evaluator.durations import load_csv
-    from plev_cli.evaluator.evaluate import Sources, evaluate_problem, plan_problem
+    from plev_cli.evaluator.pipeline import Sources, evaluate_problem, plan_problem
     fresh = evaluate_problem(Sources(problem="door"))
     prepared = evaluate_problem(Sources(problem="door"), table=load_csv(paths.DEFAULT_DURATIONS))
     planned = plan_problem(Sources(problem="door"))

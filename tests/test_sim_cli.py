@@ -12,7 +12,8 @@ from click.testing import CliRunner
 from plev_cli import paths
 from plev_cli.cli import main
 from plev_cli.evaluator.durations import TxxStore
-from plev_cli.evaluator.evaluate import Settings, Sources, evaluate_problem
+from plev_cli.evaluator.evaluate import Settings
+from plev_cli.evaluator.pipeline import Sources, evaluate_problem
 
 DT = "0.1"  # a coarse physics step keeps the suite fast
 SCENARIOS = ("attend_table1", "attend_table2", "attend_table3", "attend_table4", "door")

@@ -21,7 +21,8 @@ import math
 import pytest
 
 from plev_cli import paths
-from plev_cli.evaluator.evaluate import Settings, Sources, evaluate_problem
+from plev_cli.evaluator.evaluate import Settings
+from plev_cli.evaluator.pipeline import Sources, evaluate_problem
 from plev_cli.render.tables import listing_lines
 
 # --------------------------------------------------------------------------- action lines, as printed

@@ -15,7 +15,8 @@ from plev_cli.analysis import gantt as gantt_mod
 from plev_cli.analysis import sensitivity as sens
 from plev_cli.analysis import stochastic as sto
 from plev_cli.errors import DataError, Loc, PlanningError
-from plev_cli.evaluator.evaluate import METRIC_NAMES, METRICS, Evaluation, Settings, Sources, evaluate_problem
+from plev_cli.evaluator.evaluate import METRIC_NAMES, METRICS, Evaluation, Settings
+from plev_cli.evaluator.pipeline import Sources, evaluate_problem
 from plev_cli.commands.options import (any_metric_option, deadline_option, domain_option, durations_option, estimate_option, format_option,
                        problem_option, resources_option, samples_option, schedule_option, seed_option, store_option,
                        unknown_option, world_option)

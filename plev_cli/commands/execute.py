@@ -15,8 +15,8 @@ from rich.table import Table
 
 from plev_cli.evaluator import durations as durations_mod
 from plev_cli.errors import Loc, PlanningError
-from plev_cli.evaluator.evaluate import (METRIC_NAMES, METRICS, SCHEDULE_MODES, Evaluation, Planned, PlanResult, Settings, Sources,
-                        evaluate_problem, plan_problem)
+from plev_cli.evaluator.evaluate import METRIC_NAMES, METRICS, SCHEDULE_MODES, Evaluation, PlanResult, Settings
+from plev_cli.evaluator.pipeline import Planned, Sources, evaluate_problem, plan_problem
 from plev_cli.commands.options import domain_option, durations_option, format_option, metric_option, problem_option, seed_option, \
     store_option, unknown_option, world_option
 

@@ -11,12 +11,13 @@ from plev_cli.evaluator import estimate as est_mod
 from plev_cli import paths
 from plev_cli.analysis import stochastic as sto
 from plev_cli.errors import Loc
-from plev_cli.evaluator.evaluate import METRIC_NAMES, METRICS, Evaluation, Settings, Sources, evaluate_problem
+from plev_cli.evaluator.evaluate import METRIC_NAMES, METRICS, Evaluation, Settings
+from plev_cli.evaluator.pipeline import Sources, evaluate_problem
 from plev_cli.commands.options import (any_metric_option, deadline_option, domain_option, durations_option, estimate_option,
                        format_option, problem_option, prune_option, resources_option, samples_option,
                        schedule_option, seed_option, store_option, unknown_option, world_option)
 from plev_cli.render.tables import (choices_table, difference_note, estimated_note, evaluation_json, listing, method_text,
-                      plans_table, scores_table, search_note)
+                      plan_number, plans_table, scores_table, search_note)
 
 DEFAULT_WORLD = paths.ROOT / "sim" / "world.json"
 
@@ -153,7 +154,8 @@ def evaluate_command(problem, domain, durations, store, unknown, fmt, resources,
                    f"(--unknown skip).")
     else:
         how = "" if choice is None else f" ({method_text(choice, index)})"
-        click.echo(f"{label} chooses plan #{index + 1} of {len(ev.plans)}{how}:")
+        of = len(ev.plans) if ev.search is None or ev.search.method == "exhaustive" else ev.search.distinct or "?"
+        click.echo(f"{label} chooses plan {plan_number(ev.plans[index])} of {of}{how}:")
         _print_plan(ev.plans[index], ev)
     click.echo("")
     console = _console(choice is not None or prune)

@@ -143,10 +143,15 @@ def choices_table(ev: Evaluation, choice: StochasticChoice | None = None) -> Tab
                           *["—"] * (6 + len(extra)))
             continue
         score = (score_text(choice, plan.index),) if extra else ()
-        table.add_row(label, f"#{plan.index + 1}", str(plan.n_steps), _fmt(plan.sequential),
+        table.add_row(label, plan_number(plan), str(plan.n_steps), _fmt(plan.sequential),
                       _fmt(plan.parallel(mode)), *score, _fmt(saving and saving.sequential),
                       _fmt(saving and saving.parallel), _known(plan))
     return table
+
+
+def plan_number(plan: PlanResult) -> str:
+    """``#8``: the plan's number in the planner's order of distinct plans (``#?`` when unknown)."""
+    return f"#{plan.number}" if plan.number is not None else "#?"
 
 
 def _known(plan: PlanResult) -> str:
@@ -179,7 +184,7 @@ def plans_table(ev: Evaluation, choice: StochasticChoice | None = None) -> Table
         if not p.known:
             notes.append("unknown" + ("" if ev.eligible(p) else ", skipped"))
         score = (score_text(choice, p.index),) if extra else ()
-        table.add_row(str(rank), f"#{p.index + 1}", str(p.n_steps), _fmt(p.parallel(mode)), _fmt(p.sequential),
+        table.add_row(str(rank), plan_number(p), str(p.n_steps), _fmt(p.parallel(mode)), _fmt(p.sequential),
                       _fmt(p.earliest.makespan), *score, str(p.decompositions), ", ".join(notes))
     return table
 
@@ -204,12 +209,18 @@ def estimated_note(ev: Evaluation) -> str | None:
 
 
 def search_note(ev: Evaluation) -> str | None:
-    """With --prune: what the branch and bound explored and cut."""
+    """With --prune, or a plan space too large to enumerate: how the plans were found."""
     s = ev.search
     if s is None or not s.prune:
         return None
+    if s.method == "optimise":
+        why = (f"The plan space is large ({ev.decompositions} decompositions): optimised instead of enumerated "
+               f"(as --prune). " if s.automatic else "")
+        return (f"{why}Optimised exactly for {', '.join(s.prune)} over the merged search space: {s.expansions} "
+                f"search nodes expanded, {s.merged} merged, {s.pruned} cut by a bound, {s.plans} plans reached; "
+                f"listed: the chosen plans, numbered as in the planner's order.")
     return (f"Branch and bound for {', '.join(s.prune)}: {s.plans} plans explored, {s.pruned} partial plans "
-            f"pruned, {s.expansions} search nodes; {len(ev.plans)} distinct plans kept.")
+            f"pruned, {s.expansions} search nodes; {len(ev.plans)} distinct plans kept (numbers unknown).")
 
 
 # --------------------------------------------------------------------------- JSON
@@ -223,6 +234,7 @@ def _action_json(a: Action) -> dict:
 def plan_json(p: PlanResult, mode: str, rank: int) -> dict:
     return {
         "index": p.index,
+        "number": p.number,
         "steps": p.n_steps,
         "sequential": p.sequential,
         "parallel": p.parallel(mode),

@@ -1,0 +1,228 @@
+"""The pipeline every command uses: a problem → its plans → their evaluation (thesis Algorithm 2).
+
+``load_problem`` reads and compiles a domain and a problem; ``plan_problem`` finds every plan once (to be
+costed again with other durations); ``evaluate_problem`` plans, costs, parallelizes and chooses.  How the
+plans are found:
+
+- exhaustively (the default for a plan space of at most ``Settings.large`` decompositions): every plan in
+  the planner's order, each evaluated as it arrives (``evaluate.py``);
+- optimised (``Settings.prune``, or automatically above ``Settings.large``): the exact optimiser of
+  ``optimise.py`` over the merged search space (``space.py``) — the same choices, the chosen plans listed
+  with the numbers they have in the exhaustive order, without enumerating the plans.
+
+This module is the one place that calls the planner's ``find_plans`` (``_plans``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from pathlib import Path
+from types import MappingProxyType
+from typing import Callable, Iterable, Iterator, Mapping, Sequence
+
+from plev_cli import paths
+from plev_cli.errors import DataError, Loc, PlanningError
+from plev_cli.evaluator import durations as durations_mod
+from plev_cli.evaluator import estimate as est_mod
+from plev_cli.evaluator.evaluate import (METRICS, DistinctPlan, Evaluation, PlanResult, Search, Settings, _Merger,
+                                         choices, evaluate_plan)
+from plev_cli.evaluator.optimise import Incumbent, Partial, bound_extender, optimise
+from plev_cli.evaluator.parallel import ResourceModel, load_resources
+from plev_cli.evaluator.space import SpaceError, SpaceGraph, explore
+from plev_cli.shop2 import loader, search
+from plev_cli.shop2.compiler import Program
+from plev_cli.shop2.model import Domain, Problem
+
+
+@dataclass(frozen=True, slots=True)
+class Sources:
+    """Where the inputs come from (None = the shipped default)."""
+
+    problem: str | None = None
+    domain: str | None = None
+    durations: str | None = None
+    store: str | None = None
+    resources: str | None = None
+
+
+@dataclass(frozen=True, slots=True)
+class Loaded:
+    """A domain and a problem, read and compiled."""
+
+    domain_path: Path
+    problem_path: Path
+    domain: Domain
+    problem: Problem
+    program: Program
+
+    @property
+    def problem_name(self) -> str:
+        return _name(self.problem, self.problem_path)
+
+    @property
+    def domain_name(self) -> str:
+        return _name(self.domain, self.domain_path)
+
+    def effects(self, steps: Sequence[tuple]) -> list[search.StepEffects]:
+        """Replay ``steps`` from the initial state: each step's StepEffects."""
+        return search.step_effects(self.program, self.problem, steps)
+
+
+def load_problem(sources: Sources) -> Loaded:
+    """Read the domain and problem files (names resolved as in ``--problem door``)."""
+    domain_path = Path(sources.domain) if sources.domain else paths.DEFAULT_DOMAIN
+    problem_path = paths.resolve_problem(sources.problem or paths.DEFAULT_PROBLEM)
+    for what, p in (("domain", domain_path), ("problem", problem_path)):
+        if not Path(p).is_file():
+            hint = f"; known problems: {', '.join(paths.available_problems())}" if what == "problem" else ""
+            raise DataError(f"no such {what} file{hint}", Loc(str(p)))
+    domain, problem = loader.load(domain_path, problem_path)
+    return Loaded(domain_path, problem_path, domain, problem, loader.compile_program(domain))
+
+
+@dataclass(frozen=True, slots=True)
+class Planned:
+    """A problem's plans, found once and exhaustively, to be costed again with other durations."""
+
+    loaded: Loaded
+    raw: tuple[tuple[tuple, ...], ...]  # the planner's plans in its order
+    effects: Mapping[tuple, Sequence]  # steps of each distinct plan → its StepEffects
+    search: Search
+
+
+def plan_problem(sources: Sources) -> Planned:
+    """Every plan of the problem, in the planner's order, with its StepEffects (no durations yet)."""
+    loaded = load_problem(sources)
+    stats = search.SearchStats()
+    found: dict = {}
+    raw = tuple(_plans(loaded, stats, effects=found))
+    merger = _Merger()
+    effects_of = _effects_from(found, loaded)
+    effects = {steps: effects_of(steps) for steps in map(merger.add, raw) if steps is not None}
+    return Planned(loaded, raw, MappingProxyType(effects), _search(stats, ()))
+
+
+def _plans(loaded: Loaded, stats: search.SearchStats, extend=None, acc0=None, effects: dict | None = None
+           ) -> Iterator[tuple[tuple, ...]]:
+    """The planner's plans (step tuples) in its order, lazily: a bound may tighten between them.
+    With ``effects`` (a dict), each plan's StepEffects, computed by the search as it applied the
+    steps, are left there under its steps for ``effects_of`` to take (no replay).
+    The one call of ``find_plans`` in the evaluator."""
+    for plan in search.find_plans(loaded.program, loaded.problem, which="all", stats=stats, extend=extend,
+                                  acc0=acc0, effects=effects is not None):
+        if effects is not None:
+            effects.setdefault(plan.steps, plan.effects)
+        yield plan.steps
+
+
+def _effects_from(found: dict, loaded: Loaded) -> Callable[[tuple], Sequence]:
+    def effects_of(steps: tuple) -> Sequence:
+        eff = found.pop(steps, None)
+        return eff if eff is not None else loaded.effects(steps)
+    return effects_of
+
+
+def _search(stats: search.SearchStats, prune: tuple[str, ...]) -> Search:
+    return Search(stats.plans, stats.pruned, stats.expansions, prune)
+
+
+def evaluate_problem(sources: Sources, settings: Settings = Settings(), *, table=None, world=None,
+                     planned: Planned | None = None) -> Evaluation:
+    """Plan, cost, parallelize and choose, for a problem name or path — the pipeline every command uses.
+
+    ``table``: a prepared duration table (default: ``sources.durations`` / ``sources.store``);
+    ``world``: an ``estimate.Geometry``; unknown drives get durations estimated from it
+    (``--estimate-unknown``); ``planned``: plans ``plan_problem`` found earlier (no planning again).
+    ``settings.prune``: optimise those metrics exactly (``optimise.py``): the choices equal the exhaustive
+    ones, only the chosen plans are listed, with their numbers.  Without it, a plan space of more than
+    ``settings.large`` decompositions is optimised for every metric (``Search.automatic``)."""
+    base = table if table is not None else durations_mod.load_table(sources.durations, sources.store)
+    lookup = est_mod.Estimator.build(base, world) if world is not None else base
+    model = load_resources(sources.resources)
+    if planned is not None:
+        if settings.prune:
+            raise ValueError("plans found earlier cannot be pruned")
+        results, decompositions = _evaluate_stream(iter(planned.raw), planned.effects.__getitem__, lookup, model,
+                                                   None)
+        return _finish(planned.loaded, results, decompositions, settings, planned.search, base, lookup)
+    loaded = load_problem(sources)
+    optimised = _optimised(loaded, lookup, model, settings)
+    if optimised is not None:
+        results, decompositions, found, chosen = optimised
+        return _finish(loaded, results, decompositions, settings, found, base, lookup, chosen)
+    stats = search.SearchStats()
+    incumbent = Incumbent(settings) if settings.prune else None
+    extend = bound_extender(lookup, model, incumbent) if incumbent is not None else None
+    acc0 = Partial(loads=(0.0,) * len(model.resources))
+    found_effects: dict = {}
+    plans = _plans(loaded, stats, extend, acc0, found_effects)
+    results, decompositions = _evaluate_stream(plans, _effects_from(found_effects, loaded), lookup, model,
+                                               incumbent)
+    method = "branch-and-bound" if settings.prune else "exhaustive"
+    if settings.prune:  # the fallback search renumbers: the plans it cut are unknown
+        results = tuple(replace(r, number=None) for r in results)
+    return _finish(loaded, results, decompositions, settings, replace(_search(stats, settings.prune), method=method),
+                   base, lookup)
+
+
+def _optimised(loaded: Loaded, lookup, model: ResourceModel, settings: Settings
+               ) -> tuple[tuple[PlanResult, ...], int, Search, Mapping[str, int | None]] | None:
+    """The optimiser's results, or None when the plans are to be enumerated (a small space without
+    ``--prune``), or when the optimiser cannot treat the domain (then ``--prune`` falls back to the
+    planner's branch and bound)."""
+    if not settings.prune and settings.large is None:
+        return None
+    try:
+        space = explore(loaded.program, loaded.problem)
+    except SpaceError:
+        return None
+    decompositions = space.decompositions()
+    if decompositions == 0 or not settings.prune and decompositions <= settings.large:
+        return None
+    metrics = settings.prune or METRICS
+    result = optimise(space, lookup, model, settings, metrics)
+    found = Search(result.leaves, result.pruned, space.expanded, tuple(metrics), "optimise",
+                   space.merged + result.merged, not settings.prune, _distinct(space))
+    return result.plans, decompositions, found, result.choices
+
+
+def _distinct(space: SpaceGraph) -> int | None:
+    """How many distinct plans the space holds (None: too many sets of nodes to count over)."""
+    try:
+        return space.distinct(frozenset([0]))
+    except SpaceError:
+        return None
+
+
+def _finish(loaded: Loaded, results: tuple[PlanResult, ...], decompositions: int, settings: Settings,
+            found: Search, base, lookup, chosen: Mapping[str, int | None] | None = None) -> Evaluation:
+    """The Evaluation of ``results``, with the durations used (estimates added to the base table)."""
+    if not results and not found.pruned and found.method != "optimise":
+        raise PlanningError("the planner found no plan for this problem", Loc(str(loaded.problem_path)))
+    estimated = tuple(sorted({(a.op, a.args) for p in results for a in p.actions if a.source == "estimated"}))
+    used = base.overlay(durations_mod.DurationTable({k: lookup.get(*k) for k in estimated})) if estimated else base
+    if chosen is None:
+        chosen = choices(results, settings)
+    return Evaluation(loaded.problem_name, loaded.domain_name, results, decompositions, settings, chosen, found, used,
+                      estimated)
+
+
+def _evaluate_stream(plans: Iterable[Sequence[tuple]], effects_of, table, model: ResourceModel,
+                     incumbent: Incumbent | None) -> tuple[tuple[PlanResult, ...], int]:
+    """Evaluate each distinct plan as it arrives (so a bound can tighten before the next one)."""
+    merger = _Merger()
+    results: list[PlanResult] = []
+    for steps in plans:
+        new = merger.add(steps)
+        if new is None:
+            continue
+        result = evaluate_plan(len(results), DistinctPlan(new, 1), effects_of(new), table, model)
+        results.append(result)
+        if incumbent is not None:
+            incumbent.offer(result)
+    return (tuple(replace(r, decompositions=c) for r, c in zip(results, merger.counts)), sum(merger.counts))
+
+
+def _name(obj, path: Path) -> str:
+    name = getattr(obj, "name", None)
+    return str(name).lower() if name else Path(path).stem
