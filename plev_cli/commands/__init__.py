@@ -12,6 +12,7 @@ COMMANDS: dict[str, tuple[str, ...]] = {
     "plev_cmds": ("plan_command", "evaluate_command"),
     "beyond": ("sensitivity_command", "gantt_command"),
     "execute": ("execute_command", "learn_command"),
+    "scenario": ("scenario",),
 }
 
 

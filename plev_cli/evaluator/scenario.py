@@ -17,6 +17,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from plev_cli import paths
+from plev_cli.errors import Loc, PlevError
 
 DESTINATIONS = ("preManipulationAreaSouthTable4", "preManipulationAreaSouthTable1",
                 "preManipulationAreaSouthTable3", "preManipulationAreaSouthTable2",
@@ -25,8 +26,8 @@ STARTS = ("counter1", "counter2")  # the counters the robot may start at (counte
 WORLD = "restaurant.facts"
 
 
-class ScenarioError(ValueError):
-    """A tour that cannot be written (too few legs, an unknown start)."""
+class ScenarioError(PlevError):
+    """A tour that cannot be written (too few legs, an unknown start): an option mistake."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -36,9 +37,9 @@ class Tour:
 
     def __post_init__(self) -> None:
         if self.legs < 1:
-            raise ScenarioError(f"a tour has at least one leg, not {self.legs}")
+            raise ScenarioError(f"a tour has at least one leg, not {self.legs}", Loc("--legs"))
         if self.start not in STARTS:
-            raise ScenarioError(f"start {self.start!r} is not one of {', '.join(STARTS)}")
+            raise ScenarioError(f"start {self.start!r} is not one of {', '.join(STARTS)}", Loc("--start"))
 
     @property
     def name(self) -> str:

@@ -172,6 +172,32 @@ class SpaceGraph:
             k += 1
 
 
+    def first_path(self, steps: tuple[tuple, ...]) -> list[tuple[int, int | None]] | None:
+        """The first root-to-leaf path, in the planner's order, with exactly these steps (None: no plan has
+        them) — what ``number`` takes; depth-first over (node, steps read), failures remembered."""
+        failed: set[tuple[int, int]] = set()
+        frames = [[0, 0, 0]]  # node, steps read, next edge to try
+        while frames:
+            frame = frames[-1]
+            node, read, nxt = frame
+            if self.leaf[node] and read == len(steps):
+                return [(f[0], f[2] - 1) for f in frames[:-1]] + [(node, None)]
+            edges = self.edges[node]
+            while nxt < len(edges):
+                e = edges[nxt]
+                nxt += 1
+                ahead = read if e.step is None else read + 1
+                if (e.step is None or read < len(steps) and e.step == steps[read]) and (e.child, ahead) not in failed:
+                    break
+            else:
+                failed.add((node, read))
+                frames.pop()
+                continue
+            frame[2] = nxt
+            frames.append([e.child, ahead, 0])
+        return None
+
+
 # --------------------------------------------------------------------------- building the graph
 
 
