@@ -127,14 +127,15 @@ def remaining(space: SpaceGraph, arcs_: Arcs, resources: int, unit: bool) -> lis
     return rest
 
 
-def optimise(space: SpaceGraph, lookup, model: ResourceModel, settings: Settings, metrics: Sequence[str]
-             ) -> Optimised:
-    """The exhaustive search's choice for each metric, found on the merged space (see the module docstring)."""
+def optimise(space: SpaceGraph, lookup, model: ResourceModel, settings: Settings, metrics: Sequence[str],
+             bounds: bool = True) -> Optimised:
+    """The exhaustive search's choice for each metric, found on the merged space (see the module docstring).
+    ``bounds=False``: no bounds for the remaining network (all 0), so that only merging cuts the search."""
     arcs_ = arcs(space, lookup, model, settings.unknown)
     stats = _Stats()
     paths: dict[str, Path | None] = {}
     for metric in metrics:
-        paths[metric] = _choose(space, arcs_, len(model.resources), metric, settings.schedule, stats) \
+        paths[metric] = _choose(space, arcs_, len(model.resources), metric, settings.schedule, stats, bounds) \
             if arcs_.viable[0] else None
     by_steps: dict[tuple, tuple[Path, list[str]]] = {}
     for metric, path in paths.items():
@@ -169,10 +170,15 @@ def start_frontier(metric: str, schedule: str, resources: int, collapse: bool) -
     return Earliest(resources, collapse) if schedule == "earliest" else Nested()
 
 
-def _choose(space: SpaceGraph, arcs_: Arcs, resources: int, metric: str, schedule: str, stats: _Stats) -> Path:
-    rest = remaining(space, arcs_, resources, metric == "steps")
+def _choose(space: SpaceGraph, arcs_: Arcs, resources: int, metric: str, schedule: str, stats: _Stats,
+            bounds: bool) -> Path:
+    if bounds:
+        rest = remaining(space, arcs_, resources, metric == "steps")
+    else:
+        rest = [Rest(0.0, (0.0,) * resources)] * space.size
     start = start_frontier(metric, schedule, resources, arcs_.collapse)
-    best = rest[0].total if metric != "parallel" else _minimum(space, arcs_, rest, start, stats)
+    exact = bounds and metric != "parallel"  # M1's and M2's bounds are their optima
+    best = rest[0].total if exact else _minimum(space, arcs_, rest, start, stats)
     return _first(space, arcs_, rest, start, tie_limit(best), stats)
 
 
