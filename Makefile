@@ -23,6 +23,7 @@ bench: install
 	$(BIN)/python bench/bench_planner.py
 	$(BIN)/python bench/bench_sim.py
 	$(BIN)/python bench/bench_bnb.py
+	$(BIN)/python bench/bench_optimise.py
 
 clean:
 	rm -rf $(VENV) build *.egg-info

@@ -1,10 +1,11 @@
-"""Branch and bound (plev evaluate --prune) against the exhaustive evaluation, measured in one run.
+"""plev evaluate --prune (now the exact optimiser, bench_optimise.py scales it) against the exhaustive
+evaluation on the small scenarios, measured in one run.
 
 Scenarios: the door (one leg, 54 plans), and problems/tour_tables.lisp cut to its first 3, 4 and all 5
 legs (the plan counts multiply by 3 per leg), durations from durations/thesis.csv with the drives the
 thesis never measured estimated from sim/world.json (--estimate-unknown).  Per scenario: the exhaustive
 evaluation once (it chooses for all three metrics), then the pruned search per metric; plans explored
-(interpreter stats ``plans``), partial plans pruned (``pruned``), wall time (median of --runs) and the
+(``search.plans``: leaves the searches reached), pairs cut by a bound (``pruned``), wall time (median of --runs) and the
 exhaustive/pruned time ratio.  Every pruned choice is checked against the exhaustive one.
 """
 

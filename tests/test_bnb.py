@@ -1,5 +1,6 @@
-"""Branch and bound (``plev evaluate --prune``, evaluate.Partial / Incumbent / bound_extender): the bounds are
-sound lower bounds of every completion, and the pruned search chooses exactly what the exhaustive one does."""
+"""Branch and bound inside the planner's search (optimise.Partial / Incumbent / bound_extender, the fallback of
+``--prune``): the bounds are sound lower bounds of every completion; and ``plev evaluate --prune`` (the exact
+optimiser, tests/test_optimise.py) chooses exactly what the exhaustive search does."""
 
 from __future__ import annotations
 

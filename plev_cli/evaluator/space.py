@@ -32,7 +32,7 @@ from plev_cli.shop2.model import Problem
 from plev_cli.shop2.search import Node, Planner, StepEffects
 from plev_cli.shop2.terms import Compound
 
-NODE_LIMIT = 2_000_000  # graph nodes before exploring gives up (SpaceError)
+NODE_LIMIT = 100_000  # graph nodes before exploring gives up (SpaceError; the caller enumerates instead)
 SET_LIMIT = 200_000  # node sets the distinct-plan count may memoise before it gives up (number None)
 
 
@@ -265,6 +265,8 @@ def explore(program: Program, problem: Problem, node_limit: int = NODE_LIMIT) ->
             else:
                 graph.merged += 1
             graph.edges[nid].append(Edge(step, effects, cid))
+    except RecursionError:  # a proof too deep for Python's stack: find_plans reports it properly
+        raise SpaceError("a proof recursed too deep") from None
     finally:
         state.undo(0)
     return graph
