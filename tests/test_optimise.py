@@ -248,3 +248,19 @@ def test_prune_keeps_the_plan_numbers_of_the_exhaustive_listing():
         assert mine["actions"] == theirs["actions"]
     text = CliRunner().invoke(main, ["evaluate", "--problem", "door", "--prune"]).stdout
     assert text.startswith(f"M3 (parallel) chooses plan #{full['best']['parallel'] + 1} of 27:")
+
+
+def test_a_domain_with_internal_operators_falls_back_to_the_planners_branch_and_bound(tmp_path):
+    domain = tmp_path / "lanes.lisp"  # a leg notes (!!note ?x), an internal operator, before its lanes
+    domain.write_text(LANES.replace("(:method (leg ?x) () ((:unordered", "(:operator (!!note ?x) () () ())\n"
+                                    "   (:method (leg ?x) () ((!!note ?x) (:unordered"))
+    resources = tmp_path / "lanes.json"
+    resources.write_text(json.dumps(LANE_RESOURCES))
+    table = DurationTable({(op, (x,)): Estimate(d, None, 1, "csv") for op, d in LANE_DURATIONS.items()
+                           for x in ("A", "B", "C")})
+    sources = Sources(problem=str(domain), domain=str(domain), resources=str(resources))
+    full = evaluate_problem(sources, Settings(large=None), table=table)
+    for m in METRICS:
+        ev = evaluate_problem(sources, Settings(prune=(m,)), table=table)
+        assert ev.search.method == "branch-and-bound" and all(p.number is None for p in ev.plans)
+        assert ev.chosen(m).steps == full.chosen(m).steps

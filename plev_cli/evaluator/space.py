@@ -281,8 +281,24 @@ def _step(parent: Node, child: Node) -> tuple[tuple | None, StepEffects | None]:
 
 
 def _key(planner: Planner, node: Node, fluents: frozenset[str] | None) -> tuple:
-    """What decides a node's subtree: the changeable facts in state order, the network, its top, protections."""
+    """What decides a node's subtree: the changeable facts in state order, the network, its top, protections.
+    (The planner's search nodes, ``search.Node``, are read here and in ``_step`` only.)"""
     by_pred = planner.state.by_pred
     preds = sorted(fluents) if fluents is not None else sorted(p for p, facts in by_pred.items() if facts)
     facts = tuple(tuple(by_pred.get(p, ())) for p in preds)
-    return facts, node.net, tuple(node.top), node.prots
+    return facts, network_key(node.net), tuple(node.top), node.prots
+
+
+def network_key(network) -> object:
+    """A task network as a value: tuples (tasks, and networks written as tuples) are values already; a
+    network of linked list objects (``first``/``rest``, ``children``) becomes nested tuples."""
+    if network is None or isinstance(network, tuple):
+        return network
+    children = getattr(network, "children", None)
+    if children is not None:
+        return ("unordered",) + tuple(network_key(c) for c in children)
+    out = ["ordered"]
+    while network is not None:  # an ordered chain: its first member, then the rest of the chain
+        out.append(network_key(network.first))
+        network = network.rest
+    return tuple(out)
