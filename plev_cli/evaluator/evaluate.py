@@ -214,7 +214,7 @@ def visible(steps: Iterable[tuple]) -> tuple[tuple, ...]:
     return tuple(tuple(s) for s in steps if not is_internal(s))
 
 
-class _Merger:
+class Merger:
     """Distinct plans as they arrive: identical (visible) step sequences merged, first occurrence kept."""
 
     __slots__ = ("first", "kept", "counts")
@@ -239,7 +239,7 @@ class _Merger:
 
 def distinct_plans(plans: Iterable[Sequence[tuple]]) -> list[DistinctPlan]:
     """Merge plans with identical (visible) step sequences; first occurrence, planner order."""
-    merger = _Merger()
+    merger = Merger()
     for steps in plans:
         merger.add(steps)
     return [DistinctPlan(s, c) for s, c in zip(merger.kept, merger.counts)]

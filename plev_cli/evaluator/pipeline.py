@@ -24,7 +24,7 @@ from plev_cli import paths
 from plev_cli.errors import DataError, Loc, PlanningError
 from plev_cli.evaluator import durations as durations_mod
 from plev_cli.evaluator import estimate as est_mod
-from plev_cli.evaluator.evaluate import (METRICS, DistinctPlan, Evaluation, PlanResult, Search, Settings, _Merger,
+from plev_cli.evaluator.evaluate import (METRICS, DistinctPlan, Evaluation, PlanResult, Search, Settings, Merger,
                                          choices, evaluate_plan)
 from plev_cli.evaluator.optimise import Incumbent, Partial, bound_extender, optimise
 from plev_cli.evaluator.parallel import ResourceModel, load_resources
@@ -96,7 +96,7 @@ def plan_problem(sources: Sources) -> Planned:
     stats = search.SearchStats()
     found: dict = {}
     raw = tuple(_plans(loaded, stats, effects=found))
-    merger = _Merger()
+    merger = Merger()
     effects_of = _effects_from(found, loaded)
     effects = {steps: effects_of(steps) for steps in map(merger.add, raw) if steps is not None}
     return Planned(loaded, raw, MappingProxyType(effects), _search(stats, ()))
@@ -210,7 +210,7 @@ def _finish(loaded: Loaded, results: tuple[PlanResult, ...], decompositions: int
 def _evaluate_stream(plans: Iterable[Sequence[tuple]], effects_of, table, model: ResourceModel,
                      incumbent: Incumbent | None) -> tuple[tuple[PlanResult, ...], int]:
     """Evaluate each distinct plan as it arrives (so a bound can tighten before the next one)."""
-    merger = _Merger()
+    merger = Merger()
     results: list[PlanResult] = []
     for steps in plans:
         new = merger.add(steps)
