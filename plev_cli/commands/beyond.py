@@ -209,10 +209,10 @@ def _chart(ev: Evaluation, index: int, model, log_rows) -> gantt_mod.Chart:
     else:
         st = structure_starts(plan.schedule, d)
         starts = [st[i] for i in range(len(d))]
-    measured = gantt_mod.measured_from_log(log_rows, acts, starts) if log_rows else None
+    measured = gantt_mod.measured_from_log(log_rows, acts, starts, f"plan #{index + 1}") if log_rows else None
     title = f"{ev.problem} plan #{index + 1}: {len(acts)} steps, {plan.parallel(ev.settings.schedule):.1f} s " \
             f"parallel ({plan.sequential:.1f} s sequential)"
-    notes = ["unknown, costed 0" if not a.known else "estimated" if a.source == "estimated" else ""
+    notes = ["unknown, costed 0" if not a.known else "estimated" if a.source == "estimate" else ""
              for a in plan.actions]
     return gantt_mod.build_chart(title, acts, starts, model.holds, model.resources, measured, notes)
 
@@ -252,7 +252,7 @@ def gantt_command(problem, domain, durations, store, unknown, fmt, resources, sc
         gantt_mod.output_format(out)
     if deadline is not None:
         sto.make_metric("deadline", deadline)
-    log_rows = [r for r, _ in durations_mod.read_log(log_path)] if log_path else None
+    log_rows = durations_mod.read_log(log_path) if log_path else None  # rows with file:line
     ev, _, estimated = _evaluate(problem, domain, durations, store, unknown, resources, schedule,
                                  estimate_unknown, world)
     model = load_resources(resources)
@@ -279,14 +279,15 @@ def gantt_command(problem, domain, durations, store, unknown, fmt, resources, sc
         console.print(f"Gantt chart written to {out}")
         return
     for chart in charts:
-        _print_chart(console, chart)
+        _print_chart(console, chart, max(c.horizon for c in charts), gantt_mod.palette(charts))  # shared axis, colours
     note = estimated_note(ev)
     if note:
         console.print(note)
 
 
-def _print_chart(console: Console, chart: gantt_mod.Chart) -> None:
-    for line in gantt_mod.render_text(chart, width=max(40, min(100, console.width - 14))):
+def _print_chart(console: Console, chart: gantt_mod.Chart, horizon: float | None = None,
+                 colours: dict[str, int] | None = None) -> None:
+    for line in gantt_mod.render_text(chart, max(40, min(100, console.width - 14)), horizon, colours):
         console.print(line)
     table = Table()
     for col in ("#", "action", "start (s)", "predicted (s)", "measured (s)"):

@@ -16,8 +16,9 @@ from plev_cli.evaluator.pipeline import Sources, evaluate_problem
 from plev_cli.commands.options import (any_metric_option, deadline_option, domain_option, durations_option, estimate_option,
                        format_option, problem_option, prune_option, resources_option, samples_option,
                        schedule_option, seed_option, store_option, unknown_option, world_option)
+from plev_cli.render.explain import explain_json, explain_text
 from plev_cli.render.tables import (choices_table, difference_note, estimated_note, evaluation_json, listing, method_text,
-                      plan_number, plans_table, scores_table, search_note)
+                      plan_label, plans_table, scores_table, search_note)
 
 DEFAULT_WORLD = paths.ROOT / "sim" / "world.json"
 
@@ -125,8 +126,10 @@ def plan_command(problem, domain, durations, store, unknown, fmt, resources, sch
 @_common
 @any_metric_option
 @prune_option
+@click.option("--explain", is_flag=True, help="Also say why the plan wins: its critical path and the actions "
+              "that differ from M1's choice and the runner-up.")
 def evaluate_command(problem, domain, durations, store, unknown, fmt, resources, schedule, world, estimate_unknown,
-                     deadline, samples, seed, metric, prune):
+                     deadline, samples, seed, metric, prune, explain):
     """Choose a plan by a metric; print it as a listing and a table of the metrics' choices.
 
     \b
@@ -145,7 +148,8 @@ def evaluate_command(problem, domain, durations, store, unknown, fmt, resources,
     choice = _score(ev, stochastic, samples, seed)
     name = det if det is not None else stochastic.name
     if fmt == "json":
-        click.echo(json.dumps(evaluation_json(ev, name, choice), indent=2))
+        doc = evaluation_json(ev, name, choice)
+        click.echo(json.dumps(doc | ({"explain": explain_json(ev, name, choice)} if explain else {}), indent=2))
         return
     index = ev.choices[det] if choice is None else choice.index
     label = f"{METRIC_NAMES[det]} ({det})" if det is not None else stochastic.name
@@ -155,11 +159,13 @@ def evaluate_command(problem, domain, durations, store, unknown, fmt, resources,
     else:
         how = "" if choice is None else f" ({method_text(choice, index)})"
         of = len(ev.plans) if ev.search is None or ev.search.method == "exhaustive" else ev.search.distinct or "?"
-        click.echo(f"{label} chooses plan {plan_number(ev.plans[index])} of {of}{how}:")
+        click.echo(f"{label} chooses plan {plan_label(ev.plans[index])} of {of}{how}:")
         _print_plan(ev.plans[index], ev)
     click.echo("")
     console = _console(choice is not None or prune)
     console.print(choices_table(ev, choice))
     if choice is not None:
         console.print(scores_table(choice, ev))
+    if explain and index is not None:
+        click.echo("\n" + explain_text(ev, name, choice))
     _print_notes(ev)

@@ -199,7 +199,7 @@ def _finish(loaded: Loaded, results: tuple[PlanResult, ...], decompositions: int
     """The Evaluation of ``results``, with the durations used (estimates added to the base table)."""
     if not results and not found.pruned and found.method != "optimise":
         raise PlanningError("the planner found no plan for this problem", Loc(str(loaded.problem_path)))
-    estimated = tuple(sorted({(a.op, a.args) for p in results for a in p.actions if a.source == "estimated"}))
+    estimated = tuple(sorted({(a.op, a.args) for p in results for a in p.actions if a.source == "estimate"}))
     used = base.overlay(durations_mod.DurationTable({k: lookup.get(*k) for k in estimated})) if estimated else base
     if chosen is None:
         chosen = choices(results, settings)

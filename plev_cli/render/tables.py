@@ -44,7 +44,7 @@ def one_decimal(x: float) -> str:
 
 def action_text(a: Action) -> str:
     words = " ".join((a.op,) + a.args)
-    flag = " (unknown)" if not a.known else " (estimated)" if a.source == "estimated" else ""
+    flag = " (unknown)" if not a.known else " (estimated)" if a.source == "estimate" else ""
     return f"-{words}- {seconds(a.duration)}{flag}"
 
 
@@ -54,7 +54,7 @@ def _plural(n: int, word: str) -> str:
 
 def header(plan: PlanResult, mode: str = "nested") -> str:
     unknown = len(plan.unknown_actions)
-    estimated = sum(a.source == "estimated" for a in plan.actions)
+    estimated = sum(a.source == "estimate" for a in plan.actions)
     notes = ([f"{_plural(unknown, 'unknown action')} costed 0"] if unknown else []) + \
         ([f"{_plural(estimated, 'estimated duration')}"] if estimated else [])
     note = f" ({'; '.join(notes)})" if notes else ""
@@ -143,13 +143,13 @@ def choices_table(ev: Evaluation, choice: StochasticChoice | None = None) -> Tab
                           *["—"] * (6 + len(extra)))
             continue
         score = (score_text(choice, plan.index),) if extra else ()
-        table.add_row(label, plan_number(plan), str(plan.n_steps), _fmt(plan.sequential),
+        table.add_row(label, plan_label(plan), str(plan.n_steps), _fmt(plan.sequential),
                       _fmt(plan.parallel(mode)), *score, _fmt(saving and saving.sequential),
                       _fmt(saving and saving.parallel), _known(plan))
     return table
 
 
-def plan_number(plan: PlanResult) -> str:
+def plan_label(plan: PlanResult) -> str:
     """``#8``: the plan's number in the planner's order of distinct plans (``#?`` when unknown)."""
     return f"#{plan.number}" if plan.number is not None else "#?"
 
@@ -157,7 +157,7 @@ def plan_number(plan: PlanResult) -> str:
 def _known(plan: PlanResult) -> str:
     if not plan.known:
         return "NO"
-    return "est." if any(a.source == "estimated" for a in plan.actions) else "yes"
+    return "est." if any(a.source == "estimate" for a in plan.actions) else "yes"
 
 
 def _saving(ev: Evaluation, plan: PlanResult | None) -> Saving | None:
@@ -184,7 +184,7 @@ def plans_table(ev: Evaluation, choice: StochasticChoice | None = None) -> Table
         if not p.known:
             notes.append("unknown" + ("" if ev.eligible(p) else ", skipped"))
         score = (score_text(choice, p.index),) if extra else ()
-        table.add_row(str(rank), plan_number(p), str(p.n_steps), _fmt(p.parallel(mode)), _fmt(p.sequential),
+        table.add_row(str(rank), plan_label(p), str(p.n_steps), _fmt(p.parallel(mode)), _fmt(p.sequential),
                       _fmt(p.earliest.makespan), *score, str(p.decompositions), ", ".join(notes))
     return table
 
