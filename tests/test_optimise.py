@@ -21,6 +21,7 @@ from plev_cli.evaluator.optimise import arcs, optimise, remaining, start_frontie
 from plev_cli.evaluator.parallel import load_resources
 from plev_cli.evaluator.pipeline import Sources, evaluate_problem, load_problem, plan_problem
 from plev_cli.evaluator.scenario import Tour, tour_problem
+from plev_cli.evaluator import space as space_module
 from plev_cli.evaluator.space import explore
 from plev_cli.shop2 import search
 
@@ -264,3 +265,11 @@ def test_a_domain_with_internal_operators_falls_back_to_the_planners_branch_and_
         ev = evaluate_problem(sources, Settings(prune=(m,)), table=table)
         assert ev.search.method == "branch-and-bound" and all(p.number is None for p in ev.plans)
         assert ev.chosen(m).steps == full.chosen(m).steps
+
+
+def test_a_plan_the_count_is_too_large_for_keeps_no_number(monkeypatch):
+    monkeypatch.setattr(space_module, "SET_LIMIT", 0)  # no set of nodes may be counted over
+    ev = evaluate_problem(Sources(problem="door"), Settings(prune=("parallel",)))
+    full = _exhaustive("door", "zero")
+    assert ev.chosen("parallel").steps == full.chosen("parallel").steps
+    assert ev.chosen("parallel").number is None and ev.search.distinct is None

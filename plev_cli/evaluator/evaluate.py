@@ -259,9 +259,9 @@ def cost_actions(steps: Sequence[tuple], table) -> tuple[Action, ...]:
     return tuple(out)
 
 
-def evaluate_plan(index: int, plan: DistinctPlan, effects: Sequence, table, model: ResourceModel,
-                  number: int | None = None) -> PlanResult:
-    """Durations, graph, both schedules and deviations of one plan (``number``: default ``index + 1``)."""
+def evaluate_plan(index: int, plan: DistinctPlan, effects: Sequence, table, model: ResourceModel) -> PlanResult:
+    """Durations, graph, both schedules and deviations of one plan, numbered ``index + 1`` (its number when
+    ``index`` is its position among every distinct plan; an optimised search replaces it)."""
     graph = build_graph(plan.steps, effects, model)
     keep = [i for i, s in enumerate(plan.steps) if not is_internal(s)]
     if len(keep) != len(plan.steps):
@@ -277,7 +277,7 @@ def evaluate_plan(index: int, plan: DistinctPlan, effects: Sequence, table, mode
                       path_deviation(earliest.critical_path, sd))
     return PlanResult(index, actions, plan.count, graph, schedule, sequential_duration(d),
                       structure_duration(schedule, d), earliest, compare(schedule, earliest, d), devs,
-                      index + 1 if number is None else number)
+                      index + 1)
 
 
 # --------------------------------------------------------------------------- choice

@@ -27,7 +27,7 @@ through its ``extend``/``acc0`` hooks; it remains the fallback for domains the m
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from types import MappingProxyType
 from typing import Mapping, Sequence
 
@@ -147,7 +147,7 @@ def optimise(space: SpaceGraph, lookup, model: ResourceModel, settings: Settings
     for i, (number, steps, path) in enumerate(numbered):
         effects = [space.edges[c][k].effects for c, k in path if k is not None and space.edges[c][k].step is not None]
         plan = DistinctPlan(steps, space.paths_spelling(steps))
-        plans.append(evaluate_plan(i, plan, effects, lookup, model, number))
+        plans.append(replace(evaluate_plan(i, plan, effects, lookup, model), number=number))
         where[steps] = i
     chosen = {m: (None if paths.get(m) is None else where[_steps(space, paths[m])]) for m in METRICS}
     return Optimised(tuple(plans), MappingProxyType(chosen), stats.leaves, stats.pruned, stats.merged)
