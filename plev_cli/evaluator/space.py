@@ -229,7 +229,7 @@ def explore(program: Program, problem: Problem, node_limit: int = NODE_LIMIT) ->
     internal = sorted(n for n in program.operators if n.startswith("!!") and n != INOP)
     if internal:
         raise SpaceError(f"internal operators ({', '.join(internal)}) are not costed by the optimiser")
-    planner = Planner(program, problem, record_effects=True)
+    planner = _planner(program, problem)
     fluents = fluent_predicates(program)
     graph, ids, finished = SpaceGraph(fluents=fluents), {}, []
 
@@ -270,6 +270,15 @@ def explore(program: Program, problem: Problem, node_limit: int = NODE_LIMIT) ->
     finally:
         state.undo(0)
     return graph
+
+
+# --------------------------------------------------------------------------- the planner's search, read here only
+
+
+def _planner(program: Program, problem: Problem) -> Planner:
+    """The planner's search, recording each step's StepEffects (its ``root``, ``expand`` and ``state`` drive
+    ``explore``)."""
+    return Planner(program, problem, record_effects=True)
 
 
 def _step(parent: Node, child: Node) -> tuple[tuple | None, StepEffects | None]:
