@@ -243,3 +243,11 @@ def test_evaluate_problem_with_a_prepared_table_and_with_plans_found_earlier():
     assert _door_choices(changed) == _door_choices(afresh) != _door_choices(fresh)
     with pytest.raises(ValueError):
         evaluate_problem(Sources(problem="door"), Settings(prune=("parallel",)), planned=planned)
+
+
+def test_a_plans_number_is_its_place_among_the_distinct_plans():
+    # five planner plans, two of them repeats: the distinct plans are A, B, C, numbered 1, 2, 3 in first-seen order
+    ev = evaluate([PLAN_A, PLAN_B, PLAN_A, PLAN_C, PLAN_B])
+    assert [(p.index, p.number, p.steps) for p in ev.plans] == [(0, 1, PLAN_A), (1, 2, PLAN_B), (2, 3, PLAN_C)]
+    assert ev.by_number(2).steps == PLAN_B and ev.by_number(4) is None
+    assert [p.decompositions for p in ev.plans] == [2, 2, 1] and ev.decompositions == 5
