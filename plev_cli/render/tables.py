@@ -127,7 +127,7 @@ def choices_table(ev: Evaluation, choice: StochasticChoice | None = None) -> Tab
     """The three metrics' choices (and a deviation-aware one) with their durations and what each saves
     against M1's choice; with a deviation-aware metric, a column with each chosen plan's value under it."""
     mode = ev.settings.schedule
-    table = Table(title=f"Choices for {ev.problem} ({len(ev.plans)} distinct plans, "
+    table = Table(title=f"Choices for {ev.problem} ({plans_phrase(ev)}, "
                         f"unknown actions: {ev.settings.unknown}, schedule: {mode})",
                   caption="durations in seconds; saves = M1's choice minus this choice", box=box.SIMPLE_HEAD)
     extra = () if choice is None else (choice.metric.name,)
@@ -147,6 +147,14 @@ def choices_table(ev: Evaluation, choice: StochasticChoice | None = None) -> Tab
                       _fmt(plan.parallel(mode)), *score, _fmt(saving and saving.sequential),
                       _fmt(saving and saving.parallel), _known(plan))
     return table
+
+
+def plans_phrase(ev: Evaluation) -> str:
+    """``27 distinct plans``; after an optimised search ``2 chosen of 27 distinct plans`` (only those listed)."""
+    s = ev.search
+    if s is None or s.method == "exhaustive":
+        return f"{len(ev.plans)} distinct plans"
+    return f"{len(ev.plans)} chosen of {s.distinct if s.distinct is not None else '?'} distinct plans"
 
 
 def plan_label(plan: PlanResult) -> str:
@@ -172,7 +180,7 @@ def _saving(ev: Evaluation, plan: PlanResult | None) -> Saving | None:
 def plans_table(ev: Evaluation, choice: StochasticChoice | None = None) -> Table:
     """One row per distinct plan, sorted by parallel duration (and its deviation-aware score)."""
     mode = ev.settings.schedule
-    table = Table(title=f"{ev.problem}: {len(ev.plans)} distinct plans from {ev.decompositions} decompositions",
+    table = Table(title=f"{ev.problem}: {plans_phrase(ev)} from {ev.decompositions} decompositions",
                   caption="durations in seconds", box=box.SIMPLE_HEAD)
     extra = () if choice is None else (choice.metric.name,)
     for col in ("rank", "plan", "steps", "par", "seq", "earliest", *extra, "decomp.", "note"):
