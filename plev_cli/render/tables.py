@@ -223,7 +223,7 @@ def search_note(ev: Evaluation) -> str | None:
         return None
     if s.method == "optimise":
         why = (f"The plan space is large ({ev.decompositions} decompositions): optimised instead of enumerated "
-               f"(as --prune). " if s.automatic else "")
+               f"(as --prune); a deviation-aware metric chooses among the listed plans only. " if s.automatic else "")
         return (f"{why}Optimised exactly for {', '.join(s.prune)} over the merged search space: {s.expansions} "
                 f"search nodes expanded, {s.merged} merged, {s.pruned} cut by a bound, {s.plans} plans reached; "
                 f"listed: the chosen plans, numbered as in the planner's order.")
