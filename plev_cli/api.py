@@ -27,7 +27,8 @@ from plev_cli.analysis import gantt as gantt_mod
 from plev_cli.evaluator import durations as durations_mod
 from plev_cli.evaluator.parallel import load_resources
 from plev_cli.evaluator.estimate import Geometry
-from plev_cli.evaluator.evaluate import Evaluation, PlanResult, Settings, Sources, evaluate_problem
+from plev_cli.evaluator.evaluate import Evaluation, PlanResult, Settings
+from plev_cli.evaluator.pipeline import Sources, evaluate_problem
 from plev_cli.evaluator.loop import Experience, Learning, Options, Problem, choose_plan, learn as learn_loop
 from plev_cli.shop2.compiler import compile_domain
 from plev_cli.shop2.loader import load

@@ -1,5 +1,6 @@
-"""Branch and bound (``plev evaluate --prune``, evaluate.Partial / Incumbent / bound_extender): the bounds are
-sound lower bounds of every completion, and the pruned search chooses exactly what the exhaustive one does."""
+"""Branch and bound inside the planner's search (optimise.Partial / Incumbent / bound_extender, the fallback of
+``--prune``): the bounds are sound lower bounds of every completion; and ``plev evaluate --prune`` (the exact
+optimiser, tests/test_optimise.py) chooses exactly what the exhaustive search does."""
 
 from __future__ import annotations
 
@@ -13,8 +14,9 @@ from click.testing import CliRunner
 
 from plev_cli import paths
 from plev_cli.cli import main
-from plev_cli.evaluator.evaluate import (METRICS, SLACK, Incumbent, Partial, Settings, Sources, bound_extender, choose,
-                               evaluate_problem)
+from plev_cli.evaluator.evaluate import METRICS, Settings, choose
+from plev_cli.evaluator.optimise import SLACK, Incumbent, Partial, bound_extender
+from plev_cli.evaluator.pipeline import Sources, evaluate_problem
 from plev_cli.analysis.drives import world_geometry
 from plev_cli.evaluator.parallel import load_resources
 
@@ -224,13 +226,15 @@ def test_evaluate_prune_json():
     chosen = next(p for p in doc["plans"] if p["plan"] == doc["best"]["parallel"])["actions"]
     assert chosen == next(p for p in full["plans"] if p["plan"] == full["best"]["parallel"])["actions"]  # plan A, Listing 6.3
     assert doc["search"]["prune"] == ["parallel"] and doc["search"]["pruned"] > 0
-    assert full["search"] == {"plans": 54, "pruned": 0, "expansions": full["search"]["expansions"], "prune": []}
+    assert full["search"] == {"plans": 54, "pruned": 0, "expansions": full["search"]["expansions"], "prune": [],
+                              "method": "exhaustive", "merged": 0, "automatic": False, "distinct": None}
+    assert doc["search"]["method"] == "optimise" and doc["search"]["distinct"] == 27  # chapter 6.2: 27 plans
 
 
 def test_evaluate_prune_text_and_errors():
     r = CliRunner().invoke(main, ["evaluate", "--problem", "door", "--prune", "--metric", "M2"])
     assert r.exit_code == 0, r.output
     assert "M2 (sequential) chooses plan" in r.stdout and " with 63.8 (74.5) cost and 6 steps:" in r.stdout
-    assert "not computed" in r.stdout and "Branch and bound for sequential:" in r.stdout
+    assert "not computed" in r.stdout and "Optimised exactly for sequential over the merged search space" in r.stdout
     bad = CliRunner().invoke(main, ["evaluate", "--problem", "door", "--prune", "--metric", "quantile:0.9"])
     assert bad.exit_code == 2 and bad.stderr.startswith("plev: error: --prune: ") and len(bad.stderr.splitlines()) == 1

@@ -10,7 +10,8 @@ from click.testing import CliRunner
 from plev_cli.analysis import explain as ex
 from plev_cli.analysis import stochastic as sto
 from plev_cli.cli import main
-from plev_cli.evaluator.evaluate import Settings, Sources, evaluate_problem
+from plev_cli.evaluator.evaluate import Settings
+from plev_cli.evaluator.pipeline import Sources, evaluate_problem
 from plev_cli.evaluator.schedule import Par, Seq
 
 BLIND1 = "!MOVE_BASE_BLIND PREMANIPULATIONAREAEASTCOUNTER1 MANIPULATIONAREAEASTCOUNTER1"

@@ -261,7 +261,7 @@ def test_measured_bars_have_a_legend_entry_and_panels_share_the_time_axis(tmp_pa
 
 
 def test_the_records_gantt_has_plev_gantts_lanes_and_measured_bars(tmp_path):
-    from plev_cli.evaluator.evaluate import Sources, evaluate_problem
+    from plev_cli.evaluator.pipeline import Sources, evaluate_problem
     from plev_sim.executor import ActionRecord
     ev = evaluate_problem(Sources("attend_table4"))
     plan = ev.chosen("parallel")  # plan B: blind, [down, tuck], FAST

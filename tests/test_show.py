@@ -9,7 +9,7 @@ from click.testing import CliRunner
 
 from plev_cli.analysis import decomposition as dec
 from plev_cli.cli import main
-from plev_cli.evaluator.evaluate import Sources, evaluate_problem, plan_problem
+from plev_cli.evaluator.pipeline import Sources, evaluate_problem, plan_problem
 from plev_cli.render.listing import header
 
 

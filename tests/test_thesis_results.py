@@ -22,7 +22,8 @@ import re
 import pytest
 
 from plev_cli import paths
-from plev_cli.evaluator.evaluate import Settings, Sources, evaluate_problem
+from plev_cli.evaluator.evaluate import Settings
+from plev_cli.evaluator.pipeline import Sources, evaluate_problem
 from plev_cli.render.listing import listing_lines
 
 # --------------------------------------------------------------------------- action lines, as printed

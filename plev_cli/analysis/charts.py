@@ -3,21 +3,16 @@
 from __future__ import annotations
 
 from plev_cli.analysis import gantt as gantt_mod
+from plev_cli.analysis.plans import plan_label, plan_number
 from plev_cli.errors import DataError, Loc
-from plev_cli.evaluator.evaluate import Evaluation, PlanResult
+from plev_cli.evaluator.evaluate import Evaluation
 from plev_cli.evaluator.parallel import ResourceModel, structure_starts
-
-
-def number_of(plan: PlanResult) -> int:
-    """The plan's number from 1 (``PlanResult.number`` when the evaluator gives one, else position + 1)."""
-    number = getattr(plan, "number", None)
-    return number if isinstance(number, int) else plan.index + 1
 
 
 def parse_plan_numbers(text: str, ev: Evaluation) -> list[int]:
     """``'1,#3'`` → the positions in ``ev.plans`` of the plans numbered 1 and 3; a number that names no
     listed plan is an error located in the option's text."""
-    by_number = {number_of(p): i for i, p in enumerate(ev.plans)}
+    by_number = {plan_number(p): i for i, p in enumerate(ev.plans)}
     known = ", ".join(f"#{n}" for n in sorted(by_number)) or "none"
     out = []
     col = 1
@@ -44,8 +39,8 @@ def plan_chart(ev: Evaluation, index: int, model: ResourceModel, log_rows=None) 
     else:
         nested = structure_starts(plan.schedule, durations)
         starts = [nested[i] for i in range(len(durations))]
-    measured = gantt_mod.measured_from_log(log_rows, acts, starts, f"plan #{number_of(plan)}") if log_rows else None
-    title = (f"{ev.problem} plan #{number_of(plan)}: {len(acts)} steps, {plan.parallel(ev.settings.schedule):.1f} s "
+    measured = gantt_mod.measured_from_log(log_rows, acts, starts, f"plan {plan_label(plan)}") if log_rows else None
+    title = (f"{ev.problem} plan {plan_label(plan)}: {len(acts)} steps, {plan.parallel(ev.settings.schedule):.1f} s "
              f"parallel ({plan.sequential:.1f} s sequential)")
     notes = ["unknown, costed 0" if not a.known else "estimated" if a.source in ("estimated", "estimate") else ""
              for a in plan.actions]

@@ -20,7 +20,7 @@ from typing import Any, Callable, Sequence
 from rich.text import Text
 
 from plev_cli.analysis.figure import DPI, FORMATS, output_format, pyplot, write_figure
-from plev_cli.analysis.plans import action_text, plan_number, plan_starts
+from plev_cli.analysis.plans import action_text, plan_label, plan_starts
 from plev_cli.errors import DataError, Loc
 
 __all__ = ["DPI", "FORMATS", "output_format", "write_figure", "Bar", "Chart", "short_label", "build_chart",
@@ -127,7 +127,7 @@ def plan_chart(problem: str, plan: Any, mode: str, holds: Callable[[tuple], froz
     """The chart of an evaluated plan (``evaluate.PlanResult``) under schedule ``mode``; unknown and
     estimated durations are flagged in the labels, and so is every ``outcomes[i]`` but "success"."""
     acts = [(a.op, a.args, a.duration) for a in plan.actions]
-    title = (f"{problem} plan #{plan_number(plan)}: {len(acts)} steps, {plan.parallel(mode):.1f} s parallel "
+    title = (f"{problem} plan {plan_label(plan)}: {len(acts)} steps, {plan.parallel(mode):.1f} s parallel "
              f"({plan.sequential:.1f} s sequential)")
     notes = []
     for i, a in enumerate(plan.actions):

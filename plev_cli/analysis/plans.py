@@ -8,10 +8,16 @@ from typing import Any
 from plev_cli.evaluator.parallel import structure_starts
 
 
-def plan_number(plan: Any) -> int:
-    """The plan's number as ``plev plan`` prints it: its position among the distinct plans, from 1."""
-    number = getattr(plan, "number", None)
-    return int(number) if number is not None else int(plan.index) + 1
+def plan_number(plan: Any) -> int | None:
+    """The plan's number as ``plev plan`` prints it: its position among the distinct plans in the planner's
+    order, from 1 (``PlanResult.number``; None where a pruned search could not count the plans before it)."""
+    return plan.number
+
+
+def plan_label(plan: Any) -> str:
+    """``#8``, or ``#?`` for a plan whose number is not known."""
+    number = plan_number(plan)
+    return "#?" if number is None else f"#{number}"
 
 
 def plan_starts(plan: Any, mode: str) -> tuple[float, ...]:

@@ -14,6 +14,7 @@ COMMANDS: dict[str, tuple[str, ...]] = {
     "problems": ("problems_command",),
     "execute": ("execute_command", "learn_command"),
     "show": ("show_command",),
+    "scenario": ("scenario",),
 }
 
 

@@ -18,10 +18,11 @@ from plev_cli.commands.options import (METRIC, deadline_option, domain_option, d
                                        world_option)
 from plev_cli.errors import Loc, PlanningError
 from plev_cli.evaluator import durations as durations_mod
-from plev_cli.evaluator.evaluate import METRICS, Evaluation, Settings, Sources, evaluate_problem
+from plev_cli.evaluator.evaluate import METRICS, Evaluation, Settings
+from plev_cli.evaluator.pipeline import Sources, evaluate_problem
 from plev_cli.evaluator.parallel import load_resources
 from plev_cli.render import json as json_doc
-from plev_cli.render.listing import plan_number
+from plev_cli.render.listing import plan_label
 from plev_cli.render.tables import analysis_heading, envelope_tables, estimated_note, gantt_legend, scores_table
 
 PARALLEL = metric_mod.Metric(deterministic="parallel")
@@ -92,7 +93,7 @@ def sensitivity_command(problem, domain, durations, store, unknown, fmt, resourc
     a = sens.analyse(plan_shapes(ev), spec, ev.durations.get, drive_model(spec, ev.durations, world, fit_pattern),
                      tuple(dict.fromkeys(names)) or METRICS, schedule, bounds, unknown)
     if out:
-        labels = {p.index: f"#{plan_number(p)} ({p.n_steps} steps)" for p in ev.plans}
+        labels = {p.index: f"{plan_label(p)} ({p.n_steps} steps)" for p in ev.plans}
         sens.plot(a, out, labels, f"{ev.problem}: plan durations and exact switch points")
     if fmt == "json":
         click.echo(json_doc.dumps(json_doc.analysis_json(a, ev)))

@@ -87,7 +87,7 @@ class _Builder:
             self._write(j, atom)
         written = set(writes)
         for atom in reads + absent:
-            if _has_var(atom):
+            if is_pattern(atom):
                 self.pattern_readers.setdefault(atom[0], []).append((atom, j))
             elif atom not in written:
                 self.readers.setdefault(atom, []).append(j)
@@ -97,13 +97,13 @@ class _Builder:
             self.last_user[r] = j
 
     def _read(self, j: int, atom) -> None:
-        if _has_var(atom):
+        if is_pattern(atom):
             if _is_var(atom[0]):
                 candidates = self.last_writer
             else:
                 candidates = self.writers_by_pred.get(atom[0], {})
             for written, i in candidates.items():
-                if _matches(atom, written):
+                if pattern_matches(atom, written):
                     self.edge(i, j, f"causal (not {_atom(atom)})")
         elif atom in self.last_writer:
             self.edge(self.last_writer[atom], j, f"causal {_atom(atom)}")
@@ -115,7 +115,7 @@ class _Builder:
             self.edge(r, j, f"threat {_atom(atom)}")
         for key in (atom[0], *(k for k in self.pattern_readers if _is_var(k))):
             for pattern, r in self.pattern_readers.get(key, ()):
-                if _matches(pattern, atom):
+                if pattern_matches(pattern, atom):
                     self.edge(r, j, f"threat (not {_atom(pattern)})")
         self.last_writer[atom] = j
         self.writers_by_pred.setdefault(atom[0], {})[atom] = j
@@ -125,11 +125,11 @@ def _is_var(x) -> bool:
     return isinstance(x, str) and x.startswith("?")
 
 
-def _has_var(atom) -> bool:
-    return any(_has_var(x) if isinstance(x, tuple) else isinstance(x, str) and x.startswith("?") for x in atom)
+def is_pattern(atom) -> bool:
+    return any(is_pattern(x) if isinstance(x, tuple) else isinstance(x, str) and x.startswith("?") for x in atom)
 
 
-def _matches(pattern, atom) -> bool:
+def pattern_matches(pattern, atom) -> bool:
     """Does a pattern with ``?X`` variables match a ground atom? (a repeated variable must agree)"""
     binding: dict[str, object] = {}
 

@@ -20,8 +20,8 @@ from typing import Callable, Protocol, Sequence
 
 from plev_cli.errors import Loc, PlanningError
 from plev_cli.evaluator import durations as durations_mod
-from plev_cli.evaluator.evaluate import (METRIC_NAMES, METRICS, Evaluation, Planned, PlanResult, Settings, Sources,
-                                         evaluate_problem, plan_problem)
+from plev_cli.evaluator.evaluate import METRIC_NAMES, METRICS, Evaluation, PlanResult, Settings
+from plev_cli.evaluator.pipeline import Planned, Sources, evaluate_problem, plan_problem
 from plev_cli.evaluator.schedule import predecessors
 
 EXPLORE = ("chosen", "all")

@@ -25,7 +25,7 @@ header counts the unknown and estimated ones.
 
 from __future__ import annotations
 
-from plev_cli.analysis.charts import number_of as plan_number
+from plev_cli.analysis.plans import plan_label
 from plev_cli.evaluator.evaluate import Action, PlanResult
 from plev_cli.evaluator.schedule import Node, Seq
 
@@ -68,7 +68,7 @@ def header(plan: PlanResult, mode: str = "nested", numbered: bool = False) -> st
     notes = ([f"{plural(unknown, 'unknown action')} costed 0"] if unknown else []) + \
         ([f"{plural(estimated, 'estimated duration')}"] if estimated else [])
     note = f" ({'; '.join(notes)})" if notes else ""
-    name = f"Plan #{plan_number(plan)}" if numbered else "Plan"
+    name = f"Plan {plan_label(plan)}" if numbered else "Plan"
     return (f"{name} with {one_decimal(plan.parallel(mode))} ({one_decimal(plan.sequential)}) cost "
             f"and {plan.n_steps} steps{note}:")
 

@@ -18,7 +18,7 @@ from rich.tree import Tree
 
 from plev_cli.analysis.decomposition import TreeNode
 from plev_cli.analysis.gantt import lanes_of
-from plev_cli.analysis.plans import action_text, plan_number, plan_starts
+from plev_cli.analysis.plans import action_text, plan_label, plan_number, plan_starts
 from plev_cli.evaluator.schedule import to_json
 
 NO_OP = "(!!INOP)"
@@ -57,7 +57,7 @@ def _grow(branch: Tree, nodes: Sequence[TreeNode], plan: Any) -> None:
 
 def decomposition_tree(problem: str, plan: Any, roots: Sequence[TreeNode]) -> Tree:
     """The plan's decomposition as a rich Tree, rooted at the problem."""
-    tree = Tree(Text(f"{problem}: plan #{plan_number(plan)}", style="bold"))
+    tree = Tree(Text(f"{problem}: plan {plan_label(plan)}", style="bold"))
     _grow(tree, roots, plan)
     return tree
 

@@ -12,7 +12,8 @@ from plev_cli.analysis.metric import Choice
 from plev_cli.analysis.stochastic import StochasticChoice
 from plev_cli.evaluator.evaluate import METRIC_NAMES, METRICS, Evaluation, PlanResult
 from plev_cli.render.json import saving_against_m1
-from plev_cli.render.listing import is_estimated, one_decimal, plan_number
+from plev_cli.analysis.plans import plan_label
+from plev_cli.render.listing import is_estimated, one_decimal
 
 
 def _column(table: Table, name: str, right: bool = True) -> None:
@@ -49,6 +50,14 @@ def method_text(choice: Choice, index: int) -> str:
     return f"Monte-Carlo, {s.samples} samples, std. error {s.stderr:.4f}{unit}"
 
 
+def plans_phrase(ev: Evaluation) -> str:
+    """``27 distinct plans``; after an optimised search ``2 chosen of 27 distinct plans`` (only those listed)."""
+    s = ev.search
+    if s is None or s.method == "exhaustive":
+        return f"{len(ev.plans)} distinct plans"
+    return f"{len(ev.plans)} chosen of {s.distinct if s.distinct is not None else '?'} distinct plans"
+
+
 def _known(plan: PlanResult) -> str:
     if not plan.known:
         return "NO"
@@ -61,7 +70,7 @@ def choices_table(ev: Evaluation, choice: Choice | None = None) -> Table:
     """The three metrics' choices (and a deviation-aware one) with their durations and what each saves
     against M1's choice; with a deviation-aware metric, a column with each chosen plan's value under it."""
     mode = ev.settings.schedule
-    table = Table(title=f"Choices for {ev.problem} ({len(ev.plans)} distinct plans, "
+    table = Table(title=f"Choices for {ev.problem} ({plans_phrase(ev)}, "
                         f"unknown actions: {ev.settings.unknown}, schedule: {mode})",
                   caption="durations in seconds; saves = M1's choice minus this choice; known: every duration "
                           "measured (yes), some learned (store), estimated (est.) or unknown (NO)",
@@ -79,7 +88,7 @@ def choices_table(ev: Evaluation, choice: Choice | None = None) -> Table:
             continue
         saving = saving_against_m1(ev, plan)
         score = (score_text(choice, plan.index),) if extra else ()
-        table.add_row(label, f"#{plan_number(plan)}", str(plan.n_steps), _fmt(plan.sequential),
+        table.add_row(label, plan_label(plan), str(plan.n_steps), _fmt(plan.sequential),
                       _fmt(plan.parallel(mode)), *score, _fmt(saving and saving.sequential),
                       _fmt(saving and saving.parallel), _known(plan))
     return table
@@ -88,7 +97,7 @@ def choices_table(ev: Evaluation, choice: Choice | None = None) -> Table:
 def plans_table(ev: Evaluation, choice: Choice | None = None) -> Table:
     """One row per distinct plan, sorted by parallel duration (and its deviation-aware score)."""
     mode = ev.settings.schedule
-    table = Table(title=f"{ev.problem}: {len(ev.plans)} distinct plans from {ev.decompositions} decompositions",
+    table = Table(title=f"{ev.problem}: {plans_phrase(ev)} from {ev.decompositions} decompositions",
                   caption="durations in seconds", box=box.SIMPLE_HEAD)
     scored = _scored(choice)
     extra = () if scored is None else (scored.metric.name,)
@@ -101,7 +110,7 @@ def plans_table(ev: Evaluation, choice: Choice | None = None) -> Table:
         if not p.known:
             notes.append("unknown" + ("" if ev.eligible(p) else ", skipped"))
         score = (score_text(choice, p.index),) if extra else ()
-        table.add_row(str(rank), f"#{plan_number(p)}", str(p.n_steps), _fmt(p.parallel(mode)), _fmt(p.sequential),
+        table.add_row(str(rank), plan_label(p), str(p.n_steps), _fmt(p.parallel(mode)), _fmt(p.sequential),
                       _fmt(p.earliest.makespan), *score, str(p.decompositions), ", ".join(notes))
     return table
 
@@ -115,7 +124,7 @@ def scores_table(choice: Choice, ev: Evaluation) -> Table:
         _column(table, col, right=col != "method")
     for i, s in scored.scores:
         mark = " ← chosen" if i == scored.index else ""
-        table.add_row(f"#{plan_number(ev.plans[i])}{mark}", f"{s.value:.4f}", s.method, str(s.samples or ""),
+        table.add_row(f"{plan_label(ev.plans[i])}{mark}", f"{s.value:.4f}", s.method, str(s.samples or ""),
                       f"{s.stderr:.4f}" if s.samples else "", f"{ev.plans[i].parallel(ev.settings.schedule):.1f}")
     return table
 
@@ -127,12 +136,18 @@ def estimated_note(ev: Evaluation) -> str | None:
 
 
 def search_note(ev: Evaluation) -> str | None:
-    """With --prune: what the branch and bound explored and cut."""
+    """With --prune, or a plan space too large to enumerate: how the plans were found."""
     s = ev.search
     if s is None or not s.prune:
         return None
+    if s.method == "optimise":
+        why = (f"The plan space is large ({ev.decompositions} decompositions): optimised instead of enumerated "
+               f"(as --prune); a deviation-aware metric chooses among the listed plans only. " if s.automatic else "")
+        return (f"{why}Optimised exactly for {', '.join(s.prune)} over the merged search space: {s.expansions} "
+                f"search nodes expanded, {s.merged} merged, {s.pruned} cut by a bound, {s.plans} plans reached; "
+                f"listed: the chosen plans, numbered as in the planner's order.")
     return (f"Branch and bound for {', '.join(s.prune)}: {s.plans} plans explored, {s.pruned} partial plans "
-            f"pruned, {s.expansions} search nodes; {len(ev.plans)} distinct plans kept.")
+            f"pruned, {s.expansions} search nodes; {len(ev.plans)} distinct plans kept (numbers unknown).")
 
 
 # --------------------------------------------------------------------------- plev sensitivity, plev gantt
@@ -169,7 +184,7 @@ def envelope_tables(a: sens.Analysis, ev: Evaluation) -> list[Table]:
             _column(table, col, right=col in ("plan", "steps"))
         for s in segs:
             plan = ev.plans[s.winner]
-            table.add_row(interval_text(s.lo, s.hi), f"#{plan_number(plan)}", str(plan.n_steps),
+            table.add_row(interval_text(s.lo, s.hi), plan_label(plan), str(plan.n_steps),
                           plan_actions_text(plan))
         tables.append(table)
     return tables
