@@ -19,19 +19,8 @@ from plev_cli.shop2.loader import load_domain
 def _cases():
     if not CONFORMANCE.is_dir():
         return [pytest.param(None, marks=pytest.mark.skip(reason="no ../shared/conformance"))]
-    return [pytest.param(p, id=f"{p.parent.parent.name}/{p.stem}", marks=_pending(p))
+    return [pytest.param(p, id=f"{p.parent.parent.name}/{p.stem}")
             for p in sorted(CONFORMANCE.glob("*/expected/*.json"))]
-
-
-# f21–f23 (Lisp helpers, nested call/eval, lenient forms) wait for the real-domains issue; strict, so
-# that a case that starts to pass must lose its mark.
-PENDING = ("f21-", "f22-", "f23-")
-
-
-def _pending(path):
-    if path.stem.startswith(PENDING):
-        return [pytest.mark.xfail(strict=True, reason="real SHOP2 domains (issue 9) not done yet")]
-    return []
 
 
 @lru_cache(maxsize=None)

@@ -139,8 +139,9 @@ def test_forbidden_function_is_rejected_before_anything_runs():
 
 
 def test_unbound_variable_in_effects_is_an_error_with_location():
+    # SEMANTICS 16: SHOP3 checks effects when it applies the operator, so the error comes then
     text = "(defdomain u ((:operator (!a) () () ((p ?y)))))\n(defproblem p u () ((!a)))"
-    with pytest.raises(DomainError) as e:
+    with pytest.raises(PlanningError) as e:
         plans_of(text)
     assert ":1:" in str(e.value) and "?y" in str(e.value)
 

@@ -1,260 +1,128 @@
-"""The Lisp that ``call``, ``eval``, ``assign`` and cost expressions may use: an explicit
-whitelist implemented in Python.  Nothing in a domain file is ever executed as Python or shell.
+"""The whitelist: the one list of the Lisp functions a domain file may call.
 
-Runtime values: symbols are upper-case ``str``, NIL and the empty list are ``()``, lists are
-tuples, numbers are ``int``/``float``/``Fraction``.  Lisp truth: everything but ``()`` is true;
-predicates return ``"T"`` or ``()``.
+Nothing in a domain file is ever executed as Python or shell.  A call is allowed when its
+function is in :data:`FUNCTIONS` or :data:`HIGHER_ORDER` below, is defined in the domain file
+(``defun``, ``flet``, ``labels``, ``lambda``), or is a Python extension the user registered on
+the command line (:mod:`plev_cli.shop2.extensions`); the evaluator checks this when the file is
+loaded (:mod:`plev_cli.shop2.lispcompile`).  The special forms (``let``, ``loop``, ``format``,
+``intern`` ...) are listed in :mod:`plev_cli.shop2.lispforms`.
 
-Domain-specific functions are registered Python functions::
-
-    from plev_cli.shop2.lisp import register
-    @register("DISTANCE")
-    def distance(a, b): ...
-
-``EXTENSIONS`` is the plain dict behind it; ``FUNCTIONS`` holds the standard whitelist.
+Every function here is pure: it reads its arguments and returns a value.  Values: see
+:mod:`plev_cli.shop2.lispvalues`.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from fractions import Fraction
-from typing import Callable
 
-T = "T"
-NIL = ()
+from plev_cli.shop2 import lisparith as ar
+from plev_cli.shop2 import lisplib as ll
+from plev_cli.shop2.lispvalues import (NIL, T, eql, equal, equalp, fmt, fmt_readably, is_number, lbool,
+                                       short_float, single, truthy)
+from plev_cli.shop2.reader import LispString
 
+check_format = ll.check_format
+format_nil = ll.format_nil
+symbol_from_string = ll.symbol_from_string
 
-def lbool(x: bool):
-    return T if x else NIL
-
-
-def truthy(x) -> bool:
-    return x != NIL and x is not None
-
-
-def _num(x, fname):
-    if isinstance(x, bool) or not isinstance(x, (int, float, Fraction)):
-        raise TypeError(f"{fname}: {fmt(x)} is not a number")
-    return x
+__all__ = ["FUNCTIONS", "HIGHER_ORDER", "NIL", "T", "check_format", "eql", "equal", "equalp", "fmt", "fmt_readably",
+           "format_nil", "lbool", "lookup", "short_float", "single", "symbol_from_string", "truthy"]
 
 
-def _norm(x):
-    if isinstance(x, Fraction) and x.denominator == 1:
-        return x.numerator
-    return x
+def _unary(fn: Callable[[object], object], name: str) -> Callable[[object], object]:
+    """A numeric function of one argument, checked and bounded."""
+    return lambda x: ar.bounded(fn(ar.number(x, name)))
 
 
-def _add(*a):
-    return _norm(sum((_num(x, "+") for x in a), 0))
+def _is_symbol(x: object) -> bool:
+    return x == NIL or (isinstance(x, str) and not isinstance(x, LispString))
 
 
-def _sub(x, *a):
-    _num(x, "-")
-    if not a:
-        return -x
-    for y in a:
-        x = x - _num(y, "-")
-    return _norm(x)
-
-
-def _mul(*a):
-    r = 1
-    for x in a:
-        r = r * _num(x, "*")
-    return _norm(r)
-
-
-def _div(x, *a):
-    _num(x, "/")
-    if not a:
-        a, x = (x,), 1
-    for y in a:
-        _num(y, "/")
-        if y == 0:
-            raise ZeroDivisionError("/: division by zero")
-        if isinstance(x, int) and isinstance(y, int) or isinstance(x, Fraction) or isinstance(y, Fraction):
-            if isinstance(x, float) or isinstance(y, float):
-                x = x / y
-            else:
-                x = Fraction(x) / Fraction(y)
-        else:
-            x = x / y
-    return _norm(x)
-
-
-def _cmp(op: Callable[[object, object], bool], name: str):
-    def f(*a):
-        for x in a:
-            _num(x, name)
-        return lbool(all(op(a[i], a[i + 1]) for i in range(len(a) - 1)))
-    return f
-
-
-def _neq(*a):
-    for x in a:
-        _num(x, "/=")
-    return lbool(len(set(a)) == len(a))
-
-
-def _listify(x, fname):
-    if x == NIL:
-        return ()
-    if not isinstance(x, tuple):
-        raise TypeError(f"{fname}: {fmt(x)} is not a list")
-    return x
-
-
-def _car(x):
-    x = _listify(x, "CAR")
-    return x[0] if x else NIL
-
-
-def _cdr(x):
-    x = _listify(x, "CDR")
-    return x[1:] if x else NIL
-
-
-def _nth(n, x):
-    x = _listify(x, "NTH")
-    return x[n] if 0 <= n < len(x) else NIL
-
-
-def _cons(a, b):
-    b = _listify(b, "CONS")
-    return (a,) + b
-
-
-def _append(*lists):
-    out = ()
-    for lst in lists:
-        out += _listify(lst, "APPEND")
-    return out
-
-
-def _member(x, lst):
-    lst = _listify(lst, "MEMBER")
-    for i, y in enumerate(lst):
-        if eql(x, y):
-            return lst[i:]
-    return NIL
-
-
-def eql(a, b) -> bool:
-    if type(a) is not type(b) and not (isinstance(a, str) and isinstance(b, str)):
-        return False
-    if isinstance(a, tuple):
-        return a == () and b == ()
-    return a == b
-
-
-def equal(a, b) -> bool:
-    if isinstance(a, tuple) and isinstance(b, tuple):
-        return len(a) == len(b) and all(equal(x, y) for x, y in zip(a, b))
-    return eql(a, b)
-
-
-def equalp(a, b) -> bool:
-    if isinstance(a, (int, float, Fraction)) and isinstance(b, (int, float, Fraction)):
-        return a == b
-    if isinstance(a, tuple) and isinstance(b, tuple):
-        return len(a) == len(b) and all(equalp(x, y) for x, y in zip(a, b))
-    if isinstance(a, str) and isinstance(b, str):
-        return a.upper() == b.upper()
-    return a == b
-
-
-def _floor(x, d=1):
-    return math.floor(Fraction(x) / Fraction(d)) if not isinstance(x, float) and not isinstance(d, float) else math.floor(x / d)
-
-
-FUNCTIONS: dict[str, Callable] = {
-    "+": _add, "-": _sub, "*": _mul, "/": _div,
-    "=": _cmp(lambda a, b: a == b, "="), "/=": _neq,
-    "<": _cmp(lambda a, b: a < b, "<"), ">": _cmp(lambda a, b: a > b, ">"),
-    "<=": _cmp(lambda a, b: a <= b, "<="), ">=": _cmp(lambda a, b: a >= b, ">="),
-    "1+": lambda x: _num(x, "1+") + 1, "1-": lambda x: _num(x, "1-") - 1,
-    "ABS": lambda x: abs(_num(x, "ABS")),
-    "MIN": lambda *a: min(_num(x, "MIN") for x in a), "MAX": lambda *a: max(_num(x, "MAX") for x in a),
-    "MOD": lambda a, b: _num(a, "MOD") % _num(b, "MOD"),
-    "REM": lambda a, b: int(math.fmod(_num(a, "REM"), _num(b, "REM"))) if isinstance(a, int) and isinstance(b, int) else math.fmod(a, b),
-    "FLOOR": _floor, "CEILING": lambda x: math.ceil(_num(x, "CEILING")),
-    "ROUND": lambda x: round(_num(x, "ROUND")), "TRUNCATE": lambda x: math.trunc(_num(x, "TRUNCATE")),
-    "SQRT": lambda x: math.sqrt(_num(x, "SQRT")), "EXPT": lambda a, b: _norm(Fraction(a) ** b) if isinstance(a, (int, Fraction)) and isinstance(b, int) else a ** b,
-    "FLOAT": lambda x: float(_num(x, "FLOAT")),
-    "ZEROP": lambda x: lbool(_num(x, "ZEROP") == 0), "PLUSP": lambda x: lbool(_num(x, "PLUSP") > 0),
-    "MINUSP": lambda x: lbool(_num(x, "MINUSP") < 0),
-    "EVENP": lambda x: lbool(_num(x, "EVENP") % 2 == 0), "ODDP": lambda x: lbool(_num(x, "ODDP") % 2 == 1),
-    "NUMBERP": lambda x: lbool(isinstance(x, (int, float, Fraction)) and not isinstance(x, bool)),
-    "INTEGERP": lambda x: lbool(isinstance(x, int)),
-    "SYMBOLP": lambda x: lbool(isinstance(x, str) or x == NIL),
-    "ATOM": lambda x: lbool(not isinstance(x, tuple) or x == NIL),
-    "LISTP": lambda x: lbool(isinstance(x, tuple)),
-    "CONSP": lambda x: lbool(isinstance(x, tuple) and x != NIL),
-    "NULL": lambda x: lbool(x == NIL), "NOT": lambda x: lbool(x == NIL),
-    "EQ": lambda a, b: lbool(eql(a, b)), "EQL": lambda a, b: lbool(eql(a, b)),
-    "EQUAL": lambda a, b: lbool(equal(a, b)), "EQUALP": lambda a, b: lbool(equalp(a, b)),
-    "CAR": _car, "FIRST": _car, "CDR": _cdr, "REST": _cdr,
-    "SECOND": lambda x: _nth(1, x), "THIRD": lambda x: _nth(2, x), "FOURTH": lambda x: _nth(3, x),
-    "NTH": _nth, "NTHCDR": lambda n, x: _listify(x, "NTHCDR")[n:] or NIL,
-    "LAST": lambda x: _listify(x, "LAST")[-1:] or NIL,
-    "CONS": _cons, "LIST": lambda *a: tuple(a), "LIST*": lambda *a: tuple(a[:-1]) + _listify(a[-1], "LIST*"),
-    "APPEND": _append, "REVERSE": lambda x: tuple(reversed(_listify(x, "REVERSE"))),
-    "LENGTH": lambda x: len(_listify(x, "LENGTH")) if not isinstance(x, str) or x == NIL else len(x),
-    "MEMBER": _member,
-    "REMOVE": lambda x, lst: tuple(y for y in _listify(lst, "REMOVE") if not eql(x, y)),
-    "POSITION": lambda x, lst: next((i for i, y in enumerate(_listify(lst, "POSITION")) if eql(x, y)), NIL),
-    "FIND": lambda x, lst: next((y for y in _listify(lst, "FIND") if eql(x, y)), NIL),
-    "UNION": lambda a, b: _listify(a, "UNION") + tuple(y for y in _listify(b, "UNION") if not any(eql(y, x) for x in a)),
-    "INTERSECTION": lambda a, b: tuple(x for x in _listify(a, "INTERSECTION") if any(eql(x, y) for y in _listify(b, "INTERSECTION"))),
-    "SET-DIFFERENCE": lambda a, b: tuple(x for x in _listify(a, "SET-DIFFERENCE") if not any(eql(x, y) for y in _listify(b, "SET-DIFFERENCE"))),
-    "SUBSETP": lambda a, b: lbool(all(any(eql(x, y) for y in _listify(b, "SUBSETP")) for x in _listify(a, "SUBSETP"))),
-    "ASSOC": lambda k, al: next((p for p in _listify(al, "ASSOC") if isinstance(p, tuple) and p and eql(p[0], k)), NIL),
-    "IDENTITY": lambda x: x,
+_ARITHMETIC: dict[str, Callable[..., object]] = {
+    "+": ar.add, "-": ar.sub, "*": ar.mul, "/": ar.div,
+    "=": ar.compare(lambda a, b: a == b, "="), "/=": ar.not_equal,
+    "<": ar.compare(lambda a, b: a < b, "<"), ">": ar.compare(lambda a, b: a > b, ">"),
+    "<=": ar.compare(lambda a, b: a <= b, "<="), ">=": ar.compare(lambda a, b: a >= b, ">="),
+    "1+": lambda x: ar.add(x, 1), "1-": lambda x: ar.sub(x, 1),
+    "ABS": _unary(abs, "ABS"), "MIN": lambda x, *a: min((ar.number(y, "MIN") for y in (x,) + a)),
+    "MAX": lambda x, *a: max((ar.number(y, "MAX") for y in (x,) + a)),
+    "MOD": ar.mod, "REM": ar.rem, "FLOOR": ar.floor,
+    "CEILING": lambda x, d=1: -ar.floor(ar.sub(x), d), "ROUND": _unary(round, "ROUND"),
+    "TRUNCATE": _unary(math.trunc, "TRUNCATE"), "SQRT": ar.sqrt, "EXPT": ar.expt, "FLOAT": ar.to_float,
+    "ZEROP": lambda x: lbool(ar.number(x, "ZEROP") == 0), "PLUSP": lambda x: lbool(ar.number(x, "PLUSP") > 0),
+    "MINUSP": lambda x: lbool(ar.number(x, "MINUSP") < 0),
+    "EVENP": lambda x: lbool(ar.number(x, "EVENP") % 2 == 0), "ODDP": lambda x: lbool(ar.number(x, "ODDP") % 2 == 1),
 }
 
-# Domain-specific extension functions: name (upper case) -> Python callable.
-EXTENSIONS: dict[str, Callable] = {}
+_PREDICATES: dict[str, Callable[..., object]] = {
+    "NUMBERP": lambda x: lbool(is_number(x)), "INTEGERP": lambda x: lbool(isinstance(x, int) and not isinstance(x, bool)),
+    "FLOATP": lambda x: lbool(isinstance(x, float)), "RATIONALP": lambda x: lbool(isinstance(x, (int, Fraction))),
+    "SYMBOLP": lambda x: lbool(_is_symbol(x)), "STRINGP": lambda x: lbool(isinstance(x, LispString)),
+    "KEYWORDP": lambda x: lbool(_is_symbol(x) and x != NIL and x.startswith(":")),
+    "ATOM": lambda x: lbool(not isinstance(x, tuple) or x == NIL), "LISTP": lambda x: lbool(isinstance(x, tuple)),
+    "CONSP": lambda x: lbool(isinstance(x, tuple) and x != NIL), "NULL": lambda x: lbool(x == NIL),
+    "NOT": lambda x: lbool(x == NIL), "ENDP": lambda x: lbool(ll.as_list(x, "ENDP") == ()),
+    "EQ": lambda a, b: lbool(eql(a, b)), "EQL": lambda a, b: lbool(eql(a, b)),
+    "EQUAL": lambda a, b: lbool(equal(a, b)), "EQUALP": lambda a, b: lbool(equalp(a, b)),
+}
+
+_LISTS: dict[str, Callable[..., object]] = {
+    "CAR": ll.car, "FIRST": ll.car, "CDR": ll.cdr, "REST": ll.cdr,
+    "CAAR": lambda x: ll.car(ll.car(x)), "CADR": lambda x: ll.nth(1, x), "CDDR": lambda x: ll.cdr(ll.cdr(x)),
+    "CDAR": lambda x: ll.cdr(ll.car(x)), "CADDR": lambda x: ll.nth(2, x),
+    "SECOND": lambda x: ll.nth(1, x), "THIRD": lambda x: ll.nth(2, x), "FOURTH": lambda x: ll.nth(3, x),
+    "FIFTH": lambda x: ll.nth(4, x), "NTH": ll.nth, "NTHCDR": lambda n, x: ll.as_list(x, "NTHCDR")[n:] or NIL,
+    "LAST": ll.last, "BUTLAST": lambda x: ll.as_list(x, "BUTLAST")[:-1] or NIL,
+    "CONS": ll.cons, "LIST": lambda *a: tuple(a), "LIST*": lambda *a: tuple(a[:-1]) + ll.as_list(a[-1], "LIST*"),
+    "APPEND": ll.append, "REVERSE": ll.reverse, "NREVERSE": ll.reverse, "COPY-LIST": lambda x: ll.as_list(x, "COPY-LIST"),
+    "LENGTH": ll.length, "MEMBER": ll.member, "SUBSEQ": ll.subseq, "ELT": ll.elt,
+    "REMOVE": lambda x, lst: tuple(y for y in ll.as_list(lst, "REMOVE") if not eql(x, y)),
+    "REMOVE-DUPLICATES": ll.remove_duplicates,
+    "POSITION": lambda x, lst: next((i for i, y in enumerate(ll.sequence(lst, "POSITION")) if eql(x, y)), NIL),
+    "FIND": lambda x, lst: next((y for y in ll.as_list(lst, "FIND") if eql(x, y)), NIL),
+    "COUNT": lambda x, lst: sum(1 for y in ll.as_list(lst, "COUNT") if eql(x, y)),
+    "UNION": lambda a, b: ll.as_list(a, "UNION") + tuple(y for y in ll.as_list(b, "UNION")
+                                                          if not any(eql(y, x) for x in a)),
+    "INTERSECTION": lambda a, b: tuple(x for x in ll.as_list(a, "INTERSECTION")
+                                       if any(eql(x, y) for y in ll.as_list(b, "INTERSECTION"))),
+    "SET-DIFFERENCE": lambda a, b: tuple(x for x in ll.as_list(a, "SET-DIFFERENCE")
+                                         if not any(eql(x, y) for y in ll.as_list(b, "SET-DIFFERENCE"))),
+    "SUBSETP": lambda a, b: lbool(all(any(eql(x, y) for y in ll.as_list(b, "SUBSETP"))
+                                      for x in ll.as_list(a, "SUBSETP"))),
+    "ADJOIN": lambda x, lst: ll.as_list(lst, "ADJOIN") if ll.member(x, lst) else (x,) + ll.as_list(lst, "ADJOIN"),
+    "ASSOC": lambda k, al: next((p for p in ll.as_list(al, "ASSOC") if isinstance(p, tuple) and p and eql(p[0], k)),
+                                NIL),
+    "IDENTITY": lambda x: x, "VALUES": lambda x=NIL, *more: x,
+}
+
+_STRINGS: dict[str, Callable[..., object]] = {
+    "STRING": ll.string_of, "PRINC-TO-STRING": ll.string_of,
+    "PRIN1-TO-STRING": lambda x: LispString(fmt_readably(x)), "SYMBOL-NAME": ll.symbol_name,
+    "STRING-UPCASE": lambda x: LispString(ll.string_of(x).upper()),
+    "STRING-DOWNCASE": lambda x: LispString(ll.string_of(x).lower()),
+    "CONCATENATE": ll.concatenate, "PARSE-INTEGER": ll.parse_integer,
+    "STRING=": ll.string_compare(lambda a, b: a == b, False, "STRING="),
+    "STRING-EQUAL": ll.string_compare(lambda a, b: a == b, True, "STRING-EQUAL"),
+    "STRING<": ll.string_compare(lambda a, b: a < b, False, "STRING<"),
+    "STRING>": ll.string_compare(lambda a, b: a > b, False, "STRING>"),
+}
+
+# name (upper case) → Python function of the Lisp arguments
+FUNCTIONS: dict[str, Callable[..., object]] = {**_ARITHMETIC, **_PREDICATES, **_LISTS, **_STRINGS}
+
+# name → function(apply, *arguments): functions that call their function arguments
+HIGHER_ORDER: dict[str, Callable[..., object]] = {
+    "MAPCAR": ll.mapcar, "SOME": lambda apply, f, x: ll.mapc_some(apply, f, x, True, "SOME"),
+    "EVERY": lambda apply, f, x: ll.mapc_some(apply, f, x, False, "EVERY"),
+    "REMOVE-IF": lambda apply, f, x: ll.remove_if(apply, f, x, False),
+    "REMOVE-IF-NOT": lambda apply, f, x: ll.remove_if(apply, f, x, True),
+    "FIND-IF": ll.find_if, "COUNT-IF": ll.count_if, "REDUCE": ll.reduce_list,
+    "SORT": ll.sort_list, "STABLE-SORT": ll.sort_list,
+}
 
 
-def register(name: str):
-    """Decorator: make a Python function callable from domains as ``(name args…)``."""
-    def deco(fn):
-        EXTENSIONS[name.upper()] = fn
-        return fn
-    return deco
-
-
-def lookup(name: str) -> Callable | None:
-    return EXTENSIONS.get(name) or FUNCTIONS.get(name)
-
-
-def fmt(x) -> str:
-    """Print a runtime value the way Lisp would (upper-case symbols, NIL, (a b))."""
-    if isinstance(x, tuple):
-        return "NIL" if not x else "(" + " ".join(fmt(y) for y in x) + ")"
-    if isinstance(x, Fraction):
-        return f"{x.numerator}/{x.denominator}"
-    if isinstance(x, float):
-        return short_float(x)
-    return str(x)
-
-
-def short_float(x: float) -> str:
-    """The shortest decimal that reads back as the same single-precision float: SHOP3 reads
-    float literals as single floats and prints them that way (0.1 + 0.2 → 0.3)."""
-    import struct
-    if math.isnan(x) or math.isinf(x):
-        return repr(x)
-    target = struct.unpack("f", struct.pack("f", x))[0]
-    for digits in range(1, 10):
-        s = f"{target:.{digits}g}"
-        if struct.unpack("f", struct.pack("f", float(s)))[0] == target:
-            if "e" not in s and "." not in s:
-                s += ".0"
-            return s
-    return repr(target)
-
-
-def single(x: float) -> float:
-    """The float that SHOP3 would print for x (single precision, shortest form)."""
-    return float(short_float(x))
+def lookup(name: str) -> Callable[..., object] | None:
+    """The whitelisted plain function ``name``, or None."""
+    return FUNCTIONS.get(name)

@@ -9,7 +9,7 @@ for the interpreter to compile.  Every error names file, line and column.
 from __future__ import annotations
 
 import sys
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from plev_cli.errors import DomainError, Loc
@@ -18,6 +18,8 @@ from plev_cli.shop2.reader import NIL, QUOTE, SList, read_file
 KW_OPERATOR = ":OPERATOR"
 KW_METHOD = ":METHOD"
 KW_AXIOM = ":-"
+DEFINERS = ("DEFUN", "DEFPARAMETER", "DEFVAR", "DEFCONSTANT")
+TOP_LEVEL_GROUPS = ("EVAL-WHEN", "PROGN")
 
 
 def is_var(x) -> bool:
@@ -78,6 +80,8 @@ class Domain:
     axioms: dict
     loc: Loc
     notes: tuple[str, ...] = ()
+    definitions: tuple[SList, ...] = ()    # defun/defparameter/defvar/defconstant forms of the file
+    warnings: tuple[str, ...] = ()          # "file:line:col: warning: ..." lines (SHOP3 accepts it, plev warns)
 
 
 @dataclass(frozen=True, slots=True)
@@ -96,6 +100,7 @@ class SourceFile:
     problems: list = field(default_factory=list)
     problem_sets: dict = field(default_factory=dict)   # def-problem-set name → problem names
     notes: list = field(default_factory=list)
+    definitions: list = field(default_factory=list)    # top-level Lisp definitions, in file order
 
 
 # ---------------------------------------------------------------------------------------
@@ -107,13 +112,31 @@ def load_source(path: str | Path) -> SourceFile:
     src = SourceFile(str(path))
     for i, form in enumerate(forms):
         _walk(form, forms.item_loc(i), src, top=True)
+    definitions = tuple(src.definitions)
+    src.domains = [replace(d, definitions=definitions) for d in src.domains]
     return src
+
+
+def _found(src: SourceFile) -> int:
+    return len(src.domains) + len(src.problems) + len(src.problem_sets)
 
 
 def _walk(form, loc: Loc, src: SourceFile, top: bool = False) -> None:
     if not isinstance(form, SList) or not form:
         return
     head = form[0]
+    if top and head in TOP_LEVEL_GROUPS:   # (eval-when (...) forms...), (progn forms...)
+        start = 2 if head == "EVAL-WHEN" else 1
+        for j, sub in enumerate(form[start:]):
+            _walk(sub, form.item_loc(j + start), src, top=True)
+        return
+    if top and head in DEFINERS:
+        before = _found(src)
+        for j, sub in enumerate(form):
+            _walk(sub, form.item_loc(j), src)
+        if _found(src) == before:   # a helper, not a wrapper around defdomain (blocks, depots)
+            src.definitions.append(form)
+        return
     if head == "DEFDOMAIN":
         src.domains.append(parse_domain(form))
     elif head == "DEFPROBLEM":
@@ -162,7 +185,8 @@ def parse_domain(form: SList) -> Domain:
     operators: dict[str, Operator] = {}
     methods: dict[str, list[Method]] = {}
     axioms: dict[str, list[Axiom]] = {}
-    notes = []
+    notes: list[str] = []
+    warnings: list[str] = []
     for i, item in enumerate(items):
         iloc = items.item_loc(i)
         if not isinstance(item, SList) or not item:
@@ -174,7 +198,7 @@ def parse_domain(form: SList) -> Domain:
                 notes.append(f"{iloc}: operator {op.name} redefined; the later definition wins")
             operators[op.name] = op
         elif kind == KW_METHOD:
-            m = parse_method(item)
+            m = parse_method(item, warnings)
             methods.setdefault(m.name, []).append(m)
         elif kind == KW_AXIOM:
             ax = parse_axiom(item)
@@ -182,7 +206,7 @@ def parse_domain(form: SList) -> Domain:
         else:
             raise DomainError(f"unknown domain item keyword {kind}", iloc)
     return Domain(sys.intern(name), operators, {k: tuple(v) for k, v in methods.items()},
-                  {k: tuple(v) for k, v in axioms.items()}, form.loc, tuple(notes))
+                  {k: tuple(v) for k, v in axioms.items()}, form.loc, tuple(notes), warnings=tuple(warnings))
 
 
 def _head(item: SList, what: str) -> SList:
@@ -214,27 +238,30 @@ def parse_operator(item: SList) -> Operator:
     return Operator(name, head, pre, dels, adds, cost, item.loc)
 
 
-def parse_method(item: SList) -> Method:
-    # (:method head [name] [label] pre tail [label] pre tail ...)
+def parse_method(item: SList, warnings: list[str] | None = None) -> Method:
+    """``(:method head [label] pre tasks [label] pre tasks ...)``.  A last precondition without a
+    task list is read as having an empty one, as SHOP3 does, with a warning in ``warnings``."""
     head = _head(item, ":method")
     rest = list(item[2:])
     rest_locs = item.locs[2:]
     branches = []
     i = 0
-    k = 0
     while i < len(rest):
         label = None
-        if isinstance(rest[i], str) and not is_nil(rest[i]) and rest[i] != NIL:
+        if isinstance(rest[i], str) and rest[i] != NIL:
             label = rest[i]
             i += 1
         if i >= len(rest):
             raise DomainError(f"method {head[0]}: branch name {label} has no precondition and task list", rest_locs[i - 1])
         if i + 1 >= len(rest):
-            raise DomainError(f"method {head[0]}: precondition without a task list", rest_locs[i])
-        pre, tail = rest[i], rest[i + 1]
-        bloc = rest_locs[i]
-        branches.append(Branch(sys.intern(label or f"{head[0]}-BRANCH-{k}"), pre, tail, bloc))
-        k += 1
+            if warnings is not None:
+                warnings.append(f"{rest_locs[i]}: warning: method {head[0].lower()}: the last precondition has no task "
+                                f"list; read as an empty one (SHOP3 does the same)")
+            pre, tail = rest[i], NIL
+        else:
+            pre, tail = rest[i], rest[i + 1]
+        branches.append(Branch(sys.intern(str(label) if label else f"{head[0]}-BRANCH-{len(branches)}"), pre, tail,
+                               rest_locs[i]))
         i += 2
     if not branches:
         raise DomainError(f"method {head[0]} has no branches", item.loc)

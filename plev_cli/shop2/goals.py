@@ -1,0 +1,211 @@
+"""Preconditions compiled into trees of goal objects, dispatched through the prover's
+``SOLVERS`` table, and Lisp expressions compiled into closures ``f(env)`` by the safe
+evaluator (:mod:`plev_cli.shop2.lispcompile`).  Forbidden functions are rejected here, before
+anything runs."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+from plev_cli.errors import DomainError, Loc
+from plev_cli.shop2 import lisp
+from plev_cli.shop2.clause import Ctx, cterm, term_vars, value
+from plev_cli.shop2.lispcompile import LispCompiler
+from plev_cli.shop2.lispruntime import Library
+from plev_cli.shop2.model import is_var
+from plev_cli.shop2.reader import NIL, LispString, SList
+
+Expr = Callable[[list], object]
+GoalCompiler = Callable[[SList, Ctx, Loc], "Goal"]
+
+
+@dataclass(frozen=True, slots=True)
+class Goal:
+    """One compiled condition: ``kind`` picks the prover's solver; the other fields are what
+    that solver reads."""
+
+    kind: str
+    loc: Loc | None
+    pred: str = ""
+    args: tuple = ()
+    sub: tuple = ()          # sub goal lists
+    qv: tuple = ()           # query variable slots of sub-queries
+    expr: object = None      # compiled expression
+    slot: int = -1
+    extra: object = None
+
+
+@dataclass(frozen=True, slots=True)
+class Pre:
+    """A compiled precondition: plain goal list, ``:first`` or ``:sort-by``."""
+
+    mode: str                # "plain" | "first" | "sort"
+    goals: tuple
+    qv: tuple                # slots of the query's variables
+    key: object = None       # :sort-by key expression
+    cmp: object = None       # :sort-by comparator callable (None → <)
+
+
+def _loc(form: object, default: Loc) -> Loc:
+    return getattr(form, "loc", None) or default
+
+
+def goal_list(x: object, ctx: Ctx, loc: Loc) -> tuple:
+    """A goal list: NIL, a list of goals, or a single goal form (SHOP3's reading)."""
+    if x == NIL or (isinstance(x, SList) and not x):
+        return ()
+    if not isinstance(x, SList):
+        raise DomainError(f"expected a list of conditions, got {lisp.fmt(value(x))}", loc)
+    if isinstance(x[0], SList):
+        return tuple(goal(e, ctx, x.item_loc(i)) for i, e in enumerate(x))
+    return (goal(x, ctx, _loc(x, loc)),)
+
+
+def _qv(x: object, ctx: Ctx) -> tuple:
+    return tuple(ctx.slot(v).i for v in term_vars(x, []))
+
+
+def goal(x: object, ctx: Ctx, loc: Loc) -> Goal:
+    """One condition form as a goal."""
+    if is_var(x):  # a variable standing for a whole condition, bound at run time
+        return Goal("META", loc, slot=ctx.slot(x).i)
+    if not isinstance(x, SList) or not x:
+        raise DomainError(f"a condition must be a list (predicate arg ...), got {lisp.fmt(value(x))}", loc)
+    loc = _loc(x, loc)
+    head = x[0]
+    if isinstance(head, SList):
+        gl = goal_list(x, ctx, loc)
+        return Goal("AND", loc, sub=(gl,), qv=_qv(x, ctx))
+    compile_fn = GOAL_COMPILERS.get(head)
+    if compile_fn is not None:
+        return compile_fn(x, ctx, loc)
+    if not isinstance(head, str) or head.startswith(":"):
+        raise DomainError(f"unknown condition keyword {head}", loc)
+    return Goal("ATOM", loc, pred=head, args=tuple(cterm(a, ctx) for a in x[1:]))
+
+
+def _arity(x: SList, n: int, loc: Loc, what: str) -> None:
+    if len(x) - 1 != n:
+        raise DomainError(f"{what} takes {n} argument(s), got {len(x) - 1}", loc)
+
+
+def _and(x: SList, ctx: Ctx, loc: Loc) -> Goal:
+    args = SList(x[1:], loc, x.locs[1:])
+    return Goal("AND", loc, sub=(tuple(goal(e, ctx, args.item_loc(i)) for i, e in enumerate(args)),), qv=_qv(args, ctx))
+
+
+def _or(x: SList, ctx: Ctx, loc: Loc) -> Goal:
+    subs, qvs = [], []
+    for i, d in enumerate(x[1:]):
+        dl = x.item_loc(i + 1)
+        subs.append(goal_list(d, ctx, dl))
+        qvs.append(_qv(d, ctx))
+    return Goal("OR", loc, sub=tuple(subs), qv=tuple(qvs))
+
+
+def _not(x: SList, ctx: Ctx, loc: Loc) -> Goal:
+    _arity(x, 1, loc, "not")
+    return Goal("NOT", loc, sub=((goal(x[1], ctx, x.item_loc(1)),),))
+
+
+def _imply(x: SList, ctx: Ctx, loc: Loc) -> Goal:
+    _arity(x, 2, loc, "imply")
+    a = goal(x[1], ctx, x.item_loc(1))
+    b = goal(x[2], ctx, x.item_loc(2))
+    orgoal = Goal("OR", loc, sub=((Goal("NOT", loc, sub=((a,),)),), (b,)),
+                  qv=(_qv(x[1], ctx), _qv(x[2], ctx)))
+    return Goal("IMPLY", loc, sub=((orgoal,),), qv=_qv(SList(x[1:]), ctx), extra=tuple(_qv(x[1], ctx)))
+
+
+def _quantifier(kind: str) -> GoalCompiler:
+    def comp(x: SList, ctx: Ctx, loc: Loc) -> Goal:
+        _arity(x, 3, loc, kind.lower())
+        bounds, conds = x[2], x[3]
+        return Goal(kind, loc, sub=(goal_list(bounds, ctx, x.item_loc(2)), goal_list(conds, ctx, x.item_loc(3))),
+                    qv=_qv(bounds, ctx))
+    return comp
+
+
+def _eval(x: SList, ctx: Ctx, loc: Loc) -> Goal:
+    _arity(x, 1, loc, "eval")
+    return Goal("EVAL", loc, expr=expr(x[1], ctx, x.item_loc(1)))
+
+
+def _call(x: SList, ctx: Ctx, loc: Loc) -> Goal:
+    if len(x) < 2:
+        raise DomainError("call needs a function name", loc)
+    return Goal("EVAL", loc, expr=expr(x, ctx, loc))
+
+
+def _assign(kind: str) -> GoalCompiler:
+    def comp(x: SList, ctx: Ctx, loc: Loc) -> Goal:
+        _arity(x, 2, loc, kind.lower())
+        if not is_var(x[1]):
+            raise DomainError(f"{kind.lower()}: the first argument must be a variable", x.item_loc(1))
+        return Goal(kind, loc, slot=ctx.slot(x[1]).i, expr=expr(x[2], ctx, x.item_loc(2)))
+    return comp
+
+
+def _collect(kind: str) -> GoalCompiler:
+    def comp(x: SList, ctx: Ctx, loc: Loc) -> Goal:
+        _arity(x, 3, loc, kind.lower())
+        if not is_var(x[3]):
+            raise DomainError(f"{kind.lower()}: the result must be a variable", x.item_loc(3))
+        bounds = x[2]
+        return Goal(kind, loc, args=(cterm(x[1], ctx),), sub=(goal_list(SList([bounds], loc), ctx, x.item_loc(2)),),
+                    qv=_qv(bounds, ctx), slot=ctx.slot(x[3]).i)
+    return comp
+
+
+def _enforce(x: SList, ctx: Ctx, loc: Loc) -> Goal:
+    """``(enforce condition message args…)``: like the condition, but an error when it fails."""
+    if len(x) < 2:
+        raise DomainError("enforce needs a condition", loc)
+    cond = x[1]
+    message = " ".join(lisp.fmt(value(a)) if not isinstance(a, LispString) else str(a) for a in x[2:])
+    return Goal("ENFORCE", loc, sub=(goal_list(SList([cond], loc), ctx, x.item_loc(1)),), qv=_qv(cond, ctx),
+                extra=message or f"enforce failed: {lisp.fmt(value(cond))}")
+
+
+def _external(x: SList, ctx: Ctx, loc: Loc) -> Goal:
+    """``(:external condition…)``: SHOP3 asks an external source first; plev has none, so the
+    condition is proved against the state, as SHOP3 does when the source gives no answer."""
+    args = SList(x[1:], loc, x.locs[1:])
+    return Goal("AND", loc, sub=(goal_list(args, ctx, loc),), qv=_qv(args, ctx))
+
+
+GOAL_COMPILERS: dict[str, GoalCompiler] = {
+    "ENFORCE": _enforce, ":EXTERNAL": _external,
+    "AND": _and, "OR": _or, "NOT": _not, "IMPLY": _imply,
+    "FORALL": _quantifier("FORALL"), "EXISTS": _quantifier("EXISTS"),
+    "EVAL": _eval, "CALL": _call, "ASSIGN": _assign("ASSIGN"), "ASSIGN*": _assign("ASSIGN*"),
+    "SETOF": _collect("SETOF"), "BAGOF": _collect("BAGOF"),
+}
+
+
+def precondition(x: object, ctx: Ctx, loc: Loc) -> Pre:
+    """A precondition: plain, ``(:first ...)`` or ``(:sort-by key [comparator] ...)``."""
+    if isinstance(x, SList) and x and x[0] == ":FIRST":
+        rest = SList(x[1:], loc, x.locs[1:])
+        goals = goal_list(rest, ctx, loc) if rest else ()
+        return Pre("first", goals, _qv(rest, ctx))
+    if isinstance(x, SList) and x and x[0] == ":SORT-BY":
+        if len(x) not in (3, 4):
+            raise DomainError(":sort-by takes (:sort-by key [comparator] conditions)", loc)
+        key = expr(x[1], ctx, x.item_loc(1))
+        cmp = expr(x[2], ctx, x.item_loc(2)) if len(x) == 4 else None
+        body = x[-1]
+        goals = goal_list(body, ctx, x.item_loc(len(x) - 1))
+        return Pre("sort", goals, _qv(body, ctx), key, cmp)
+    return Pre("plain", goal_list(x, ctx, loc), _qv(x, ctx))
+
+
+# ---------------------------------------------------------------------------------------
+# expressions
+
+
+def expr(x: object, ctx: Ctx, loc: Loc) -> Expr:
+    """Compile a Lisp expression of a clause to a closure ``f(env) -> value``."""
+    library = ctx.library if ctx.library is not None else Library()
+    return LispCompiler(library, ctx, ctx.where).top(x, loc)

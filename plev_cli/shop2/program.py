@@ -1,0 +1,274 @@
+"""Operators, methods and axioms compiled into the structures the search runs: effects, task
+lists, clauses, and the :class:`Program` of a domain (with the Lisp definitions of its file).
+
+SHOP3's leniency: an operator whose effects are malformed (an add list that is one atom, a
+variable no part of the operator binds) still loads, with a warning; it is an error only when
+the search applies it, as in SHOP3.
+"""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+
+from plev_cli.errors import DomainError, Loc
+from plev_cli.shop2 import lisp
+from plev_cli.shop2.clause import Ctx, cterm, term_vars, value
+from plev_cli.shop2.goals import Goal, Pre, _loc, _qv, expr, goal_list, precondition
+from plev_cli.shop2.lispruntime import Library
+from plev_cli.shop2.lispdefs import build_library
+from plev_cli.shop2.lispruntime import EvalError
+from plev_cli.shop2.model import Axiom, Domain, Method, Operator, is_var
+from plev_cli.shop2.reader import NIL, SList
+
+TASK, ORDERED, UNORDERED = sys.intern(":TASK"), sys.intern(":ORDERED"), sys.intern(":UNORDERED")
+INOP = sys.intern("!!INOP")
+
+
+@dataclass(frozen=True, slots=True)
+class Effects:
+    var: object = None                      # a term standing for the whole list
+    items: tuple = ()                        # ("ATOM", term) | ("PROT", term) | ("FORALL", qv, goals, terms)
+
+
+def effects(x: object, ctx: Ctx, loc: Loc) -> Effects:
+    """A delete or add list: atoms, ``(:protection atom)``, ``(forall ...)``, or one variable."""
+    if is_var(x):
+        return Effects(var=ctx.slot(x))
+    if x == NIL or (isinstance(x, SList) and not x):
+        return Effects()
+    if not isinstance(x, SList):
+        raise DomainError(f"expected a list of effects, got {lisp.fmt(value(x))}", loc)
+    items = []
+    for i, e in enumerate(x):
+        el = x.item_loc(i)
+        if isinstance(e, SList) and e and e[0] == "FORALL":
+            if len(e) != 4:
+                raise DomainError("forall in effects takes (forall (?vars) conditions effects)", el)
+            bounds, effs = e[2], e[3]
+            if not isinstance(effs, SList):
+                raise DomainError("forall effects must be a list of atoms", el)
+            items.append(("FORALL", _qv(bounds, ctx), goal_list(bounds, ctx, e.item_loc(2)),
+                          tuple(cterm(a, ctx) for a in effs)))
+        elif isinstance(e, SList) and e and e[0] == ":PROTECTION":
+            if len(e) != 2:
+                raise DomainError("(:protection atom) takes one atom", el)
+            items.append(("PROT", cterm(e[1], ctx)))
+        elif isinstance(e, SList) and e and isinstance(e[0], str):
+            items.append(("ATOM", cterm(e, ctx)))
+        elif is_var(e):
+            items.append(("ATOM", cterm(e, ctx)))
+        else:
+            raise DomainError(f"an effect must be an atom (predicate arg ...), got {lisp.fmt(value(e))}", el)
+    return Effects(items=tuple(items))
+
+
+@dataclass(frozen=True, slots=True)
+class TaskT:
+    """A task template: name, immediate flag, compiled arguments."""
+
+    name: str
+    imm: bool
+    args: tuple
+    loc: Loc | None
+
+
+def tasklist(x: object, ctx: Ctx, loc: Loc, task_locs: dict) -> object:
+    """SHOP3's process-task-list: NIL → (:ordered (!!inop)); lists get :ordered; tasks :task."""
+    if x == NIL or (isinstance(x, SList) and not x):
+        return (ORDERED, TaskT(INOP, False, (), loc))
+    if not isinstance(x, SList):
+        raise DomainError(f"expected a task list, got {lisp.fmt(value(x))}", loc)
+    head = x[0]
+    if head in (ORDERED, UNORDERED):
+        kind = ORDERED if head == ORDERED else UNORDERED
+        return (kind,) + tuple(tasklist(c, ctx, x.item_loc(i + 1), task_locs) for i, c in enumerate(x[1:]))
+    if head == TASK or head == ":IMMEDIATE" or isinstance(head, str):
+        body = list(x[1:]) if head == TASK else list(x)
+        locs = x.locs[1:] if head == TASK else x.locs
+        imm = False
+        if body and body[0] == ":IMMEDIATE":
+            imm = True
+            body, locs = body[1:], locs[1:]
+        if not body or not isinstance(body[0], str):
+            raise DomainError("a task must be (name arg ...)", _loc(x, loc))
+        name = body[0]
+        task_locs.setdefault(name, _loc(x, loc))
+        return TaskT(name, imm, tuple(cterm(a, ctx) for a in body[1:]), _loc(x, loc))
+    return (ORDERED,) + tuple(tasklist(c, ctx, x.item_loc(i), task_locs) for i, c in enumerate(x))
+
+
+@dataclass(frozen=True, slots=True)
+class COperator:
+    name: str
+    nvars: int
+    head: tuple
+    pre: Pre | None
+    dels: Effects
+    adds: Effects
+    cost: object
+    loc: Loc
+
+
+@dataclass(frozen=True, slots=True)
+class CBranch:
+    label: str
+    pre: Pre
+    tail: object
+    loc: Loc
+
+
+@dataclass(frozen=True, slots=True)
+class CMethod:
+    name: str
+    nvars: int
+    head: tuple
+    branches: tuple
+    loc: Loc
+
+
+@dataclass(frozen=True, slots=True)
+class CAxBranch:
+    label: str
+    first: bool
+    goals: tuple            # (branch goal, CUT)
+    loc: Loc
+
+
+@dataclass(frozen=True, slots=True)
+class CAxiom:
+    pred: str
+    nvars: int
+    cut_slot: int
+    head: tuple
+    branches: tuple
+    loc: Loc
+
+
+@dataclass(slots=True)
+class Program:
+    """A compiled domain: its clauses by name, the Lisp definitions of its file (``library``)
+    and the warnings about what SHOP3 accepts but is probably a mistake."""
+
+    domain: Domain
+    operators: dict = field(default_factory=dict)
+    methods: dict = field(default_factory=dict)
+    axioms: dict = field(default_factory=dict)
+    task_locs: dict = field(default_factory=dict)
+    library: Library = field(default_factory=Library)
+    warnings: list[str] = field(default_factory=list)
+
+
+def _effect_vars(x: object, out: list) -> list:
+    """Variables of an effect list that must be bound before it applies (forall-local ones excluded)."""
+    if is_var(x):
+        out.append(x)
+    elif isinstance(x, SList):
+        if x and x[0] == "FORALL" and len(x) == 4:
+            local = set(term_vars(x[1], [])) | set(term_vars(x[2], []))
+            out.extend(v for v in _effect_vars(x[3], []) if v not in local)
+            return out
+        for e in x:
+            _effect_vars(e, out)
+    return out
+
+
+def compile_operator(op: Operator, library: Library | None = None, warnings: list[str] | None = None) -> COperator:
+    """An operator; malformed effects become a warning and an error when it is applied."""
+    ctx = Ctx(op.name, library)
+    head = tuple(cterm(a, ctx) for a in op.head[1:])
+    pre = precondition(op.pre, ctx, op.loc) if op.pre != NIL and not (isinstance(op.pre, SList) and not op.pre) else None
+    try:
+        _check_effect_vars(op)
+        dels = effects(op.dels, ctx, op.loc)
+        adds = effects(op.adds, ctx, op.loc)
+    except DomainError as e:
+        if warnings is not None:
+            warnings.append(f"{e.loc}: warning: {e.message}; SHOP3 loads this and fails when the operator is applied")
+        pre = _failing(pre, e)
+        dels = adds = Effects()
+    cost = expr(op.cost, ctx, op.loc) if op.cost is not None else None
+    return COperator(op.name, ctx.nvars, head, pre, dels, adds, cost, op.loc)
+
+
+def _check_effect_vars(op: Operator) -> None:
+    known = set(term_vars(op.head, [])) | _all_vars(op.pre)
+    for part in (op.dels, op.adds):
+        for v in _effect_vars(part, []):
+            if v not in known:
+                raise DomainError(f"operator {op.name.lower()}: variable {v.lower()} in its effects is bound neither "
+                                  f"by the head nor by the precondition", _loc(part, op.loc))
+
+
+def _failing(pre: Pre | None, error: DomainError) -> Pre:
+    """``pre`` followed by a goal that raises ``error``: reached only when the precondition
+    holds, that is when the search applies the operator."""
+    message = error.message
+
+    def fail(env: list) -> object:
+        raise EvalError(message)
+    goal = Goal("EVAL", error.loc, expr=fail)
+    if pre is None:
+        return Pre("plain", (goal,), ())
+    return Pre(pre.mode, pre.goals + (goal,), pre.qv, pre.key, pre.cmp)
+
+
+def _all_vars(x: object) -> set:
+    if is_var(x):
+        return {x}
+    if isinstance(x, SList):
+        out = set()
+        for e in x:
+            out |= _all_vars(e)
+        if x.tail is not None:
+            out |= _all_vars(x.tail)
+        return out
+    return set()
+
+
+def compile_method(m: Method, task_locs: dict, library: Library | None = None) -> CMethod:
+    """A method: its branches' preconditions and task lists."""
+    ctx = Ctx(m.name, library)
+    head = tuple(cterm(a, ctx) for a in m.head[1:])
+    branches = tuple(CBranch(b.label, precondition(b.pre, ctx, b.loc), tasklist(b.tail, ctx, b.loc, task_locs), b.loc)
+                     for b in m.branches)
+    return CMethod(m.name, ctx.nvars, head, branches, m.loc)
+
+
+def compile_axiom(ax: Axiom, library: Library | None = None) -> CAxiom:
+    """An axiom: each branch ends in a cut (axiom branches commit, SEMANTICS 5)."""
+    ctx = Ctx(ax.pred, library)
+    head = tuple(cterm(a, ctx) for a in ax.head[1:])
+    branches = []
+    for b in ax.branches:
+        body = b.body
+        first = False
+        if isinstance(body, SList) and body and body[0] == ":FIRST":
+            first = True
+            body = SList(body[1:], b.loc, body.locs[1:])
+        gl = goal_list(body, ctx, b.loc)
+        if len(gl) == 1:
+            g = gl[0]
+        else:
+            g = Goal("AND", b.loc, sub=(gl,), qv=_qv(body, ctx))
+        branches.append(CAxBranch(b.label, first, (g,), b.loc))
+    cut = ctx.new_slot("%cut")
+    cut_goal = Goal("CUT", ax.loc, slot=cut)
+    branches = tuple(CAxBranch(b.label, b.first, b.goals + (cut_goal,), b.loc) for b in branches)
+    return CAxiom(ax.pred, ctx.nvars, cut, head, branches, ax.loc)
+
+
+def compile_domain(domain: Domain, extensions: Mapping[str, Callable[..., object]] | None = None) -> Program:
+    """Compile a domain and the Lisp definitions of its file; ``extensions`` are the Python
+    functions the user registered (name → callable)."""
+    library = build_library(domain.definitions, extensions)
+    prog = Program(domain, library=library, warnings=list(domain.warnings))
+    for name, op in domain.operators.items():
+        prog.operators[name] = compile_operator(op, library, prog.warnings)
+    prog.operators.setdefault(INOP, COperator(INOP, 0, (), None, Effects(), Effects(), lambda env: 0, domain.loc))
+    for name, ms in domain.methods.items():
+        prog.methods[name] = tuple(compile_method(m, prog.task_locs, library) for m in ms)
+    for pred, axs in domain.axioms.items():
+        prog.axioms[pred] = tuple(compile_axiom(a, library) for a in axs)
+    return prog
