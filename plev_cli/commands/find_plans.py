@@ -5,11 +5,14 @@ from __future__ import annotations
 import json
 import sys
 import time
+from pathlib import Path
 
 import click
 
+from plev_cli import paths
 from plev_cli.shop2 import lisp
 from plev_cli.shop2.compiler import compile_domain
+from plev_cli.shop2.extensions import ExtensionError, load_extensions
 from plev_cli.errors import LimitReached, Loc
 from plev_cli.shop2.search import DEFAULT_DEPTH_LIMIT, SearchStats, cost_json, find_plans as search, plan_tree, step_json
 from plev_cli.shop2.loader import load_many
@@ -17,12 +20,30 @@ from plev_cli.commands import common
 from plev_cli.commands.options import format_option
 
 
-def _fmt_step(step) -> str:
-    return "(" + " ".join(lisp.fmt(x) for x in step) + ")"
+def _fmt_step(step: tuple) -> str:
+    return "(" + " ".join(lisp.fmt_readably(x) for x in step) + ")"
 
 
-def _fmt_cost(c) -> str:
+def _fmt_cost(c: object) -> str:
     return lisp.fmt(c)
+
+
+def shipped(name_or_path: str, folder: Path) -> str:
+    """An existing file as given, else the shipped ``folder/NAME.lisp`` when there is one
+    (``race_restaurant`` → shop2_domains/race_restaurant.lisp); else the name as given (the
+    reader reports it missing, with its name)."""
+    given = Path(name_or_path)
+    if given.is_file():
+        return name_or_path
+    candidate = folder / f"{name_or_path}.lisp"
+    return str(candidate) if not given.suffix and candidate.is_file() else name_or_path
+
+
+def _extensions(specs: tuple[str, ...]) -> dict:
+    try:
+        return dict(load_extensions(specs).functions)
+    except ExtensionError as e:
+        raise click.BadParameter(e.message, param_hint="--extensions") from None
 
 
 @click.command("find-plans")
@@ -40,18 +61,30 @@ def _fmt_cost(c) -> str:
               help="Cut decompositions deeper than this (a domain that recurses forever ends here).")
 @click.option("--time-limit", type=click.FloatRange(min=0, min_open=True), default=None, metavar="SECONDS",
               help="Stop planning after this many seconds.")
-def find_plans(domain_file, problem_file, problem_name, which, fmt, tree, plan_limit, depth_limit, time_limit):
+@click.option("--extensions", "extension_specs", multiple=True, metavar="FILE.py|MODULE[:ATTR]",
+              help="Python functions the domain's Lisp may call (docs/lisp.md); repeatable.  Installed "
+                   "entry points of the group plev.extensions are loaded too.")
+def find_plans(domain_file, problem_file, problem_name, which, fmt, tree, plan_limit, depth_limit, time_limit,
+               extension_specs):
     """Find plans for a SHOP2 problem with SHOP3's semantics and plan order.
+
+    DOMAIN_FILE and PROBLEM_FILE are files, or the names of shipped ones (race_restaurant,
+    door, ...).
 
     \b
     Examples:
       plev find-plans shop2_domains/basic.lisp shop2_domains/basic.lisp --which all
-      plev find-plans shop2_domains/race_restaurant.lisp problems/door.lisp --which all --format json
+      plev find-plans race_restaurant door --which all --format json
     """
+    domain_file = shipped(domain_file, paths.DOMAINS)
+    problem_file = shipped(problem_file, paths.PROBLEMS)
+    extensions = _extensions(extension_specs)
     domain, problems, set_name, notes = load_many(domain_file, problem_file, problem_name)
     for note in notes:
         common.note(note)
-    program = compile_domain(domain)
+    program = compile_domain(domain, extensions)
+    for warning in program.warnings:
+        common.warn(warning)
     results = []
     for problem in problems:
         stats = SearchStats()

@@ -24,6 +24,7 @@ from plev_cli.errors import Loc, ReadError
 QUOTE = sys.intern("QUOTE")
 FUNCTION = sys.intern("FUNCTION")
 QUASIQUOTE = sys.intern("QUASIQUOTE")
+QUOTE_BACK = QUASIQUOTE
 UNQUOTE = sys.intern("UNQUOTE")
 NIL = sys.intern("NIL")
 
@@ -51,6 +52,27 @@ class SList(list):
 
     def item_loc(self, i: int) -> Loc | None:
         return self.locs[i] if 0 <= i < len(self.locs) else self.loc
+
+
+MAX_NESTING = 200
+_MORE = object()
+
+
+class _Open:
+    """A form being read: a list (``head`` None) or a prefix such as ``'`` waiting for its form."""
+
+    __slots__ = ("start", "head", "inner_loc", "items", "locs", "tail", "want_tail", "has_tail", "item_loc")
+
+    def __init__(self, start: Loc, opener: str, inner_loc: Loc | None):
+        self.start = start
+        self.head = opener or None
+        self.inner_loc = inner_loc
+        self.items: list = []
+        self.locs: list = []
+        self.tail: object = None
+        self.want_tail = False
+        self.has_tail = False
+        self.item_loc = start
 
 
 class _Reader:
@@ -121,62 +143,91 @@ class _Reader:
             self.skip_ws()
         return SList(forms, Loc(self.filename, 1, 1), locs)
 
-    def read_form(self):
-        self.skip_ws()
-        start = self.loc()
+    def read_form(self) -> object:
+        """One form, read with an explicit stack (no recursion on the input's nesting)."""
+        stack: list[_Open] = []
+        while True:
+            self.skip_ws()
+            if stack and stack[-1].head is None:
+                done = self.list_event(stack[-1])
+                if done is not None:
+                    stack.pop()
+                    result = self.deliver(stack, done)
+                    if result is not _MORE:
+                        return result
+                    continue
+            start = self.loc()
+            opener = self.opener()
+            if opener is not None:
+                if len(stack) >= MAX_NESTING:
+                    self.error(f"forms nested deeper than {MAX_NESTING} levels (plev's documented limit)", start)
+                stack.append(_Open(start, opener, self.loc() if opener else None))
+                continue
+            result = self.deliver(stack, self.read_atom_or_string())
+            if result is not _MORE:
+                return result
+
+    def opener(self) -> str | None:
+        """Consume ``(`` (gives "") or a prefix (gives QUOTE, FUNCTION, ...); None for an atom."""
         c = self.peek()
         if c == "":
             self.error("unexpected end of file")
         if c == "(":
-            return self.read_list()
+            self.advance()
+            return ""
         if c == ")":
             self.error("unbalanced ')'")
-        if c == "'":
+        if c in "'`,":
             self.advance()
-            return self.wrap(QUOTE, start)
-        if c == "`":
-            self.advance()
-            return self.wrap(QUASIQUOTE, start)
-        if c == ",":
-            self.advance()
-            if self.peek() == "@":
+            if c == "," and self.peek() == "@":
                 self.advance()
-            return self.wrap(UNQUOTE, start)
-        if c == '"':
-            return self.read_string()
+            return {"'": QUOTE, "`": QUOTE_BACK, ",": UNQUOTE}[c]
         if self.text.startswith("#'", self.pos):
             self.advance(2)
-            return self.wrap(FUNCTION, start)
-        return self.read_atom()
+            return FUNCTION
+        if self.text.startswith("#.", self.pos):
+            self.error("read-time evaluation (#.) is not allowed: plev never runs code while reading a file")
+        return None
 
-    def wrap(self, head: str, start: Loc) -> SList:
-        inner_loc = self.loc()
-        form = self.read_form()
-        return SList([head, form], start, [start, inner_loc])
+    def read_atom_or_string(self) -> object:
+        return self.read_string() if self.peek() == '"' else self.read_atom()
 
-    def read_list(self) -> SList:
-        start = self.loc()
-        self.advance()  # (
-        items, locs, tail = [], [], None
-        while True:
+    def list_event(self, frame: "_Open") -> SList | None:
+        """At a list's next item: the finished list at ``)``, a dotted tail, or None to read an item."""
+        c = self.peek()
+        if c == "":
+            self.error("unbalanced '(': no matching ')' before end of file", frame.start)
+        if c == ")":
+            self.advance()
+            return SList(frame.items, frame.start, frame.locs, frame.tail)
+        if frame.has_tail:
+            self.error("a dotted list takes exactly one item after '.'")
+        if c == "." and self._lone_dot():
+            if not frame.items:
+                self.error("a dotted list needs an item before '.'")
+            self.advance()
+            frame.want_tail = True
             self.skip_ws()
-            c = self.peek()
-            if c == "":
-                self.error("unbalanced '(': no matching ')' before end of file", start)
-            if c == ")":
-                self.advance()
-                return SList(items, start, locs, tail)
-            if c == "." and self._lone_dot():
-                if not items:
-                    self.error("a dotted list needs an item before '.'")
-                self.advance()
-                tail = self.read_form()
-                self.skip_ws()
-                if self.peek() != ")":
-                    self.error("a dotted list takes exactly one item after '.'")
-                continue
-            locs.append(self.loc())
-            items.append(self.read_form())
+            if self.peek() == ")":
+                self.error("a dotted list takes exactly one item after '.'")
+        frame.item_loc = self.loc()
+        return None
+
+    def deliver(self, stack: list["_Open"], form: object) -> object:
+        """Give a finished form to the frame below (wrapping prefixes); the form itself when the
+        stack is empty, else _MORE."""
+        while stack:
+            top = stack[-1]
+            if top.head is None:
+                if top.want_tail:
+                    top.tail, top.want_tail, top.has_tail = form, False, True
+                else:
+                    top.items.append(form)
+                    top.locs.append(top.item_loc)
+                return _MORE
+            stack.pop()
+            form = SList([top.head, form], top.start, [top.start, top.inner_loc])
+        return form
 
     def _lone_dot(self) -> bool:
         nxt = self.text[self.pos + 1] if self.pos + 1 < len(self.text) else " "
