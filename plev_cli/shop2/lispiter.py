@@ -50,6 +50,7 @@ class IterationMixin:
         body = self.compile_body(list(form[2:]), inner, form.locs[2:], loc)
         result = self.compile(result_form, inner, form.item_loc(1))
         what = form[0].lower()
+        where = f"{what} of {self.where}"
 
         def iterate(env: list, frame: list | None, run: Run | None) -> object:
             run = budget(run)
@@ -65,7 +66,7 @@ class IterationMixin:
                 sequence = range(items)
             try:
                 for item in sequence:
-                    run.step(what)
+                    run.step(where)
                     new[slot] = item
                     body(env, new, run)
             except ReturnFrom as leave:

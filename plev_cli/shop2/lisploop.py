@@ -252,6 +252,8 @@ class LoopMixin:
     def loop_runner(self, inner: Scope, inits: list[tuple[int, Node]], drivers: list[Driver],
                     actions: list[Action]) -> Node:
         """The loop: inits, then iterations until a driver runs out or a clause ends it."""
+        where = f"a loop of {self.where}"
+
         def run_loop(env: list, frame: list | None, run: Run | None) -> object:
             run = budget(run)
             new = new_frame(frame, inner)
@@ -261,7 +263,7 @@ class LoopMixin:
             start = True
             try:
                 while True:
-                    run.step("loop")
+                    run.step(where)
                     if not all(driver(env, new, run, start) for driver in drivers):
                         return acc.result()
                     start = False

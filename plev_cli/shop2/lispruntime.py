@@ -19,7 +19,7 @@ from plev_cli.shop2 import lisp
 # A step is one call of a function defined in the domain file or one loop iteration; the depth
 # is the number of nested calls of such functions.  Each nested call costs the Python
 # interpreter a handful of frames, so the depth limit stays far below what the planner leaves.
-STEP_LIMIT = 1_000_000
+STEP_LIMIT = 100_000
 DEPTH_LIMIT = 1_000
 
 Node = Callable[[list, "list | None", "Run | None"], object]

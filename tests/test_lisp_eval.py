@@ -1,0 +1,183 @@
+"""The safe Lisp evaluator, one special form and one lambda-list kind at a time.
+
+Each expectation is Common Lisp's meaning of the form (CLHS), worked out by hand in the
+comment; a domain file defines the helpers and an operator ``(!r ?r)`` binds the value with
+``assign``, so every case also goes through the planner as a domain uses it."""
+
+from __future__ import annotations
+
+from fractions import Fraction
+
+import pytest
+
+from plev_cli.errors import DomainError, PlanningError
+from plev_cli.shop2.compiler import compile_domain
+from plev_cli.shop2.lispcompile import LispCompiler
+from plev_cli.shop2.lispdefs import build_library
+from plev_cli.shop2.lispruntime import Run
+from plev_cli.shop2.model import load_source
+from plev_cli.shop2.reader import LispString, read_string
+from plev_cli.shop2.search import find_plans
+
+
+def source_of(text: str, tmp_path):
+    path = tmp_path / "domain.lisp"
+    path.write_text(text)
+    return load_source(path)
+
+
+def value_of(helpers: str, expression: str, tmp_path):
+    """The value of ``expression`` as an assign in an operator's precondition."""
+    text = f"""{helpers}
+(defdomain d ((:operator (!r ?r) ((assign ?r {expression})) () () 0)))
+(defproblem p d () ((!r ?r)))"""
+    src = source_of(text, tmp_path)
+    (plan,) = list(find_plans(compile_domain(src.domains[0]), src.problems[0]))
+    return plan.steps[0][1]
+
+
+def direct(helpers: str, expression: str):
+    """The value of ``expression`` evaluated outside any clause (as a defparameter would be)."""
+    library = build_library(tuple(read_string(helpers)))
+    form = read_string(expression)[0]
+    return LispCompiler(library, None, "test").compile(form, None, form.loc)([], None, Run())
+
+
+# -- special forms ------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("expression, expected", [
+    ("(if (> 2 1) 'yes 'no)", "YES"),
+    ("(if nil 'yes)", ()),                                   # no else: NIL
+    ("(when (> 2 1) 1 2 3)", 3),                             # the last body form
+    ("(unless (> 2 1) 1)", ()),
+    ("(cond ((= 1 2) 'a) ((+ 1 1)) (t 'c))", 2),           # a clause without body gives its test
+    ("(case 3 (1 'one) ((2 3) 'two-or-three) (otherwise 'other))", "TWO-OR-THREE"),
+    ("(case 'z (a 1) (t 9))", 9),
+    ("(and 1 2 3)", 3), ("(and 1 nil 3)", ()), ("(or nil 2 3)", 2), ("(or nil nil)", ()),
+    ("(not nil)", "T"), ("(progn 1 2)", 2), ("(quote (a b))", ("A", "B")),
+    ("(let ((a 1) (b 2)) (+ a b))", 3),
+    ("(let ((a 1)) (let ((a 2) (b a)) b))", 1),              # let: inits see the outer a
+    ("(let* ((a 1) (b (+ a 1))) b)", 2),                     # let*: sequential
+    ("(flet ((sq (x) (* x x))) (sq 5))", 25),
+    ("(labels ((fact (n) (if (< n 2) 1 (* n (fact (- n 1)))))) (fact 5))", 120),
+    ("(destructuring-bind (a (b c) &optional (d 4)) '(1 (2 3)) (list a b c d))", (1, 2, 3, 4)),
+    ("(let ((s 0)) (dolist (x '(1 2 3) s) (incf s x)))", 6),
+    ("(let ((s nil)) (dotimes (i 3 s) (push i s)))", (2, 1, 0)),
+    ("(funcall #'+ 1 2)", 3), ("(funcall (lambda (x) (* 2 x)) 4)", 8),
+    ("(apply #'+ 1 '(2 3))", 6), ("(funcall 'max 1 5 2)", 5),
+    ("(mapcar #'1+ '(1 2 3))", (2, 3, 4)),
+    ("(reduce #'+ '(1 2 3 4))", 10),
+    ("(sort '(3 1 2) #'<)", (1, 2, 3)),
+    ("(remove-if-not #'evenp '(1 2 3 4))", (2, 4)),
+    ("(intern \"ROBOT-1\")", "ROBOT-1"),
+    ("(intern (format nil \"~a-~d\" 'on 3))", "ON-3"),        # the thesis's new_constant, by hand
+    ("(block b (return-from b 7) 8)", 7),
+    ("(dolist (x '(1 2 3)) (when (= x 2) (return x)))", 2),
+    ("(eval '(+ 1 2))", 3),                                  # eval evaluates the value again
+    ("(eval 5)", 5),
+    ("(call + 1 (call * 2 3))", 7),
+    ("(/ 1 3)", Fraction(1, 3)),
+])
+def test_special_forms(expression, expected):
+    assert direct("", expression) == expected
+
+
+def test_format_nil_builds_strings():
+    # ~a prints without escapes, ~s with them, ~d an integer, ~% a newline
+    result = direct("", "(format nil \"~a|~s|~d~%\" \"x\" \"y\" 12)")
+    assert isinstance(result, LispString) and result == 'x|"y"|12\n'
+
+
+@pytest.mark.parametrize("expression, expected", [
+    ("(loop for x in '(1 2 3) collect (* x x))", (1, 4, 9)),
+    ("(loop for i from 1 to 4 sum i)", 10),
+    ("(loop for i from 0 below 3 collect i)", (0, 1, 2)),
+    ("(loop for i from 3 downto 1 collect i)", (3, 2, 1)),
+    ("(loop for x in '(1 2 3 4) when (evenp x) collect x)", (2, 4)),
+    ("(loop for x in '(a b) for i from 0 collect (list i x))", ((0, "A"), (1, "B"))),  # stops with the shorter
+    ("(loop for x in '(3 9 2) maximize x)", 9),
+    ("(loop for x in '(1 2 3) count (oddp x))", 2),
+    ("(loop repeat 3 collect 'z)", ("Z", "Z", "Z")),
+    ("(let ((i 0)) (loop while (< i 5) do (incf i)) i)", 5),
+    ("(loop for x in '(1 2 3) thereis (and (> x 1) x))", 2),
+    ("(loop for x in '(1 2 3) always (> x 0))", "T"),
+    ("(loop for x in '(1 2 3) do (when (= x 2) (return 'found)))", "FOUND"),
+])
+def test_simple_loop(expression, expected):
+    assert direct("", expression) == expected
+
+
+# -- lambda lists ---------------------------------------------------------------------------------
+
+HELPERS = """
+(defun req (a b) (list a b))
+(defun opt (a &optional (b 10) (c (+ a b) c-p)) (list a b c c-p))
+(defun rst (a &rest more) (cons a more))
+(defun kw (&key (x 1) ((:why y) 2) (z nil z-p)) (list x y z z-p))
+(defun doc (a) "a docstring" (declare (ignore a)) 'ok)
+"""
+
+
+@pytest.mark.parametrize("expression, expected", [
+    ("(req 1 2)", (1, 2)),
+    ("(opt 1)", (1, 10, 11, ())),                 # c's default uses a and b; c-p is NIL
+    ("(opt 1 2 3)", (1, 2, 3, "T")),
+    ("(rst 1)", (1,)), ("(rst 1 2 3)", (1, 2, 3)),
+    ("(kw)", (1, 2, (), ())), ("(kw :z 5 :why 4)", (1, 4, 5, "T")),
+    ("(doc 1)", "OK"),
+])
+def test_lambda_lists(expression, expected):
+    assert direct(HELPERS, expression) == expected
+
+
+@pytest.mark.parametrize("expression, message", [
+    ("(req 1)", "takes 2 argument(s), got 1"),
+    ("(opt 1 2 3 4)", "takes 1 to 3 argument(s), got 4"),
+    ("(kw :nope 1)", "unknown keyword argument :NOPE"),
+])
+def test_wrong_arguments_are_positioned_errors(expression, message, tmp_path):
+    with pytest.raises(PlanningError) as e:
+        value_of(HELPERS, expression, tmp_path)
+    # the assign goal: HELPERS has 7 lines, so the defdomain is line 8, and "(assign" follows the
+    # 34 characters "(defdomain d ((:operator (!r ?r) (": column 35
+    assert str(e.value).startswith(f"{tmp_path / 'domain.lisp'}:8:35: ") and message in str(e.value)
+
+
+def test_recursion_and_mutual_recursion(tmp_path):
+    helpers = """(defun ev (n) (if (= n 0) t (od (- n 1))))
+                 (defun od (n) (if (= n 0) nil (ev (- n 1))))
+                 (defun sum (xs) (if (null xs) 0 (+ (car xs) (sum (cdr xs)))))"""
+    assert value_of(helpers, "(ev 10)", tmp_path) == "T"
+    assert value_of(helpers, "(sum '(1 2 3 4))", tmp_path) == 10
+
+
+def test_constants_are_evaluated_once_in_file_order(tmp_path):
+    helpers = """(defparameter *base* 10) (defconstant +twice+ (* 2 *base*)) (defvar *v* 1) (defvar *v* 2)"""
+    # defvar does not change a variable that already has a value
+    assert value_of(helpers, "(list *base* +twice+ *v*)", tmp_path) == (10, 20, 1)
+
+
+def test_clause_variables_are_substituted_and_quoted(tmp_path):
+    text = """(defun tag (s n) (intern (format nil "~a-~a" s n)))
+(defdomain d ((:operator (!r ?x ?r) ((assign ?r (tag '?x 2))) () () 0)))
+(defproblem p d () ((!r robot ?r)))"""
+    src = source_of(text, tmp_path)
+    (plan,) = list(find_plans(compile_domain(src.domains[0]), src.problems[0]))
+    assert plan.steps[0] == ("!R", "ROBOT", "ROBOT-2")
+
+
+def test_a_defun_as_sort_by_comparator_orders_candidates(tmp_path):
+    # :sort-by with #'far-p (a > b) sorts descending: 7, 4, 2
+    text = """(defun far-p (a b) (> a b))
+(defdomain d ((:operator (!go ?p) () () () 0)
+              (:method (go) (:sort-by ?d #'far-p ((dist ?p ?d))) ((!go ?p)))))
+(defproblem p d ((dist a 2) (dist b 7) (dist c 4)) ((go)))"""
+    src = source_of(text, tmp_path)
+    plans = list(find_plans(compile_domain(src.domains[0]), src.problems[0], which="all"))
+    assert [p.steps[0][1] for p in plans] == ["B", "C", "A"]
+
+
+def test_unknown_variable_in_a_defun_is_a_load_error(tmp_path):
+    with pytest.raises(DomainError) as e:
+        compile_domain(source_of("(defun f (a) (+ a b))\n(defdomain d ())", tmp_path).domains[0])
+    assert ":1:19: symbol B has no value here" in str(e.value)
