@@ -177,7 +177,9 @@ def test_a_defun_as_sort_by_comparator_orders_candidates(tmp_path):
     assert [p.steps[0][1] for p in plans] == ["B", "C", "A"]
 
 
-def test_unknown_variable_in_a_defun_is_a_load_error(tmp_path):
-    with pytest.raises(DomainError) as e:
-        compile_domain(source_of("(defun f (a) (+ a b))\n(defdomain d ())", tmp_path).domains[0])
-    assert ":1:19: symbol B has no value here" in str(e.value)
+def test_unknown_variable_is_a_warning_at_load_and_an_error_when_evaluated(tmp_path):
+    # SHOP3 (Lisp) loads a function that reads an undefined variable and fails when it runs
+    program = compile_domain(source_of("(defun f (a) (+ a b))\n(defdomain d ())", tmp_path).domains[0])
+    assert any(":1:19: warning: symbol B has no value here" in w for w in program.warnings)
+    with pytest.raises(PlanningError, match="symbol B has no value here"):
+        value_of("(defun f (a) (+ a b))", "(f 1)", tmp_path)

@@ -65,6 +65,8 @@ def _has_slot(items: tuple) -> bool:
 def cterm(form: object, ctx: Ctx) -> object:
     """An S-expression as a compiled term: variables become slots, ground lists tuples."""
     if is_var(form):
+        if form.startswith("?_"):   # an anonymous variable: every occurrence is a new one
+            return Slot(ctx.new_slot(form), form)
         return ctx.slot(form)
     if isinstance(form, SList):
         items = tuple(cterm(e, ctx) for e in form)
@@ -80,9 +82,10 @@ def cterm(form: object, ctx: Ctx) -> object:
 
 
 def term_vars(form: object, out: list[str]) -> list[str]:
-    """Variables in order of first appearance, skipping FORALL subtrees (SHOP3's extract-variables)."""
+    """Variables in order of first appearance, skipping FORALL subtrees (SHOP3's extract-variables)
+    and anonymous ``?_`` variables (nothing can refer to them)."""
     if is_var(form):
-        if form not in out:
+        if form not in out and not form.startswith("?_"):
             out.append(form)
     elif isinstance(form, SList):
         if form and form[0] == "FORALL":

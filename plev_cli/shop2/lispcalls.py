@@ -9,13 +9,14 @@ symbol used as a function must name a function the load-time check allows."""
 
 from __future__ import annotations
 
-import sys
 
 from plev_cli.errors import DomainError, Loc
 from plev_cli.shop2 import lisp
 from plev_cli.shop2.lambdalist import Scope
 from plev_cli.shop2.lispruntime import EvalError, Node, Run
-from plev_cli.shop2.reader import FUNCTION, NIL, QUOTE, LispString, SList
+from plev_cli.shop2.model import is_var
+from plev_cli.shop2.reader import FUNCTION, NIL, QUASIQUOTE, QUOTE, UNQUOTE, UNQUOTE_SPLICING, LispString, SList
+from plev_cli.shop2.terms import resolve_value
 
 
 class CallsMixin:
@@ -99,3 +100,71 @@ class CallsMixin:
                 raise EvalError(f"{form[0].lower()}: {lisp.fmt(text)} is not a string")
             return lisp.symbol_from_string(text)
         return make_symbol
+
+    # -- backquote ------------------------------------------------------------------------
+    def form_quasiquote(self, form: SList, scope: Scope | None, loc: Loc) -> Node:
+        """```template``: the template as data, with ``,x`` evaluated and ``,@x`` spliced in; a
+        clause variable inside is its value (SHOP3 substitutes before evaluating)."""
+        self.arity(form, 1, 1, loc)
+        return self.template(form[1], scope, form.item_loc(1))
+
+    def template(self, part: object, scope: Scope | None, loc: Loc) -> Node:
+        """One part of a backquote template."""
+        if isinstance(part, SList) and part and part[0] == UNQUOTE and len(part) == 2:
+            return self.compile(part[1], scope, part.item_loc(1))
+        if isinstance(part, SList) and part and part[0] in (QUASIQUOTE, UNQUOTE_SPLICING):
+            raise DomainError("nested backquotes and ,@ outside a list are not supported", loc)
+        if not isinstance(part, SList):
+            return self.quoted(part)
+        pieces = []
+        for i, item in enumerate(part):
+            item_loc = part.item_loc(i)
+            if isinstance(item, SList) and item and item[0] == UNQUOTE_SPLICING and len(item) == 2:
+                pieces.append((True, self.compile(item[1], scope, item.item_loc(1))))
+            else:
+                pieces.append((False, self.template(item, scope, item_loc)))
+        tail = self.template(part.tail, scope, loc) if part.tail is not None else None
+
+        def build(env: list, frame: list | None, run: Run | None) -> object:
+            out: list = []
+            for splice, node in pieces:
+                value = node(env, frame, run)
+                if splice:
+                    if value != () and not isinstance(value, tuple):
+                        raise EvalError(f",@ of {lisp.fmt(value)}, which is not a list")
+                    out.extend(value)
+                else:
+                    out.append(value)
+            if tail is not None:
+                end = tail(env, frame, run)
+                return tuple(out) + (end if isinstance(end, tuple) else (".", end))
+            return tuple(out)
+        return build
+
+    # -- a clause variable as the function (SHOP3 substitutes, then evaluates) -----------------
+    def substituted_call(self, form: SList, loc: Loc) -> Node:
+        """``(?f args...)``: the form with the clause variables' values put in, compiled and
+        checked when it is evaluated (its function is known only then)."""
+        ctx = self.ctx
+
+        def substitute(part: object, env: list) -> object:
+            if is_var(part):
+                value = resolve_value(env[ctx.slot(part).i])
+                if value is None:
+                    raise EvalError(f"variable {part} is unbound")
+                return to_form_value(value, loc)
+            if isinstance(part, SList):
+                return SList([substitute(e, env) for e in part], part.loc, part.locs,
+                             substitute(part.tail, env) if part.tail is not None else None)
+            return part
+
+        def call(env: list, frame: list | None, run: Run | None) -> object:
+            return self.eval_form(substitute(form, env), run)
+        return call
+
+
+def to_form_value(value: object, loc: Loc) -> object:
+    """A run-time value written back into a form (lists become SLists, NIL the symbol NIL)."""
+    if isinstance(value, tuple):
+        return SList([to_form_value(e, loc) for e in value], loc) if value else NIL
+    return value

@@ -111,7 +111,14 @@ class LispCompiler(FormsMixin, IterationMixin, CallsMixin, LoopMixin):
             return self.clause_variable(name)
         if name in self.library.global_names:
             return self.global_ref(name)
-        raise DomainError(f"symbol {name} has no value here (quote it: '{name.lower()})", loc)
+        message = f"symbol {name} has no value here (quote it: '{name.lower()})"
+        if self.library.warnings is None:
+            raise DomainError(message, loc)
+        self.library.warnings.append(f"{loc}: warning: {message}; SHOP3 loads this and fails when it is evaluated")
+
+        def unbound(env: list, frame: list | None, run: Run | None) -> object:
+            raise EvalError(message)
+        return unbound
 
     def clause_variable(self, name: str) -> Node:
         """A ``?variable`` of the clause: its value, which must be bound by now."""
@@ -155,6 +162,8 @@ class LispCompiler(FormsMixin, IterationMixin, CallsMixin, LoopMixin):
         special = self.SPECIAL_FORMS.get(head) if isinstance(head, str) else None
         if special is not None:
             return getattr(self, special)(form, scope, loc)
+        if is_var(head) and self.ctx is not None and (scope is None or scope.find(head, functions=True) is None):
+            return self.substituted_call(form, loc)
         args = self.arguments(form, 1, scope, loc)
         if isinstance(head, SList) and head and head[0] == "LAMBDA":
             return self.apply_node(self.lambda_node(head, scope, loc), args, "LAMBDA")
@@ -266,11 +275,15 @@ class LispCompiler(FormsMixin, IterationMixin, CallsMixin, LoopMixin):
         calls checked) like any other; numbers, strings, keywords stay themselves."""
         if not isinstance(datum, (tuple, str)) or isinstance(datum, LispString) or datum == ():
             return datum
-        loc = Loc(self.where)
+        return self.eval_form(to_slist(datum, Loc(self.where)), run)
+
+    def eval_form(self, form: object, run: Run | None) -> object:
+        """Compile a form built at run time (its calls checked like any other) and evaluate it."""
         try:
-            node = LispCompiler(self.library, None, self.where).compile(to_slist(datum, loc), None, loc)
+            node = LispCompiler(self.library, None, self.where).compile(form, None, getattr(form, "loc", None)
+                                                                        or Loc(self.where))
         except PlevError as e:
-            raise EvalError(f"eval of {lisp.fmt(datum)}: {e.message}") from None
+            raise EvalError(f"evaluating {lisp.fmt(value(form))}: {e.message}") from None
         return node([], None, run)
 
 

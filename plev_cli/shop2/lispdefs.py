@@ -27,7 +27,7 @@ def build_library(definitions: tuple[SList, ...],
                   extensions: Mapping[str, Callable[..., object]] | None = None) -> Library:
     """Check, compile and evaluate the definitions; the functions may call each other in any
     order, a constant may use the constants before it."""
-    library = Library(extensions=dict(extensions or {}))
+    library = Library(extensions=dict(extensions or {}), warnings=[])
     for form in definitions:
         kind = form[0]
         name = _name(form, kind.lower())

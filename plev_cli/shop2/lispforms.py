@@ -62,7 +62,7 @@ class FormsMixin:
         "RETURN-FROM": "form_return", "SETQ": "form_setq", "SETF": "form_setq", "INCF": "form_incf",
         "DECF": "form_incf", "PUSH": "form_push", "FUNCALL": "form_funcall", "APPLY": "form_funcall",
         "CALL": "form_call", "EVAL": "form_eval", "FORMAT": "form_format", "INTERN": "form_intern",
-        "MAKE-SYMBOL": "form_intern", "LOOP": "form_loop",
+        "MAKE-SYMBOL": "form_intern", "LOOP": "form_loop", "QUASIQUOTE": "form_quasiquote",
     }
 
     # -- functions as values ------------------------------------------------------------

@@ -126,6 +126,7 @@ class Library:
     functions: dict[str, Closure] = field(default_factory=dict)
     globals: dict[str, object] = field(default_factory=dict)
     extensions: Mapping[str, Callable[..., object]] = field(default_factory=dict)
+    warnings: list[str] | None = None      # collects load-time warnings; None: they are errors
 
     def function_value(self, name: str) -> FuncRef | None:
         """The function a symbol names (for ``funcall``/``apply``/``#'f``), or None."""

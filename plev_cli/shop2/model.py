@@ -18,6 +18,7 @@ from plev_cli.shop2.reader import NIL, QUOTE, SList, read_file
 KW_OPERATOR = ":OPERATOR"
 KW_METHOD = ":METHOD"
 KW_AXIOM = ":-"
+KW_OP = ":OP"
 DEFINERS = ("DEFUN", "DEFPARAMETER", "DEFVAR", "DEFCONSTANT")
 TOP_LEVEL_GROUPS = ("EVAL-WHEN", "PROGN")
 
@@ -192,8 +193,8 @@ def parse_domain(form: SList) -> Domain:
         if not isinstance(item, SList) or not item:
             raise DomainError(f"domain item must be a list starting with :operator, :method or :-, got {item!r}", iloc)
         kind = item[0]
-        if kind == KW_OPERATOR:
-            op = parse_operator(item)
+        if kind in (KW_OPERATOR, KW_OP):
+            op = parse_operator(item) if kind == KW_OPERATOR else parse_op(item)
             if op.name in operators:
                 notes.append(f"{iloc}: operator {op.name} redefined; the later definition wins")
             operators[op.name] = op
@@ -203,6 +204,9 @@ def parse_domain(form: SList) -> Domain:
         elif kind == KW_AXIOM:
             ax = parse_axiom(item)
             axioms.setdefault(ax.pred, []).append(ax)
+        elif kind == ":INCLUDE":
+            raise DomainError("(:include domain file) is not supported: a domain file never makes plev read another "
+                              "file; put the items in this domain", iloc)
         else:
             raise DomainError(f"unknown domain item keyword {kind}", iloc)
     return Domain(sys.intern(name), operators, {k: tuple(v) for k, v in methods.items()},
@@ -238,12 +242,46 @@ def parse_operator(item: SList) -> Operator:
     return Operator(name, head, pre, dels, adds, cost, item.loc)
 
 
+OP_KEYWORDS = (":PRECOND", ":DELETE", ":ADD", ":COST")
+
+
+def parse_op(item: SList) -> Operator:
+    """SHOP3's keyword form ``(:op head [:precond p] [:delete d] [:add a] [:cost c])``, in any
+    order, empty parts omitted; the cost defaults to 1 as in the classic form."""
+    head = _head(item, ":op")
+    name = head[0]
+    if not name.startswith("!"):
+        raise DomainError(f"operator name {name} must start with '!'", head.loc)
+    parts: dict[str, object] = {}
+    i = 2
+    while i < len(item):
+        key = item[i]
+        if key not in OP_KEYWORDS:
+            raise DomainError(f":op {name.lower()}: expected one of :precond :delete :add :cost, got {key!r}",
+                              item.item_loc(i))
+        if key in parts:
+            raise DomainError(f":op {name.lower()}: {key.lower()} given twice", item.item_loc(i))
+        if i + 1 >= len(item):
+            raise DomainError(f":op {name.lower()}: {key.lower()} needs a value", item.item_loc(i))
+        parts[key] = item[i + 1]
+        i += 2
+    return Operator(name, head, parts.get(":PRECOND", NIL), parts.get(":DELETE", NIL), parts.get(":ADD", NIL),
+                    parts.get(":COST"), item.loc)
+
+
+def _method_head(item: SList) -> tuple[SList, int]:
+    """The head of ``(:method [name] head ...)`` and where the branches start."""
+    if len(item) > 2 and isinstance(item[1], str) and item[1] != NIL and isinstance(item[2], SList):
+        return _head(SList([item[0]] + list(item[2:]), item.loc, [item.loc] + item.locs[2:]), ":method"), 3
+    return _head(item, ":method"), 2
+
+
 def parse_method(item: SList, warnings: list[str] | None = None) -> Method:
     """``(:method head [label] pre tasks [label] pre tasks ...)``.  A last precondition without a
     task list is read as having an empty one, as SHOP3 does, with a warning in ``warnings``."""
-    head = _head(item, ":method")
-    rest = list(item[2:])
-    rest_locs = item.locs[2:]
+    head, start = _method_head(item)
+    rest = list(item[start:])
+    rest_locs = item.locs[start:]
     branches = []
     i = 0
     while i < len(rest):

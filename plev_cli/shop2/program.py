@@ -271,4 +271,13 @@ def compile_domain(domain: Domain, extensions: Mapping[str, Callable[..., object
         prog.methods[name] = tuple(compile_method(m, prog.task_locs, library) for m in ms)
     for pred, axs in domain.axioms.items():
         prog.axioms[pred] = tuple(compile_axiom(a, library) for a in axs)
+    prog.warnings[:] = sorted(dict.fromkeys(prog.warnings + list(library.warnings or ())), key=_position)
     return prog
+
+
+def _position(line: str) -> tuple:
+    """Sort key of a ``file:line:col: ...`` line: file, then line and column as numbers."""
+    file, _, rest = line.partition(":")
+    parts = rest.split(":", 2)
+    numbers = tuple(int(p) if p.isdigit() else 0 for p in parts[:2])
+    return (file,) + numbers

@@ -8,9 +8,12 @@ What it reads: lists ``( … )`` with dotted tails ``(a . b)``, symbols (folded 
 interned, as the Lisp reader does; ``|Foo|`` keeps case), keywords ``:foo`` (``":FOO"``),
 strings ``"…"`` (kept as :class:`LispString`), integers, floats (``1.5``, ``1e3``, ``1.0d0``),
 ratios (``1/3``), ``'x`` → ``(QUOTE x)``, ``#'f`` → ``(FUNCTION f)``, backquote/comma →
-``(QUASIQUOTE x)``/``(UNQUOTE x)``, ``;`` and nested ``#| … |#`` comments.
+``(QUASIQUOTE x)``/``(UNQUOTE x)``/``(UNQUOTE-SPLICING x)``, ``;`` and nested ``#| … |#`` comments.
 
 Every list is an :class:`SList` that knows its own location and the location of each item.
+Reading uses an explicit stack; forms may nest at most :data:`MAX_NESTING` levels (a deeper
+form is a positioned error), so that every later stage can walk them without running out of
+Python's stack.  ``#.`` (read-time evaluation) is refused: reading never runs code.
 """
 
 from __future__ import annotations
@@ -24,8 +27,8 @@ from plev_cli.errors import Loc, ReadError
 QUOTE = sys.intern("QUOTE")
 FUNCTION = sys.intern("FUNCTION")
 QUASIQUOTE = sys.intern("QUASIQUOTE")
-QUOTE_BACK = QUASIQUOTE
 UNQUOTE = sys.intern("UNQUOTE")
+UNQUOTE_SPLICING = sys.intern("UNQUOTE-SPLICING")
 NIL = sys.intern("NIL")
 
 _DELIMS = set("()'`,\";")
@@ -181,7 +184,8 @@ class _Reader:
             self.advance()
             if c == "," and self.peek() == "@":
                 self.advance()
-            return {"'": QUOTE, "`": QUOTE_BACK, ",": UNQUOTE}[c]
+                return UNQUOTE_SPLICING
+            return {"'": QUOTE, "`": QUASIQUOTE, ",": UNQUOTE}[c]
         if self.text.startswith("#'", self.pos):
             self.advance(2)
             return FUNCTION
