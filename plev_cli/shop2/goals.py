@@ -8,13 +8,13 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 
-from plev_cli.errors import DomainError, Loc
+from plev_cli.errors import DomainError, Loc, PlanningError
 from plev_cli.shop2 import lisp
 from plev_cli.shop2.clause import Ctx, cterm, term_vars, value
-from plev_cli.shop2.lispcompile import LispCompiler
-from plev_cli.shop2.lispruntime import Library
+from plev_cli.shop2.lispcompile import PYTHON_ERRORS, LispCompiler, error_text
+from plev_cli.shop2.lispruntime import EvalError, FuncRef, Library
 from plev_cli.shop2.model import is_var
-from plev_cli.shop2.reader import NIL, LispString, SList
+from plev_cli.shop2.reader import FUNCTION, NIL, QUOTE, LispString, SList
 
 Expr = Callable[[list], object]
 GoalCompiler = Callable[[SList, Ctx, Loc], "Goal"]
@@ -193,12 +193,62 @@ def precondition(x: object, ctx: Ctx, loc: Loc) -> Pre:
     if isinstance(x, SList) and x and x[0] == ":SORT-BY":
         if len(x) not in (3, 4):
             raise DomainError(":sort-by takes (:sort-by key [comparator] conditions)", loc)
-        key = expr(x[1], ctx, x.item_loc(1))
-        cmp = expr(x[2], ctx, x.item_loc(2)) if len(x) == 4 else None
+        numeric = len(x) == 3 or _names_function(x[2], NUMERIC_ORDERS)
+        key = _sort_key(expr(x[1], ctx, x.item_loc(1)), x.item_loc(1), numeric)
+        cmp = _comparator(expr(x[2], ctx, x.item_loc(2)), x.item_loc(2)) if len(x) == 4 else None
         body = x[-1]
         goals = goal_list(body, ctx, x.item_loc(len(x) - 1))
         return Pre("sort", goals, _qv(body, ctx), key, cmp)
     return Pre("plain", goal_list(x, ctx, loc), _qv(x, ctx))
+
+
+NUMERIC_ORDERS = ("<", "<=", ">", ">=")
+
+
+def _names_function(form: object, names: tuple[str, ...]) -> bool:
+    """``#'f`` or ``'f`` for one of ``names``."""
+    return isinstance(form, SList) and len(form) == 2 and form[0] in (FUNCTION, QUOTE) and form[1] in names
+
+
+def _sort_key(key: Expr, loc: Loc, numeric: bool) -> Expr:
+    """The :sort-by key, positioned on error; with a numeric order (the default <) the key must
+    be a real number, as Lisp's < demands."""
+    def checked(env: list) -> object:
+        try:
+            value = key(env)
+        except EvalError as e:
+            raise PlanningError(f":sort-by key: {e}", loc) from None
+        if numeric and not lisp.is_number(value):
+            raise PlanningError(f":sort-by key {lisp.fmt(value)} is not a number, which the order < or > "
+                                f"needs", loc)
+        return value
+    return checked
+
+
+def _comparator(comparator: Expr, loc: Loc) -> Expr:
+    """The :sort-by comparator: a function value whose errors are positioned."""
+    def checked(env: list) -> object:
+        try:
+            function = comparator(env)
+        except EvalError as e:
+            raise PlanningError(f":sort-by comparator: {e}", loc) from None
+        if not isinstance(function, FuncRef):
+            raise PlanningError(f":sort-by comparator {lisp.fmt(function)} is not a function (write #'f)", loc)
+        if function.name in NUMERIC_ORDERS:
+            return function
+        return FuncRef(function.name, _positioned(function, loc))
+    return checked
+
+
+def _positioned(function: FuncRef, loc: Loc) -> Callable[..., object]:
+    def call(*args: object) -> object:
+        try:
+            return function.fn(*args)
+        except EvalError as e:
+            raise PlanningError(f":sort-by comparator: {e}", loc) from None
+        except PYTHON_ERRORS as e:
+            raise PlanningError(f":sort-by comparator {error_text(function.name, list(args), e)}", loc) from None
+    return call
 
 
 # ---------------------------------------------------------------------------------------

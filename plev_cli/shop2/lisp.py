@@ -28,7 +28,7 @@ format_nil = ll.format_nil
 symbol_from_string = ll.symbol_from_string
 
 __all__ = ["FUNCTIONS", "HIGHER_ORDER", "NIL", "T", "check_format", "eql", "equal", "equalp", "fmt", "fmt_readably",
-           "format_nil", "lbool", "lookup", "short_float", "single", "symbol_from_string", "truthy"]
+           "format_nil", "is_number", "lbool", "lookup", "short_float", "single", "symbol_from_string", "truthy"]
 
 
 def _unary(fn: Callable[[object], object], name: str) -> Callable[[object], object]:

@@ -11,6 +11,7 @@ import math
 from collections.abc import Callable
 from fractions import Fraction
 
+from plev_cli.shop2.lispfloat import DoubleFloat, float_result, like, to_single
 from plev_cli.shop2.lispvalues import fmt, is_number, lbool
 
 Number = int | float | Fraction
@@ -42,10 +43,7 @@ def bounded(x: Number) -> Number:
 
 def _float_op(op: Callable[[Number, Number], Number], a: Number, b: Number) -> Number:
     if isinstance(a, float) or isinstance(b, float):
-        try:
-            return op(float(a), float(b))
-        except OverflowError:
-            raise ArithmeticError("the result is not a finite float") from None
+        return float_result(op, a, b)
     return op(a, b)
 
 
@@ -61,7 +59,7 @@ def sub(first: object, *args: object) -> Number:
     """``-``: negation with one argument."""
     result = number(first, "-")
     if not args:
-        return bounded(-result)
+        return bounded(like(result, -result) if isinstance(result, float) else -result)
     for x in args:
         result = bounded(_float_op(lambda p, q: p - q, result, number(x, "-")))
     return result
@@ -125,7 +123,7 @@ def floor(x: object, divisor: object = 1) -> int:
     if divisor == 0:
         raise ZeroDivisionError("floor: division by zero")
     if isinstance(x, float) or isinstance(divisor, float):
-        return math.floor(float(x) / float(divisor))
+        return math.floor(float_result(lambda p, q: p / q, x, divisor))
     return math.floor(Fraction(x) / Fraction(divisor))
 
 
@@ -140,8 +138,8 @@ def expt(base: object, power: object) -> Number:
             raise ZeroDivisionError("expt: division by zero")
         return bounded(Fraction(base) ** power)
     try:
-        result = float(base) ** float(power)
-    except (OverflowError, ZeroDivisionError):
+        result = float_result(lambda p, q: p ** q, base, power)
+    except ZeroDivisionError:
         raise ArithmeticError("the result is not a finite float") from None
     if isinstance(result, complex):
         raise ArithmeticError("the result is a complex number, which plev does not support")
@@ -154,15 +152,18 @@ def sqrt(x: object) -> float:
     if x < 0:
         raise ArithmeticError("sqrt of a negative number is complex, which plev does not support")
     try:
-        return bounded(math.sqrt(x))
+        return bounded(like(x, math.sqrt(x)))
     except OverflowError:
         raise ArithmeticError("the result is not a finite float") from None
 
 
 def to_float(x: object) -> float:
     """``float``."""
+    number(x, "FLOAT")
+    if isinstance(x, float):
+        return x
     try:
-        return bounded(float(number(x, "FLOAT")))
+        return bounded(to_single(float(x)))
     except OverflowError:
         raise ArithmeticError("the result is not a finite float") from None
 
@@ -174,7 +175,7 @@ def rem(a: object, b: object) -> Number:
     if b == 0:
         raise ZeroDivisionError("rem: division by zero")
     if isinstance(a, float) or isinstance(b, float):
-        return math.fmod(a, b)
+        return float_result(math.fmod, a, b)
     remainder = abs(a) % abs(b)
     return bounded(remainder if a >= 0 else -remainder)
 
@@ -185,4 +186,6 @@ def mod(a: object, b: object) -> Number:
     number(b, "MOD")
     if b == 0:
         raise ZeroDivisionError("mod: division by zero")
+    if isinstance(a, float) or isinstance(b, float):
+        return bounded(float_result(lambda p, q: p % q, a, b))
     return bounded(a % b)

@@ -9,6 +9,7 @@ anything runs.  Special forms live in :mod:`plev_cli.shop2.lispforms` and ``loop
 
 from __future__ import annotations
 
+import inspect
 from collections.abc import Callable
 
 from plev_cli.errors import DomainError, Loc, PlevError
@@ -25,6 +26,29 @@ from plev_cli.shop2.reader import FUNCTION, NIL, QUOTE, LispString, SList
 from plev_cli.shop2.terms import Compound, Slot, instantiate, resolve, resolve_value
 
 PYTHON_ERRORS = (TypeError, ValueError, ZeroDivisionError, IndexError, ArithmeticError, KeyError)
+
+
+def accepts(fn: Callable[..., object], count: int) -> bool:
+    """Whether a Python function of the whitelist takes ``count`` positional arguments."""
+    try:
+        inspect.signature(fn).bind(*([None] * count))
+    except TypeError:
+        return False
+    except ValueError:   # no signature to inspect: let the call decide
+        return True
+    return True
+
+
+def error_text(name: str, values: list, error: Exception) -> str:
+    """A Python error of a whitelisted function, said in Lisp terms."""
+    if isinstance(error, TypeError) and "argument" in str(error) and not accepts_quietly(error):
+        return f"({name} {' '.join(lisp.fmt(v) for v in values)}): wrong number of arguments ({len(values)})"
+    return f"({name} {' '.join(lisp.fmt(v) for v in values)}): {error}"
+
+
+def accepts_quietly(error: Exception) -> bool:
+    """A TypeError raised by plev's own argument checks (``CAR: x is not a list``), not by Python."""
+    return ":" in str(error).split(" ")[0]
 
 
 def not_allowed(name: object, loc: Loc) -> DomainError:
@@ -192,6 +216,8 @@ class LispCompiler(FormsMixin, IterationMixin, CallsMixin, LoopMixin):
             return self.defun_call(name, args)
         plain = self.library.extensions.get(name) or lisp.FUNCTIONS.get(name)
         if plain is not None:
+            if not accepts(plain, len(args)):
+                raise DomainError(f"function {name} does not take {len(args)} argument(s)", loc)
             return self.plain_call(name, plain, args)
         higher = lisp.HIGHER_ORDER.get(name)
         if higher is not None:
@@ -205,7 +231,7 @@ class LispCompiler(FormsMixin, IterationMixin, CallsMixin, LoopMixin):
             try:
                 return fn(*values)
             except PYTHON_ERRORS as e:
-                raise EvalError(f"({name} {' '.join(lisp.fmt(v) for v in values)}): {e}") from None
+                raise EvalError(error_text(name, values, e)) from None
         return call
 
     def defun_call(self, name: str, args: list[Node]) -> Node:
@@ -318,5 +344,5 @@ def apply_function(library: Library, function: object, args: list, run: Run) -> 
         try:
             return function.fn(*args)
         except PYTHON_ERRORS as e:
-            raise EvalError(f"({function.name} {' '.join(lisp.fmt(v) for v in args)}): {e}") from None
+            raise EvalError(error_text(function.name, args, e)) from None
     raise EvalError(f"{lisp.fmt(function)} is not a function")

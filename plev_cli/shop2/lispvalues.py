@@ -11,6 +11,7 @@ import math
 import struct
 from fractions import Fraction
 
+from plev_cli.shop2.lispfloat import DoubleFloat
 from plev_cli.shop2.reader import LispString
 
 T = "T"
@@ -38,6 +39,8 @@ def fmt(x: object) -> str:
         return "NIL" if not x else "(" + " ".join(fmt(y) for y in x) + ")"
     if isinstance(x, Fraction):
         return f"{x.numerator}/{x.denominator}"
+    if isinstance(x, DoubleFloat):
+        return repr(float(x)).replace("e", "d") if "e" in repr(float(x)) else repr(float(x)) + "d0"
     if isinstance(x, float):
         return short_float(x)
     return str(x)
@@ -71,7 +74,9 @@ def short_float(x: float) -> str:
 
 
 def single(x: float) -> float:
-    """The float that SHOP3 would print for x (single precision, shortest form)."""
+    """The float that SHOP3 would print for x (single precision, shortest form; a double stays)."""
+    if isinstance(x, DoubleFloat):
+        return float(x)
     return float(short_float(x))
 
 

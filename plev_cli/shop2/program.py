@@ -52,8 +52,8 @@ def effects(x: object, ctx: Ctx, loc: Loc) -> Effects:
             items.append(("FORALL", _qv(bounds, ctx), goal_list(bounds, ctx, e.item_loc(2)),
                           tuple(cterm(a, ctx) for a in effs)))
         elif isinstance(e, SList) and e and e[0] == ":PROTECTION":
-            if len(e) != 2:
-                raise DomainError("(:protection atom) takes one atom", el)
+            if len(e) != 2 or not (is_var(e[1]) or (isinstance(e[1], SList) and e[1] and isinstance(e[1][0], str))):
+                raise DomainError("(:protection atom) takes one atom (predicate arg ...)", el)
             items.append(("PROT", cterm(e[1], ctx)))
         elif isinstance(e, SList) and e and isinstance(e[0], str):
             items.append(("ATOM", cterm(e, ctx)))

@@ -23,6 +23,7 @@ from fractions import Fraction
 from pathlib import Path
 
 from plev_cli.errors import Loc, ReadError
+from plev_cli.shop2.lispfloat import DoubleFloat, to_single
 
 QUOTE = sys.intern("QUOTE")
 FUNCTION = sys.intern("FUNCTION")
@@ -58,6 +59,9 @@ class SList(list):
 
 
 MAX_NESTING = 200
+MAX_DIGITS = 1000
+SINGLE_FLOAT_MAX = 3.4028234663852886e38
+DOUBLE_FLOAT_MAX = 1.7976931348623157e308
 _MORE = object()
 
 
@@ -280,7 +284,10 @@ class _Reader:
         if not token:
             self.error(f"unexpected character {self.peek()!r}")
         if not escaped:
-            number = parse_number(token)
+            try:
+                number = parse_number(token)
+            except ValueError as e:
+                self.error(str(e), start)
             if number is not None:
                 return number
         return sys.intern(token)
@@ -289,6 +296,8 @@ class _Reader:
 def parse_number(token: str):
     """Lisp number syntax, or None.  ``1.0d0`` → float; ``1/3`` → Fraction; ``+5`` → 5."""
     t = token
+    if sum(ch.isdigit() for ch in t) > MAX_DIGITS:
+        raise ValueError(f"a number with more than {MAX_DIGITS} digits (plev's documented limit)")
     try:
         return int(t)
     except ValueError:
@@ -314,9 +323,20 @@ def parse_number(token: str):
         except ValueError:
             return None
     try:
-        return float(t)
+        number = float(t)
     except ValueError:
         return None
+    return _in_range(number, double="D" in token or "L" in token, token=token)
+
+
+def _in_range(number: float, double: bool, token: str) -> float:
+    """A float literal within its format's range; SHOP3's Lisp reads ``1.5`` and ``1e3`` as single
+    floats (at most about 3.4e38) and ``1d300`` as a double: beyond that the literal is an error."""
+    limit = SINGLE_FLOAT_MAX if not double else DOUBLE_FLOAT_MAX
+    if not abs(number) <= limit:
+        kind = "double" if double else "single"
+        raise ValueError(f"the float {token} is beyond {kind} precision's range (write it with d0, or smaller)")
+    return DoubleFloat(number) if double else to_single(number)
 
 
 def read_string(text: str, filename: str = "<string>") -> SList:

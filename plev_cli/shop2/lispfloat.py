@@ -1,0 +1,40 @@
+"""Floats as SHOP3's Lisp has them (SEMANTICS 17): a literal such as ``1.5`` or ``1e3`` is a
+single float, and every operation on single floats (or a single float and a rational) rounds
+its result to single precision; a ``1.0d0`` literal is a double (:class:`DoubleFloat`), and an
+operation with a double gives a double.  A plain Python ``float`` holds a single-float value."""
+
+from __future__ import annotations
+
+import struct
+from collections.abc import Callable
+
+_SINGLE = struct.Struct("f")
+
+
+class DoubleFloat(float):
+    """A double-precision float (written with a d/l exponent marker)."""
+
+    __slots__ = ()
+
+
+def to_single(x: float) -> float:
+    """``x`` rounded to single precision; beyond its range an ArithmeticError."""
+    try:
+        return _SINGLE.unpack(_SINGLE.pack(x))[0]
+    except OverflowError:
+        raise ArithmeticError("the result is beyond single-float range") from None
+
+
+def float_result(op: Callable[[float, float], float], a: float | int, b: float | int) -> float:
+    """``op`` on two numbers of which at least one is a float, rounded as SHOP3 rounds."""
+    double = isinstance(a, DoubleFloat) or isinstance(b, DoubleFloat)
+    try:
+        result = op(float(a), float(b))
+    except OverflowError:
+        raise ArithmeticError("the result is not a finite float") from None
+    return DoubleFloat(result) if double else to_single(result)
+
+
+def like(model: object, result: float) -> float:
+    """``result`` in the float format of ``model`` (a one-argument function's float result)."""
+    return DoubleFloat(result) if isinstance(model, DoubleFloat) else to_single(result)
