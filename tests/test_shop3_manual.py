@@ -187,3 +187,13 @@ def test_malformed_effects_only_fail_when_applied(tmp_path):
     assert fine == [[["!GOOD"]]] and any("warning: an effect must be an atom" in w for w in program.warnings)
     with pytest.raises(Exception, match=r"manual.lisp:1:\d+: an effect must be an atom"):
         plans(text, tmp_path, "uses")
+
+
+def test_call_terms_in_a_methods_task_list_are_evaluated(tmp_path):
+    # "Methods": "The task atoms in the list can contain call terms"; "Call terms": SHOP3 "should
+    # replace the call term with the result of applying the function": (call + ?n 1) with ?n = 2 is 3
+    text = """(defdomain m ((:operator (!count ?n) () () ())
+  (:method (next) ((counter ?n)) ((!count (call + ?n 1))))))
+(defproblem p m ((counter 2)) ((next)))"""
+    steps, _ = plans(text, tmp_path)
+    assert steps == [[["!COUNT", 3]]]

@@ -21,6 +21,7 @@ from plev_cli.shop2.lispdefs import build_library
 from plev_cli.shop2.lispruntime import EvalError
 from plev_cli.shop2.model import Axiom, Domain, Method, Operator, is_var
 from plev_cli.shop2.reader import NIL, SList
+from plev_cli.shop2.terms import Slot
 
 TASK, ORDERED, UNORDERED = sys.intern(":TASK"), sys.intern(":ORDERED"), sys.intern(":UNORDERED")
 INOP = sys.intern("!!INOP")
@@ -74,8 +75,11 @@ class TaskT:
     loc: Loc | None
 
 
-def tasklist(x: object, ctx: Ctx, loc: Loc, task_locs: dict) -> object:
-    """SHOP3's process-task-list: NIL → (:ordered (!!inop)); lists get :ordered; tasks :task."""
+def tasklist(x: object, ctx: Ctx, loc: Loc, task_locs: dict, calls: list | None = None) -> object:
+    """SHOP3's process-task-list: NIL → (:ordered (!!inop)); lists get :ordered; tasks :task.
+    With ``calls``, a task argument ``(call f ...)`` (a call term, which SHOP3's manual lets a
+    method's task list hold) becomes a fresh variable, and ``(slot, form, loc)`` is appended to
+    ``calls`` for the method to assign after its precondition."""
     if x == NIL or (isinstance(x, SList) and not x):
         return (ORDERED, TaskT(INOP, False, (), loc))
     if not isinstance(x, SList):
@@ -83,7 +87,7 @@ def tasklist(x: object, ctx: Ctx, loc: Loc, task_locs: dict) -> object:
     head = x[0]
     if head in (ORDERED, UNORDERED):
         kind = ORDERED if head == ORDERED else UNORDERED
-        return (kind,) + tuple(tasklist(c, ctx, x.item_loc(i + 1), task_locs) for i, c in enumerate(x[1:]))
+        return (kind,) + tuple(tasklist(c, ctx, x.item_loc(i + 1), task_locs, calls) for i, c in enumerate(x[1:]))
     if head == TASK or head == ":IMMEDIATE" or isinstance(head, str):
         body = list(x[1:]) if head == TASK else list(x)
         locs = x.locs[1:] if head == TASK else x.locs
@@ -95,8 +99,18 @@ def tasklist(x: object, ctx: Ctx, loc: Loc, task_locs: dict) -> object:
             raise DomainError("a task must be (name arg ...)", _loc(x, loc))
         name = body[0]
         task_locs.setdefault(name, _loc(x, loc))
-        return TaskT(name, imm, tuple(cterm(a, ctx) for a in body[1:]), _loc(x, loc))
-    return (ORDERED,) + tuple(tasklist(c, ctx, x.item_loc(i), task_locs) for i, c in enumerate(x))
+        args = tuple(_task_argument(a, ctx, locs[j + 1] if j + 1 < len(locs) else loc, calls)
+                     for j, a in enumerate(body[1:]))
+        return TaskT(name, imm, args, _loc(x, loc))
+    return (ORDERED,) + tuple(tasklist(c, ctx, x.item_loc(i), task_locs, calls) for i, c in enumerate(x))
+
+
+def _task_argument(arg: object, ctx: Ctx, loc: Loc, calls: list | None) -> object:
+    if calls is not None and isinstance(arg, SList) and arg and arg[0] == "CALL":
+        slot = ctx.new_slot("%call")
+        calls.append((slot, arg, loc))
+        return Slot(slot, "%call")
+    return cterm(arg, ctx)
 
 
 @dataclass(frozen=True, slots=True)
@@ -231,9 +245,21 @@ def compile_method(m: Method, task_locs: dict, library: Library | None = None) -
     """A method: its branches' preconditions and task lists."""
     ctx = Ctx(m.name, library)
     head = tuple(cterm(a, ctx) for a in m.head[1:])
-    branches = tuple(CBranch(b.label, precondition(b.pre, ctx, b.loc), tasklist(b.tail, ctx, b.loc, task_locs), b.loc)
-                     for b in m.branches)
-    return CMethod(m.name, ctx.nvars, head, branches, m.loc)
+    branches = []
+    for b in m.branches:
+        pre = precondition(b.pre, ctx, b.loc)
+        calls: list = []
+        tail = tasklist(b.tail, ctx, b.loc, task_locs, calls)
+        branches.append(CBranch(b.label, _with_calls(pre, calls, ctx), tail, b.loc))
+    return CMethod(m.name, ctx.nvars, head, tuple(branches), m.loc)
+
+
+def _with_calls(pre: Pre, calls: list, ctx: Ctx) -> Pre:
+    """The precondition followed by an assign of each call term of the task list."""
+    if not calls:
+        return pre
+    goals = tuple(Goal("ASSIGN", loc, slot=slot, expr=expr(form, ctx, loc)) for slot, form, loc in calls)
+    return Pre(pre.mode, pre.goals + goals, pre.qv + tuple(slot for slot, _, _ in calls), pre.key, pre.cmp)
 
 
 def compile_axiom(ax: Axiom, library: Library | None = None) -> CAxiom:
