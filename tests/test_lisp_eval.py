@@ -10,7 +10,7 @@ from fractions import Fraction
 
 import pytest
 
-from plev_cli.errors import DomainError, PlanningError
+from plev_cli.errors import PlanningError
 from plev_cli.shop2.compiler import compile_domain
 from plev_cli.shop2.lispcompile import LispCompiler
 from plev_cli.shop2.lispdefs import build_library

@@ -14,7 +14,9 @@ from plev_cli.shop2 import lisp
 from plev_cli.shop2.compiler import compile_domain
 from plev_cli.shop2.extensions import ExtensionError, load_extensions
 from plev_cli.errors import LimitReached, Loc
-from plev_cli.shop2.search import DEFAULT_DEPTH_LIMIT, SearchStats, cost_json, find_plans as search, plan_tree, step_json
+from plev_cli.shop2.model import Domain, Problem
+from plev_cli.shop2.search import (DEFAULT_DEPTH_LIMIT, Plan, SearchStats, cost_json, find_plans as search, plan_tree,
+                                   step_json)
 from plev_cli.shop2.loader import load_many
 from plev_cli.commands import common
 from plev_cli.commands.options import format_option
@@ -64,8 +66,9 @@ def _extensions(specs: tuple[str, ...]) -> dict:
 @click.option("--extensions", "extension_specs", multiple=True, metavar="FILE.py|MODULE[:ATTR]",
               help="Python functions the domain's Lisp may call (docs/lisp.md); repeatable.  Installed "
                    "entry points of the group plev.extensions are loaded too.")
-def find_plans(domain_file, problem_file, problem_name, which, fmt, tree, plan_limit, depth_limit, time_limit,
-               extension_specs):
+def find_plans(domain_file: str, problem_file: str, problem_name: str | None, which: str, fmt: str, tree: bool,
+               plan_limit: int | None, depth_limit: int, time_limit: float | None,
+               extension_specs: tuple[str, ...]) -> None:
     """Find plans for a SHOP2 problem with SHOP3's semantics and plan order.
 
     DOMAIN_FILE and PROBLEM_FILE are files, or the names of shipped ones (race_restaurant,
@@ -102,7 +105,8 @@ def find_plans(domain_file, problem_file, problem_name, which, fmt, tree, plan_l
         click.echo(json.dumps(out))
 
 
-def _result_json(domain, problem, plans, which, elapsed, stats, tree) -> dict:
+def _result_json(domain: Domain, problem: Problem, plans: list[Plan], which: str, elapsed: float,
+                 stats: SearchStats, tree: bool) -> dict:
     out = {
         "domain": domain.name, "problem": problem.name,
         "plans": [_plan_json(p, tree) for p in plans],
@@ -114,7 +118,7 @@ def _result_json(domain, problem, plans, which, elapsed, stats, tree) -> dict:
     return out
 
 
-def _plan_json(p, tree: bool) -> dict:
+def _plan_json(p: Plan, tree: bool) -> dict:
     d = {"steps": [step_json(s) for s in p.steps], "costs": [cost_json(c) for c in p.costs],
          "total_cost": cost_json(p.total_cost)}
     if tree:
@@ -122,7 +126,8 @@ def _plan_json(p, tree: bool) -> dict:
     return d
 
 
-def _print_text(domain, problem, plans, elapsed, which, stats) -> None:
+def _print_text(domain: str, problem: str, plans: list[Plan], elapsed: float, which: str,
+                stats: SearchStats) -> None:
     """SHOP3's report: a totals line, then the plans, each as (step cost step cost ...)."""
     costs = [p.total_cost for p in plans]
     lo = _fmt_cost(min(costs)) if costs else "-"
@@ -136,7 +141,8 @@ def _print_text(domain, problem, plans, elapsed, which, stats) -> None:
         click.echo(f"({body})" if p.steps else "NIL")
 
 
-def _report_limits(stats, depth_limit, time_limit, plan_limit, problem_file, problem, plans) -> None:
+def _report_limits(stats: SearchStats, depth_limit: int, time_limit: float | None, plan_limit: int | None,
+                   problem_file: str, problem: Problem, plans: list[Plan]) -> None:
     loc = problem.loc or Loc(str(problem_file))
     if stats.stopped == "time-limit":
         click.echo(f"{loc}: note: stopped at the time limit of {time_limit} s after {len(plans)} plan(s); "

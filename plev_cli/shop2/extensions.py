@@ -41,7 +41,7 @@ class ExtensionRegistry:
     def __init__(self) -> None:
         self._functions: dict[str, Callable[..., object]] = {}
 
-    def register(self, name: str, function: Callable[..., object] | None = None):
+    def register(self, name: str, function: Callable[..., object] | None = None) -> Callable[..., object]:
         """``registry.register("DISTANCE", fn)``, or as a decorator ``@registry.register("DISTANCE")``."""
         if function is None:
             def decorate(fn: Callable[..., object]) -> Callable[..., object]:

@@ -143,7 +143,8 @@ def _next_mode(spec: _Spec, mode: str, keyword: str, what: str, loc: Loc) -> str
     return new
 
 
-def _required(item: object, scope: Scope, compile_form: CompileForm, loc: Loc, what: str, patterns: bool):
+def _required(item: object, scope: Scope, compile_form: CompileForm, loc: Loc, what: str,
+              patterns: bool) -> int | Binder:
     if isinstance(item, SList) and patterns:
         binder, _ = compile_lambda_list(item, scope, compile_form, loc, what, patterns=True)
         return binder

@@ -11,7 +11,7 @@ import math
 from collections.abc import Callable
 from fractions import Fraction
 
-from plev_cli.shop2.lispfloat import DoubleFloat, float_result, like, to_single
+from plev_cli.shop2.lispfloat import float_result, like, to_single
 from plev_cli.shop2.lispvalues import fmt, is_number, lbool
 
 Number = int | float | Fraction

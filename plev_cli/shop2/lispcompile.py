@@ -22,7 +22,7 @@ from plev_cli.shop2.lispiter import IterationMixin
 from plev_cli.shop2.lisploop import LoopMixin
 from plev_cli.shop2.lispruntime import Closure, EvalError, FuncRef, Library, Node, Run, guarded
 from plev_cli.shop2.model import is_var
-from plev_cli.shop2.reader import FUNCTION, NIL, QUOTE, LispString, SList
+from plev_cli.shop2.reader import NIL, QUOTE, LispString, SList
 from plev_cli.shop2.terms import Compound, Slot, instantiate, resolve, resolve_value
 
 PYTHON_ERRORS = (TypeError, ValueError, ZeroDivisionError, IndexError, ArithmeticError, KeyError)

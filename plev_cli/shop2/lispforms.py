@@ -5,13 +5,12 @@ functions, iteration, assignment to local variables, ``funcall``/``apply``/``cal
 
 from __future__ import annotations
 
-import sys
 
 from plev_cli.errors import DomainError, Loc
 from plev_cli.shop2 import lisp
 from plev_cli.shop2.lambdalist import Scope, compile_lambda_list
 from plev_cli.shop2.lispruntime import Closure, EvalError, Lambda, Node, Run
-from plev_cli.shop2.reader import FUNCTION, NIL, QUOTE, LispString, SList
+from plev_cli.shop2.reader import FUNCTION, NIL, LispString, SList
 
 truthy = lisp.truthy
 

@@ -21,7 +21,8 @@ def load_domain(path: str | Path, name: str | None = None) -> tuple[Domain, Sour
     raise DomainError(f"no domain named {name} in this file", Loc(str(path), 1, 1))
 
 
-def select_problem(src: SourceFile, path, name: str | None, domain: Domain | None = None) -> Problem:
+def select_problem(src: SourceFile, path: str | Path, name: str | None, domain: Domain | None = None) -> Problem:
+    """The problem ``name`` of the file (the only one when ``name`` is None)."""
     problems = src.problems
     if not problems:
         raise DomainError("no defproblem or make-problem form in this file", Loc(str(path), 1, 1))
@@ -38,7 +39,8 @@ def select_problem(src: SourceFile, path, name: str | None, domain: Domain | Non
     raise DomainError(f"no problem named {name.upper()} in this file (it has: {names})", Loc(str(path), 1, 1))
 
 
-def load_many(domain_path, problem_path, name: str | None = None):
+def load_many(domain_path: str | Path, problem_path: str | Path,
+              name: str | None = None) -> tuple[Domain, list[Problem], str | None, list[str]]:
     """Like load, but ``name`` may also name a ``def-problem-set``: (domain, problems, set name or
     None, notes about ignored forms)."""
     domain, dsrc = load_domain(domain_path)
@@ -51,7 +53,7 @@ def load_many(domain_path, problem_path, name: str | None = None):
     return domain, [select_problem(psrc, problem_path, name, domain)], None, notes
 
 
-def load(domain_path, problem_path, problem_name: str | None = None) -> tuple[Domain, Problem]:
+def load(domain_path: str | Path, problem_path: str | Path, problem_name: str | None = None) -> tuple[Domain, Problem]:
     """Read a domain file and a problem file (they may be the same file)."""
     domain, dsrc = load_domain(domain_path)
     psrc = dsrc if Path(problem_path).resolve() == Path(domain_path).resolve() else load_source(problem_path)

@@ -23,11 +23,11 @@ DEFINERS = ("DEFUN", "DEFPARAMETER", "DEFVAR", "DEFCONSTANT")
 TOP_LEVEL_GROUPS = ("EVAL-WHEN", "PROGN")
 
 
-def is_var(x) -> bool:
+def is_var(x: object) -> bool:
     return type(x) is str and x.startswith("?")
 
 
-def is_nil(x) -> bool:
+def is_nil(x: object) -> bool:
     return x == NIL or (isinstance(x, list) and len(x) == 0 and getattr(x, "tail", None) is None)
 
 
@@ -122,7 +122,7 @@ def _found(src: SourceFile) -> int:
     return len(src.domains) + len(src.problems) + len(src.problem_sets)
 
 
-def _walk(form, loc: Loc, src: SourceFile, top: bool = False) -> None:
+def _walk(form: object, loc: Loc, src: SourceFile, top: bool = False) -> None:
     if not isinstance(form, SList) or not form:
         return
     head = form[0]
@@ -332,13 +332,13 @@ def parse_axiom(item: SList) -> Axiom:
 # problems
 
 
-def _unquote(x):
+def _unquote(x: object) -> object:
     while isinstance(x, SList) and len(x) == 2 and x[0] == QUOTE:
         x = x[1]
     return x
 
 
-def _problem_name(x, loc: Loc) -> str:
+def _problem_name(x: object, loc: Loc) -> str:
     x = _unquote(x)
     if isinstance(x, SList) and x:
         x = x[0]
@@ -347,7 +347,7 @@ def _problem_name(x, loc: Loc) -> str:
     return x
 
 
-def _state(x, loc: Loc) -> tuple:
+def _state(x: object, loc: Loc) -> tuple:
     x = _unquote(x)
     if is_nil(x):
         return ()

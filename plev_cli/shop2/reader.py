@@ -20,7 +20,9 @@ from __future__ import annotations
 
 import sys
 from fractions import Fraction
+from collections.abc import Iterable
 from pathlib import Path
+from typing import NoReturn
 
 from plev_cli.errors import Loc, ReadError
 from plev_cli.shop2.lispfloat import DoubleFloat, to_single
@@ -48,7 +50,8 @@ class SList(list):
 
     __slots__ = ("loc", "locs", "tail")
 
-    def __init__(self, items=(), loc: Loc | None = None, locs=None, tail=None):
+    def __init__(self, items: Iterable = (), loc: Loc | None = None, locs: Iterable[Loc | None] | None = None,
+                 tail: object = None):
         super().__init__(items)
         self.loc = loc
         self.locs = list(locs) if locs is not None else [loc] * len(self)
@@ -94,7 +97,7 @@ class _Reader:
     def loc(self) -> Loc:
         return Loc(self.filename, self.line, self.col)
 
-    def error(self, msg: str, loc: Loc | None = None):
+    def error(self, msg: str, loc: Loc | None = None) -> NoReturn:
         raise ReadError(msg, loc or self.loc())
 
     def peek(self) -> str:
@@ -259,7 +262,7 @@ class _Reader:
                 self.advance()
             out.append(c)
 
-    def read_atom(self):
+    def read_atom(self) -> object:
         start = self.loc()
         text = self.text
         chars = []
@@ -293,7 +296,7 @@ class _Reader:
         return sys.intern(token)
 
 
-def parse_number(token: str):
+def parse_number(token: str) -> int | float | Fraction | None:
     """Lisp number syntax, or None.  ``1.0d0`` → float; ``1/3`` → Fraction; ``+5`` → 5."""
     t = token
     if sum(ch.isdigit() for ch in t) > MAX_DIGITS:
