@@ -51,3 +51,43 @@ def test_errors_name_file_line_column(text, where, what):
         read_string(text, "f.lisp")
     assert str(e.value).startswith(where + ": ")
     assert what in str(e.value)
+
+
+def test_backquote_comma_and_splice():
+    (form,) = read_string("`(a ,b ,@c)")
+    assert form[0] == "QUASIQUOTE"
+    assert [list(x) if isinstance(x, list) else x for x in form[1]] == ["A", ["UNQUOTE", "B"], ["UNQUOTE-SPLICING", "C"]]
+
+
+def test_float_literals_are_single_floats_unless_written_double():
+    # SEMANTICS 17: 0.1 is read as the single float nearest 0.1 (0.100000001490116...); 0.1d0 is a double
+    (single, double) = read_string("(0.1 0.1d0)")[0]
+    assert single == pytest.approx(0.10000000149011612, rel=0, abs=1e-17) and double == 0.1
+
+
+def test_nesting_up_to_the_limit_reads_without_recursion():
+    # the reader uses an explicit stack: MAX_NESTING levels read under Python's default recursion limit
+    from plev_cli.shop2.reader import MAX_NESTING
+    (form,) = read_string("(" * MAX_NESTING + ")" * MAX_NESTING)
+    depth = 0
+    while form:
+        form, depth = form[0], depth + 1
+    assert depth == MAX_NESTING - 1
+
+
+@pytest.mark.parametrize("text, where, what", [
+    # D1: deeper than the documented limit is one positioned error, at the first list too deep
+    ("(" * 201 + ")" * 201, "f.lisp:1:201", "nested deeper than 200 levels"),
+    ("'" * 300 + "x", "f.lisp:1:201", "nested deeper than 200 levels"),
+    ("(" * 100_000, "f.lisp:1:201", "nested deeper than 200 levels"),
+    # read-time evaluation never runs
+    ('(a #.(run-program "/bin/sh"))', "f.lisp:1:4", "read-time evaluation (#.) is not allowed"),
+    # D7, D9: numbers beyond their bounds
+    ("(cost 1e39)", "f.lisp:1:7", "beyond single precision's range"),
+    ("(cost 1d400)", "f.lisp:1:7", "beyond double precision's range"),
+    ("(n " + "9" * 5000 + ")", "f.lisp:1:4", "more than 1000 digits"),
+])
+def test_limits_are_positioned_read_errors(text, where, what):
+    with pytest.raises(ReadError) as e:
+        read_string(text, "f.lisp")
+    assert str(e.value).startswith(where + ": ") and what in str(e.value)

@@ -5,6 +5,7 @@ operation with a double gives a double.  A plain Python ``float`` holds a single
 
 from __future__ import annotations
 
+import math
 import struct
 from collections.abc import Callable
 
@@ -20,9 +21,12 @@ class DoubleFloat(float):
 def to_single(x: float) -> float:
     """``x`` rounded to single precision; beyond its range an ArithmeticError."""
     try:
-        return _SINGLE.unpack(_SINGLE.pack(x))[0]
+        rounded = _SINGLE.unpack(_SINGLE.pack(x))[0]
     except OverflowError:
         raise ArithmeticError("the result is beyond single-float range") from None
+    if math.isinf(rounded) and not math.isinf(x):
+        raise ArithmeticError("the result is beyond single-float range")
+    return rounded
 
 
 def float_result(op: Callable[[float, float], float], a: float | int, b: float | int) -> float:
