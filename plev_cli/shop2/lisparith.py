@@ -17,6 +17,7 @@ from plev_cli.shop2.lispvalues import fmt, is_number, lbool
 Number = int | float | Fraction
 MAX_DIGITS = 1000
 _MAX_INT = 10 ** MAX_DIGITS
+_SMALL = 2 ** 64
 
 
 def number(x: object, fname: str) -> Number:
@@ -49,7 +50,11 @@ def _float_op(op: Callable[[Number, Number], Number], a: Number, b: Number) -> N
 
 def add(*args: object) -> Number:
     """``+``."""
-    total: Number = 0
+    if len(args) == 2 and type(args[0]) is int and type(args[1]) is int:   # the common case, fast
+        total = args[0] + args[1]
+        if -_MAX_INT < total < _MAX_INT:
+            return total
+    total = 0
     for x in args:
         total = bounded(_float_op(lambda p, q: p + q, total, number(x, "+")))
     return total
@@ -57,6 +62,10 @@ def add(*args: object) -> Number:
 
 def sub(first: object, *args: object) -> Number:
     """``-``: negation with one argument."""
+    if len(args) == 1 and type(first) is int and type(args[0]) is int:   # the common case, fast
+        difference = first - args[0]
+        if -_MAX_INT < difference < _MAX_INT:
+            return difference
     result = number(first, "-")
     if not args:
         return bounded(like(result, -result) if isinstance(result, float) else -result)
@@ -67,6 +76,9 @@ def sub(first: object, *args: object) -> Number:
 
 def mul(*args: object) -> Number:
     """``*``."""
+    if len(args) == 2 and type(args[0]) is int and type(args[1]) is int and -_SMALL < args[0] < _SMALL \
+            and -_SMALL < args[1] < _SMALL:   # the common case, fast: far within the bound
+        return args[0] * args[1]
     product: Number = 1
     for x in args:
         factor = number(x, "*")
@@ -103,6 +115,10 @@ def div(first: object, *args: object) -> Number:
 def compare(op: Callable[[Number, Number], bool], name: str) -> Callable[..., object]:
     """A comparison of all neighbouring pairs (``<``, ``=``, ...)."""
     def compared(*args: object) -> object:
+        if len(args) == 2:
+            a, b = args
+            if (type(a) is int or type(a) is float) and (type(b) is int or type(b) is float):
+                return "T" if op(a, b) else ()
         for x in args:
             number(x, name)
         return lbool(all(op(args[i], args[i + 1]) for i in range(len(args) - 1)))

@@ -94,9 +94,50 @@ class LispCompiler(FormsMixin, IterationMixin, CallsMixin, LoopMixin):
 
     # -- entry points -------------------------------------------------------------------
     def top(self, form: object, loc: Loc) -> Callable[[list], object]:
-        """A clause expression as the closure ``f(env)`` the prover calls."""
+        """A clause expression as the closure ``f(env)`` the prover calls.  The commonest shapes
+        (a variable, a whitelisted call of variables and constants) get a closure of their own:
+        domains that use no more than that run as fast as before the evaluator."""
         node = self.compile(form, None, loc)
-        return lambda env: node(env, None, None)
+        fast = self.fast_top(form)
+        return fast if fast is not None else (lambda env: node(env, None, None))
+
+    def fast_top(self, form: object) -> Callable[[list], object] | None:
+        """A direct ``f(env)`` for ``?v`` and ``(f a b ...)`` with ``f`` whitelisted and each
+        argument a clause variable or a number; None otherwise (``compile`` has checked it)."""
+        if is_var(form) and self.ctx is not None:
+            index, name = self.ctx.slot(form).i, form
+
+            def variable(env: list) -> object:
+                bound = resolve_value(env[index])
+                if bound is None:
+                    raise EvalError(f"variable {name} is unbound")
+                return bound
+            return variable
+        if not (isinstance(form, SList) and form and form.tail is None and isinstance(form[0], str)):
+            return None
+        fn = self.library.extensions.get(form[0]) or lisp.FUNCTIONS.get(form[0])
+        if fn is None or form[0] in self.library.function_names or self.ctx is None or \
+                not all(is_var(a) or lisp.is_number(a) for a in form[1:]):
+            return None
+        slots = [self.ctx.slot(a).i if is_var(a) else None for a in form[1:]]
+        constants = list(form[1:])
+        name = form[0]
+
+        def call(env: list) -> object:
+            values = []
+            for slot, const in zip(slots, constants):
+                if slot is None:
+                    values.append(const)
+                else:
+                    bound = resolve_value(env[slot])
+                    if bound is None:
+                        raise EvalError(f"variable {const} is unbound")
+                    values.append(bound)
+            try:
+                return fn(*values)
+            except PYTHON_ERRORS as e:
+                raise EvalError(error_text(name, values, e)) from None
+        return call
 
     def compile(self, form: object, scope: Scope | None, loc: Loc) -> Node:
         """One form as a node."""
