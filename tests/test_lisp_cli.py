@@ -108,3 +108,13 @@ def test_protection_of_nil_is_reported(tmp_path):
     # D6: (:protection ()) loads with a warning and fails, positioned, when the operator is applied
     path = write(tmp_path, "(defdomain d ((:operator (!a) () () ((:protection ())))))\n(defproblem p d () ((!a)))")
     assert "(:protection atom) takes one atom" in one_error(run("-q", "find-plans", path, path))
+
+
+def test_helpers_of_a_separate_problem_file_are_loaded_too(tmp_path):
+    # SHOP3 loads both files, so a defun in the problem file is defined when the domain plans
+    domain = tmp_path / "d.lisp"
+    problem = tmp_path / "p.lisp"
+    domain.write_text("(defdomain d ((:operator (!a ?x) ((assign ?x (helper 2))) () () 0)))")
+    problem.write_text("(defun helper (n) (* n 21))\n(defproblem p d () ((!a ?x)))")
+    result = run("find-plans", str(domain), str(problem))
+    assert result.exit_code == 0 and "(!A 42) 0" in result.output

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 from plev_cli.shop2.compiler import Program, compile_domain
@@ -47,6 +48,7 @@ def load_many(domain_path: str | Path, problem_path: str | Path,
     same = Path(problem_path).resolve() == Path(domain_path).resolve()
     psrc = dsrc if same else load_source(problem_path)
     notes = list(dsrc.notes) + ([] if same else list(psrc.notes))
+    domain = with_definitions(domain, psrc, same)
     if name is not None and name.upper() in psrc.problem_sets:
         members = psrc.problem_sets[name.upper()]
         return domain, [select_problem(psrc, problem_path, m) for m in members], name.upper(), notes
@@ -56,8 +58,18 @@ def load_many(domain_path: str | Path, problem_path: str | Path,
 def load(domain_path: str | Path, problem_path: str | Path, problem_name: str | None = None) -> tuple[Domain, Problem]:
     """Read a domain file and a problem file (they may be the same file)."""
     domain, dsrc = load_domain(domain_path)
-    psrc = dsrc if Path(problem_path).resolve() == Path(domain_path).resolve() else load_source(problem_path)
+    same = Path(problem_path).resolve() == Path(domain_path).resolve()
+    psrc = dsrc if same else load_source(problem_path)
+    domain = with_definitions(domain, psrc, same)
     return domain, select_problem(psrc, problem_path, problem_name, domain)
+
+
+def with_definitions(domain: Domain, problem_source: SourceFile, same: bool) -> Domain:
+    """The domain with the Lisp definitions of a separate problem file after its own (SHOP3
+    loads both files, so a helper may live in either)."""
+    if same or not problem_source.definitions:
+        return domain
+    return replace(domain, definitions=domain.definitions + tuple(problem_source.definitions))
 
 
 def compile_program(domain: Domain) -> Program:
