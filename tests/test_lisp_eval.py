@@ -14,7 +14,7 @@ from plev_cli.errors import PlanningError
 from plev_cli.shop2.compiler import compile_domain
 from plev_cli.shop2.lispcompile import LispCompiler
 from plev_cli.shop2.lispdefs import build_library
-from plev_cli.shop2.lispruntime import Run
+from plev_cli.shop2.lispruntime import Run, guarded
 from plev_cli.shop2.model import load_source
 from plev_cli.shop2.reader import LispString, read_string
 from plev_cli.shop2.search import find_plans
@@ -40,7 +40,8 @@ def direct(helpers: str, expression: str):
     """The value of ``expression`` evaluated outside any clause (as a defparameter would be)."""
     library = build_library(tuple(read_string(helpers)))
     form = read_string(expression)[0]
-    return LispCompiler(library, None, "test").compile(form, None, form.loc)([], None, Run())
+    node = LispCompiler(library, None, "test").compile(form, None, form.loc)
+    return guarded(lambda: node([], None, Run()))
 
 
 # -- special forms ------------------------------------------------------------------------------
@@ -183,3 +184,12 @@ def test_unknown_variable_is_a_warning_at_load_and_an_error_when_evaluated(tmp_p
     assert any(":1:19: warning: symbol B has no value here" in w for w in program.warnings)
     with pytest.raises(PlanningError, match="symbol B has no value here"):
         value_of("(defun f (a) (+ a b))", "(f 1)", tmp_path)
+
+
+def test_recursion_as_deep_as_the_budget_allows():
+    # DEPTH_LIMIT nested calls run (whatever Python's recursion limit); one more is the budget's error
+    from plev_cli.shop2.lispruntime import DEPTH_LIMIT
+    helpers = "(defun s (xs) (if (null xs) 0 (+ (car xs) (s (cdr xs)))))"
+    assert direct(helpers, f"(s (loop repeat {DEPTH_LIMIT - 1} collect 1))") == DEPTH_LIMIT - 1
+    with pytest.raises(Exception, match=f"nested deeper than {DEPTH_LIMIT}"):
+        direct(helpers, f"(s (loop repeat {DEPTH_LIMIT + 1} collect 1))")

@@ -10,6 +10,7 @@ budgeted construct has run yet).
 
 from __future__ import annotations
 
+import sys
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 
@@ -21,6 +22,7 @@ from plev_cli.shop2 import lisp
 # interpreter a handful of frames, so the depth limit stays far below what the planner leaves.
 STEP_LIMIT = 100_000
 DEPTH_LIMIT = 1_000
+FRAMES_PER_CALL = 12     # Python frames one nested call may take (measured: 5 to 8 for common bodies)
 
 Node = Callable[[list, "list | None", "Run | None"], object]
 
@@ -106,12 +108,17 @@ class Lambda:
 
 
 def guarded(thunk: Callable[[], object]) -> object:
-    """Run an evaluation; Python's own stack limit (reachable only through very deep nesting of
-    forms) becomes an :class:`EvalError` like the budgets."""
+    """Run an evaluation with room on Python's stack for :data:`DEPTH_LIMIT` nested calls (the
+    interpreter's recursion limit is raised for the evaluation and restored after it); should
+    Python's limit still be reached, it becomes an :class:`EvalError` like the budgets."""
+    limit = sys.getrecursionlimit()
+    sys.setrecursionlimit(limit + DEPTH_LIMIT * FRAMES_PER_CALL)
     try:
         return thunk()
     except RecursionError:
         raise EvalError("Lisp evaluation nested deeper than plev's interpreter allows") from None
+    finally:
+        sys.setrecursionlimit(limit)
 
 
 @dataclass(slots=True)
