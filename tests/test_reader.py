@@ -91,3 +91,17 @@ def test_limits_are_positioned_read_errors(text, where, what):
     with pytest.raises(ReadError) as e:
         read_string(text, "f.lisp")
     assert str(e.value).startswith(where + ": ") and what in str(e.value)
+
+
+@pytest.mark.parametrize("text, expected", [
+    # CLHS 2.4.8.17/18: #+ keeps the next form when the feature is present, #- when it is absent; plev
+    # is not a Lisp image: its only feature is :plev
+    ("(a #+sbcl b c)", ["A", "C"]),
+    ("(a #-sbcl b c)", ["A", "B", "C"]),
+    ("(a #+plev b c)", ["A", "B", "C"]),
+    ("(a #+(or sbcl plev) b #+(and sbcl plev) c)", ["A", "B"]),
+    ("(a #+(:not plev) b)", ["A"]),
+])
+def test_feature_conditionals(text, expected):
+    (form,) = read_string(text)
+    assert list(form) == expected

@@ -13,7 +13,8 @@ ratios (``1/3``), ``'x`` → ``(QUOTE x)``, ``#'f`` → ``(FUNCTION f)``, backqu
 Every list is an :class:`SList` that knows its own location and the location of each item.
 Reading uses an explicit stack; forms may nest at most :data:`MAX_NESTING` levels (a deeper
 form is a positioned error), so that every later stage can walk them without running out of
-Python's stack.  ``#.`` (read-time evaluation) is refused: reading never runs code.
+Python's stack.  ``#.`` (read-time evaluation) is refused: reading never runs code.  In
+``#+feature``/``#-feature`` the only feature present is ``:plev``.
 """
 
 from __future__ import annotations
@@ -62,6 +63,8 @@ class SList(list):
 
 
 MAX_NESTING = 200
+_SKIPPED = object()
+_NOTHING = object()
 MAX_DIGITS = 1000
 SINGLE_FLOAT_MAX = 3.4028234663852886e38
 DOUBLE_FLOAT_MAX = 1.7976931348623157e308
@@ -148,8 +151,11 @@ class _Reader:
         forms, locs = [], []
         self.skip_ws()
         while self.pos < len(self.text):
-            locs.append(self.loc())
-            forms.append(self.read_form())
+            loc = self.loc()
+            form = self.read_form()
+            if form is not _NOTHING:
+                locs.append(loc)
+                forms.append(form)
             self.skip_ws()
         return SList(forms, Loc(self.filename, 1, 1), locs)
 
@@ -168,6 +174,11 @@ class _Reader:
                     continue
             start = self.loc()
             opener = self.opener()
+            if opener is _SKIPPED:
+                self.skip_ws()
+                if not stack and self.pos >= len(self.text):
+                    return _NOTHING
+                continue
             if opener is not None:
                 if len(stack) >= MAX_NESTING:
                     self.error(f"forms nested deeper than {MAX_NESTING} levels (plev's documented limit)", start)
@@ -177,7 +188,7 @@ class _Reader:
             if result is not _MORE:
                 return result
 
-    def opener(self) -> str | None:
+    def opener(self) -> object:
         """Consume ``(`` (gives "") or a prefix (gives QUOTE, FUNCTION, ...); None for an atom."""
         c = self.peek()
         if c == "":
@@ -198,7 +209,36 @@ class _Reader:
             return FUNCTION
         if self.text.startswith("#.", self.pos):
             self.error("read-time evaluation (#.) is not allowed: plev never runs code while reading a file")
+        if self.text.startswith(("#+", "#-"), self.pos):
+            return self.feature_conditional()
         return None
+
+    def feature_conditional(self) -> object:
+        """``#+feature form`` / ``#-feature form``: plev is not a Lisp image, so the only feature
+        present is ``:plev``; a form that is skipped is read (it must be well formed) and dropped."""
+        wanted = self.peek_at(1) == "+"
+        self.advance(2)
+        start = self.loc()
+        present = self.feature_present(self.read_form(), start)
+        if present != wanted:
+            self.skip_ws()
+            self.read_form()
+        return _SKIPPED
+
+    def peek_at(self, offset: int) -> str:
+        index = self.pos + offset
+        return self.text[index] if index < len(self.text) else ""
+
+    def feature_present(self, expression: object, loc: Loc) -> bool:
+        """A feature expression: a keyword, (:not x), (:and x...), (:or x...)."""
+        if isinstance(expression, str) and not isinstance(expression, LispString):
+            return expression.lstrip(":") == "PLEV"
+        if isinstance(expression, SList) and expression and expression[0] in (":NOT", ":AND", ":OR", "NOT", "AND", "OR"):
+            parts = [self.feature_present(e, loc) for e in expression[1:]]
+            kind = expression[0].lstrip(":")
+            return (not parts[0]) if kind == "NOT" and len(parts) == 1 else all(parts) if kind == "AND" else \
+                any(parts) if kind == "OR" else self.error("(:not x) takes one feature expression", loc)
+        self.error("a feature expression is a keyword, (:not x), (:and x ...) or (:or x ...)", loc)
 
     def read_atom_or_string(self) -> object:
         return self.read_string() if self.peek() == '"' else self.read_atom()
