@@ -10,7 +10,7 @@ from fractions import Fraction
 
 import pytest
 
-from plev_cli.errors import PlanningError
+from plev_cli.errors import DomainError, PlanningError
 from plev_cli.shop2.compiler import compile_domain
 from plev_cli.shop2.lispcompile import LispCompiler
 from plev_cli.shop2.lispdefs import build_library
@@ -78,6 +78,21 @@ def direct(helpers: str, expression: str):
     ("(eval 5)", 5),
     ("(call + 1 (call * 2 3))", 7),
     ("(/ 1 3)", Fraction(1, 3)),
+    # flet functions do not see themselves: the inner f is the outer one (CLHS flet)
+    ("(flet ((f (x) (* x 10))) (flet ((f (x) (+ 1 (f x)))) (f 2)))", 21),
+    ("(labels ((ev (n) (if (= n 0) t (od (- n 1)))) (od (n) (if (= n 0) nil (ev (- n 1))))) (ev 7))", ()),
+    ("(let ((x 1)) (setq x (+ x 41)) x)", 42),
+    ("(let ((n 5)) (decf n 2) n)", 3),
+    ("(apply (lambda (a &rest r) (list a r)) 1 '(2 3))", (1, (2, 3))),
+    ("(destructuring-bind (a &key (b 7) c) '(1 :c 3) (list a b c))", (1, 7, 3)),
+    ("(every #'numberp '(1 2 x))", ()), ("(some #'symbolp '(1 x))", "T"),
+    ("(count-if #'oddp '(1 2 3))", 2), ("(find-if #'evenp '(1 4 5 6))", 4),
+    ("(string-upcase \"ab\")", "AB"), ("(symbol-name 'abc)", "ABC"),
+    ("(concatenate 'string \"a\" \"b\")", "ab"), ("(length \"abc\")", 3),
+    ("(reduce #'+ '() :initial-value 5)", 5),
+    ("(sort '((b 2) (a 1)) #'< :key #'second)", (("A", 1), ("B", 2))),
+    ("`(a ,@(list 1 2) b)", ("A", 1, 2, "B")),
+    ("(remove-duplicates '(a b a c))", ("B", "A", "C")),   # the later occurrence is kept
 ])
 def test_special_forms(expression, expected):
     assert direct("", expression) == expected
@@ -103,6 +118,12 @@ def test_format_nil_builds_strings():
     ("(loop for x in '(1 2 3) thereis (and (> x 1) x))", 2),
     ("(loop for x in '(1 2 3) always (> x 0))", "T"),
     ("(loop for x in '(1 2 3) do (when (= x 2) (return 'found)))", "FOUND"),
+    ("(loop for tail on '(1 2 3) collect (length tail))", (3, 2, 1)),
+    ("(loop for x = 1 then (* x 2) repeat 4 collect x)", (1, 2, 4, 8)),
+    ("(loop with k = 10 for x in '(1 2) collect (+ k x))", (11, 12)),
+    ("(loop for x in '((a) (b c)) append x)", ("A", "B", "C")),
+    ("(loop for i from 1 to 10 by 3 collect i)", (1, 4, 7, 10)),
+    ("(loop for x in '(5 2 8) minimize x)", 2),
 ])
 def test_simple_loop(expression, expected):
     assert direct("", expression) == expected
@@ -193,3 +214,21 @@ def test_recursion_as_deep_as_the_budget_allows():
     assert direct(helpers, f"(s (loop repeat {DEPTH_LIMIT - 1} collect 1))") == DEPTH_LIMIT - 1
     with pytest.raises(Exception, match=f"nested deeper than {DEPTH_LIMIT}"):
         direct(helpers, f"(s (loop repeat {DEPTH_LIMIT + 1} collect 1))")
+
+
+@pytest.mark.parametrize("expression, message", [
+    ("(loop for x in '(1 2) collect x into y)", "accumulating into a named variable is not supported"),
+    ("(loop for x in '(1 2) finally (return 1))", "the clause FINALLY is not supported"),
+    ("(let ((1 2)) 1)", "a binding must be var or (var init)"),
+    ("(defun inner () 1)", "function DEFUN is not allowed"),
+    ("(format nil \"~w\" 1)", "the directive ~w is not supported"),
+])
+def test_malformed_forms_are_refused_at_load(expression, message):
+    with pytest.raises(DomainError, match=message.replace("(", r"\(").replace(")", r"\)")):
+        direct("", expression)
+
+
+def test_ecase_without_a_matching_clause_fails_when_evaluated():
+    from plev_cli.shop2.lispruntime import EvalError
+    with pytest.raises(EvalError, match="ecase: 3 matches no clause"):
+        direct("", "(ecase 3 (1 'one) (2 'two))")
