@@ -118,3 +118,15 @@ def test_helpers_of_a_separate_problem_file_are_loaded_too(tmp_path):
     problem.write_text("(defun helper (n) (* n 21))\n(defproblem p d () ((!a ?x)))")
     result = run("find-plans", str(domain), str(problem))
     assert result.exit_code == 0 and "(!A 42) 0" in result.output
+
+
+def test_costs_beyond_single_range_stay_valid_json(tmp_path):
+    # D11: two costs of 3e38 (each a single float) sum beyond single-float range; the sum is printed as
+    # the double it is (about 6e38), never Infinity
+    import json
+    import math
+    path = write(tmp_path, "(defdomain d ((:operator (!a) () () () 3e38)))\n(defproblem p d () ((!a) (!a)))")
+    result = run("find-plans", path, path, "--format", "json")
+    assert result.exit_code == 0 and "Infinity" not in result.output
+    total = json.loads(result.output)["plans"][0]["total_cost"]
+    assert math.isfinite(total) and total == pytest.approx(6e38, rel=1e-6)

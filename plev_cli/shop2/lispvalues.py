@@ -64,6 +64,8 @@ def short_float(x: float) -> str:
         target = struct.unpack("f", struct.pack("f", x))[0]
     except OverflowError:   # beyond single precision: print the double
         return repr(x)
+    if math.isinf(target):   # a finite double beyond single range (a sum of large costs): the double
+        return repr(x)
     for digits in range(1, 10):
         text = f"{target:.{digits}g}"
         if struct.unpack("f", struct.pack("f", float(text)))[0] == target:
