@@ -5,24 +5,47 @@ from __future__ import annotations
 import json
 import sys
 import time
+from pathlib import Path
 
 import click
 
+from plev_cli import paths
 from plev_cli.shop2 import lisp
 from plev_cli.shop2.compiler import compile_domain
+from plev_cli.shop2.extensions import ExtensionError, load_extensions
 from plev_cli.errors import LimitReached, Loc
-from plev_cli.shop2.search import DEFAULT_DEPTH_LIMIT, SearchStats, cost_json, find_plans as search, plan_tree, step_json
+from plev_cli.shop2.model import Domain, Problem
+from plev_cli.shop2.search import (DEFAULT_DEPTH_LIMIT, Plan, SearchStats, cost_json, find_plans as search, plan_tree,
+                                   step_json)
 from plev_cli.shop2.loader import load_many
 from plev_cli.commands import common
 from plev_cli.commands.options import format_option
 
 
-def _fmt_step(step) -> str:
-    return "(" + " ".join(lisp.fmt(x) for x in step) + ")"
+def _fmt_step(step: tuple) -> str:
+    return "(" + " ".join(lisp.fmt_readably(x) for x in step) + ")"
 
 
-def _fmt_cost(c) -> str:
+def _fmt_cost(c: object) -> str:
     return lisp.fmt(c)
+
+
+def shipped(name_or_path: str, folder: Path) -> str:
+    """An existing file as given, else the shipped ``folder/NAME.lisp`` when there is one
+    (``race_restaurant`` → shop2_domains/race_restaurant.lisp); else the name as given (the
+    reader reports it missing, with its name)."""
+    given = Path(name_or_path)
+    if given.is_file():
+        return name_or_path
+    candidate = folder / f"{name_or_path}.lisp"
+    return str(candidate) if not given.suffix and candidate.is_file() else name_or_path
+
+
+def _extensions(specs: tuple[str, ...]) -> dict:
+    try:
+        return dict(load_extensions(specs).functions)
+    except ExtensionError as e:
+        raise click.BadParameter(e.message, param_hint="--extensions") from None
 
 
 @click.command("find-plans")
@@ -40,18 +63,31 @@ def _fmt_cost(c) -> str:
               help="Cut decompositions deeper than this (a domain that recurses forever ends here).")
 @click.option("--time-limit", type=click.FloatRange(min=0, min_open=True), default=None, metavar="SECONDS",
               help="Stop planning after this many seconds.")
-def find_plans(domain_file, problem_file, problem_name, which, fmt, tree, plan_limit, depth_limit, time_limit):
+@click.option("--extensions", "extension_specs", multiple=True, metavar="FILE.py|MODULE[:ATTR]",
+              help="Python functions the domain's Lisp may call (docs/lisp.md); repeatable.  Installed "
+                   "entry points of the group plev.extensions are loaded too.")
+def find_plans(domain_file: str, problem_file: str, problem_name: str | None, which: str, fmt: str, tree: bool,
+               plan_limit: int | None, depth_limit: int, time_limit: float | None,
+               extension_specs: tuple[str, ...]) -> None:
     """Find plans for a SHOP2 problem with SHOP3's semantics and plan order.
+
+    DOMAIN_FILE and PROBLEM_FILE are files, or the names of shipped ones (race_restaurant,
+    door, ...).
 
     \b
     Examples:
       plev find-plans shop2_domains/basic.lisp shop2_domains/basic.lisp --which all
-      plev find-plans shop2_domains/race_restaurant.lisp problems/door.lisp --which all --format json
+      plev find-plans race_restaurant door --which all --format json
     """
+    domain_file = shipped(domain_file, paths.DOMAINS)
+    problem_file = shipped(problem_file, paths.PROBLEMS)
+    extensions = _extensions(extension_specs)
     domain, problems, set_name, notes = load_many(domain_file, problem_file, problem_name)
     for note in notes:
         common.note(note)
-    program = compile_domain(domain)
+    program = compile_domain(domain, extensions)
+    for warning in program.warnings:
+        common.warn(warning)
     results = []
     for problem in problems:
         stats = SearchStats()
@@ -69,7 +105,8 @@ def find_plans(domain_file, problem_file, problem_name, which, fmt, tree, plan_l
         click.echo(json.dumps(out))
 
 
-def _result_json(domain, problem, plans, which, elapsed, stats, tree) -> dict:
+def _result_json(domain: Domain, problem: Problem, plans: list[Plan], which: str, elapsed: float,
+                 stats: SearchStats, tree: bool) -> dict:
     out = {
         "domain": domain.name, "problem": problem.name,
         "plans": [_plan_json(p, tree) for p in plans],
@@ -81,7 +118,7 @@ def _result_json(domain, problem, plans, which, elapsed, stats, tree) -> dict:
     return out
 
 
-def _plan_json(p, tree: bool) -> dict:
+def _plan_json(p: Plan, tree: bool) -> dict:
     d = {"steps": [step_json(s) for s in p.steps], "costs": [cost_json(c) for c in p.costs],
          "total_cost": cost_json(p.total_cost)}
     if tree:
@@ -89,7 +126,8 @@ def _plan_json(p, tree: bool) -> dict:
     return d
 
 
-def _print_text(domain, problem, plans, elapsed, which, stats) -> None:
+def _print_text(domain: str, problem: str, plans: list[Plan], elapsed: float, which: str,
+                stats: SearchStats) -> None:
     """SHOP3's report: a totals line, then the plans, each as (step cost step cost ...)."""
     costs = [p.total_cost for p in plans]
     lo = _fmt_cost(min(costs)) if costs else "-"
@@ -103,7 +141,8 @@ def _print_text(domain, problem, plans, elapsed, which, stats) -> None:
         click.echo(f"({body})" if p.steps else "NIL")
 
 
-def _report_limits(stats, depth_limit, time_limit, plan_limit, problem_file, problem, plans) -> None:
+def _report_limits(stats: SearchStats, depth_limit: int, time_limit: float | None, plan_limit: int | None,
+                   problem_file: str, problem: Problem, plans: list[Plan]) -> None:
     loc = problem.loc or Loc(str(problem_file))
     if stats.stopped == "time-limit":
         click.echo(f"{loc}: note: stopped at the time limit of {time_limit} s after {len(plans)} plan(s); "

@@ -8,23 +8,30 @@ What it reads: lists ``( … )`` with dotted tails ``(a . b)``, symbols (folded 
 interned, as the Lisp reader does; ``|Foo|`` keeps case), keywords ``:foo`` (``":FOO"``),
 strings ``"…"`` (kept as :class:`LispString`), integers, floats (``1.5``, ``1e3``, ``1.0d0``),
 ratios (``1/3``), ``'x`` → ``(QUOTE x)``, ``#'f`` → ``(FUNCTION f)``, backquote/comma →
-``(QUASIQUOTE x)``/``(UNQUOTE x)``, ``;`` and nested ``#| … |#`` comments.
+``(QUASIQUOTE x)``/``(UNQUOTE x)``/``(UNQUOTE-SPLICING x)``, ``;`` and nested ``#| … |#`` comments.
 
 Every list is an :class:`SList` that knows its own location and the location of each item.
+Reading uses an explicit stack; forms may nest at most :data:`MAX_NESTING` levels (a deeper
+form is a positioned error), so that every later stage can walk them without running out of
+Python's stack.  ``#.`` (read-time evaluation) is refused: reading never runs code.  In
+``#+feature``/``#-feature`` the only feature present is ``:plev``.
 """
 
 from __future__ import annotations
 
 import sys
-from fractions import Fraction
+from collections.abc import Iterable
 from pathlib import Path
+from typing import NoReturn
 
 from plev_cli.errors import Loc, ReadError
+from plev_cli.shop2.numbersyntax import parse_number
 
 QUOTE = sys.intern("QUOTE")
 FUNCTION = sys.intern("FUNCTION")
 QUASIQUOTE = sys.intern("QUASIQUOTE")
 UNQUOTE = sys.intern("UNQUOTE")
+UNQUOTE_SPLICING = sys.intern("UNQUOTE-SPLICING")
 NIL = sys.intern("NIL")
 
 _DELIMS = set("()'`,\";")
@@ -43,7 +50,8 @@ class SList(list):
 
     __slots__ = ("loc", "locs", "tail")
 
-    def __init__(self, items=(), loc: Loc | None = None, locs=None, tail=None):
+    def __init__(self, items: Iterable = (), loc: Loc | None = None, locs: Iterable[Loc | None] | None = None,
+                 tail: object = None):
         super().__init__(items)
         self.loc = loc
         self.locs = list(locs) if locs is not None else [loc] * len(self)
@@ -51,6 +59,29 @@ class SList(list):
 
     def item_loc(self, i: int) -> Loc | None:
         return self.locs[i] if 0 <= i < len(self.locs) else self.loc
+
+
+MAX_NESTING = 200
+_SKIPPED = object()
+_NOTHING = object()
+_MORE = object()
+
+
+class _Open:
+    """A form being read: a list (``head`` None) or a prefix such as ``'`` waiting for its form."""
+
+    __slots__ = ("start", "head", "inner_loc", "items", "locs", "tail", "want_tail", "has_tail", "item_loc")
+
+    def __init__(self, start: Loc, opener: str, inner_loc: Loc | None):
+        self.start = start
+        self.head = opener or None
+        self.inner_loc = inner_loc
+        self.items: list = []
+        self.locs: list = []
+        self.tail: object = None
+        self.want_tail = False
+        self.has_tail = False
+        self.item_loc = start
 
 
 class _Reader:
@@ -65,7 +96,7 @@ class _Reader:
     def loc(self) -> Loc:
         return Loc(self.filename, self.line, self.col)
 
-    def error(self, msg: str, loc: Loc | None = None):
+    def error(self, msg: str, loc: Loc | None = None) -> NoReturn:
         raise ReadError(msg, loc or self.loc())
 
     def peek(self) -> str:
@@ -116,67 +147,134 @@ class _Reader:
         forms, locs = [], []
         self.skip_ws()
         while self.pos < len(self.text):
-            locs.append(self.loc())
-            forms.append(self.read_form())
+            loc = self.loc()
+            form = self.read_form()
+            if form is not _NOTHING:
+                locs.append(loc)
+                forms.append(form)
             self.skip_ws()
         return SList(forms, Loc(self.filename, 1, 1), locs)
 
-    def read_form(self):
-        self.skip_ws()
-        start = self.loc()
+    def read_form(self) -> object:
+        """One form, read with an explicit stack (no recursion on the input's nesting)."""
+        stack: list[_Open] = []
+        while True:
+            self.skip_ws()
+            if stack and stack[-1].head is None:
+                done = self.list_event(stack[-1])
+                if done is not None:
+                    stack.pop()
+                    result = self.deliver(stack, done)
+                    if result is not _MORE:
+                        return result
+                    continue
+            start = self.loc()
+            opener = self.opener()
+            if opener is _SKIPPED:
+                self.skip_ws()
+                if not stack and self.pos >= len(self.text):
+                    return _NOTHING
+                continue
+            if opener is not None:
+                if len(stack) >= MAX_NESTING:
+                    self.error(f"forms nested deeper than {MAX_NESTING} levels (plev's documented limit)", start)
+                stack.append(_Open(start, opener, self.loc() if opener else None))
+                continue
+            result = self.deliver(stack, self.read_atom_or_string())
+            if result is not _MORE:
+                return result
+
+    def opener(self) -> object:
+        """Consume ``(`` (gives "") or a prefix (gives QUOTE, FUNCTION, ...); None for an atom."""
         c = self.peek()
         if c == "":
             self.error("unexpected end of file")
         if c == "(":
-            return self.read_list()
+            self.advance()
+            return ""
         if c == ")":
             self.error("unbalanced ')'")
-        if c == "'":
+        if c in "'`,":
             self.advance()
-            return self.wrap(QUOTE, start)
-        if c == "`":
-            self.advance()
-            return self.wrap(QUASIQUOTE, start)
-        if c == ",":
-            self.advance()
-            if self.peek() == "@":
+            if c == "," and self.peek() == "@":
                 self.advance()
-            return self.wrap(UNQUOTE, start)
-        if c == '"':
-            return self.read_string()
+                return UNQUOTE_SPLICING
+            return {"'": QUOTE, "`": QUASIQUOTE, ",": UNQUOTE}[c]
         if self.text.startswith("#'", self.pos):
             self.advance(2)
-            return self.wrap(FUNCTION, start)
-        return self.read_atom()
+            return FUNCTION
+        if self.text.startswith("#.", self.pos):
+            self.error("read-time evaluation (#.) is not allowed: plev never runs code while reading a file")
+        if self.text.startswith(("#+", "#-"), self.pos):
+            return self.feature_conditional()
+        return None
 
-    def wrap(self, head: str, start: Loc) -> SList:
-        inner_loc = self.loc()
-        form = self.read_form()
-        return SList([head, form], start, [start, inner_loc])
-
-    def read_list(self) -> SList:
+    def feature_conditional(self) -> object:
+        """``#+feature form`` / ``#-feature form``: plev is not a Lisp image, so the only feature
+        present is ``:plev``; a form that is skipped is read (it must be well formed) and dropped."""
+        wanted = self.peek_at(1) == "+"
+        self.advance(2)
         start = self.loc()
-        self.advance()  # (
-        items, locs, tail = [], [], None
-        while True:
+        present = self.feature_present(self.read_form(), start)
+        if present != wanted:
             self.skip_ws()
-            c = self.peek()
-            if c == "":
-                self.error("unbalanced '(': no matching ')' before end of file", start)
-            if c == ")":
-                self.advance()
-                return SList(items, start, locs, tail)
-            if c == "." and self._lone_dot():
-                if not items:
-                    self.error("a dotted list needs an item before '.'")
-                self.advance()
-                tail = self.read_form()
-                self.skip_ws()
-                if self.peek() != ")":
-                    self.error("a dotted list takes exactly one item after '.'")
-                continue
-            locs.append(self.loc())
-            items.append(self.read_form())
+            self.read_form()
+        return _SKIPPED
+
+    def peek_at(self, offset: int) -> str:
+        index = self.pos + offset
+        return self.text[index] if index < len(self.text) else ""
+
+    def feature_present(self, expression: object, loc: Loc) -> bool:
+        """A feature expression: a keyword, (:not x), (:and x...), (:or x...)."""
+        if isinstance(expression, str) and not isinstance(expression, LispString):
+            return expression.lstrip(":") == "PLEV"
+        if isinstance(expression, SList) and expression and expression[0] in (":NOT", ":AND", ":OR", "NOT", "AND", "OR"):
+            parts = [self.feature_present(e, loc) for e in expression[1:]]
+            kind = expression[0].lstrip(":")
+            return (not parts[0]) if kind == "NOT" and len(parts) == 1 else all(parts) if kind == "AND" else \
+                any(parts) if kind == "OR" else self.error("(:not x) takes one feature expression", loc)
+        self.error("a feature expression is a keyword, (:not x), (:and x ...) or (:or x ...)", loc)
+
+    def read_atom_or_string(self) -> object:
+        return self.read_string() if self.peek() == '"' else self.read_atom()
+
+    def list_event(self, frame: "_Open") -> SList | None:
+        """At a list's next item: the finished list at ``)``, a dotted tail, or None to read an item."""
+        c = self.peek()
+        if c == "":
+            self.error("unbalanced '(': no matching ')' before end of file", frame.start)
+        if c == ")":
+            self.advance()
+            return SList(frame.items, frame.start, frame.locs, frame.tail)
+        if frame.has_tail:
+            self.error("a dotted list takes exactly one item after '.'")
+        if c == "." and self._lone_dot():
+            if not frame.items:
+                self.error("a dotted list needs an item before '.'")
+            self.advance()
+            frame.want_tail = True
+            self.skip_ws()
+            if self.peek() == ")":
+                self.error("a dotted list takes exactly one item after '.'")
+        frame.item_loc = self.loc()
+        return None
+
+    def deliver(self, stack: list["_Open"], form: object) -> object:
+        """Give a finished form to the frame below (wrapping prefixes); the form itself when the
+        stack is empty, else _MORE."""
+        while stack:
+            top = stack[-1]
+            if top.head is None:
+                if top.want_tail:
+                    top.tail, top.want_tail, top.has_tail = form, False, True
+                else:
+                    top.items.append(form)
+                    top.locs.append(top.item_loc)
+                return _MORE
+            stack.pop()
+            form = SList([top.head, form], top.start, [top.start, top.inner_loc])
+        return form
 
     def _lone_dot(self) -> bool:
         nxt = self.text[self.pos + 1] if self.pos + 1 < len(self.text) else " "
@@ -200,7 +298,7 @@ class _Reader:
                 self.advance()
             out.append(c)
 
-    def read_atom(self):
+    def read_atom(self) -> object:
         start = self.loc()
         text = self.text
         chars = []
@@ -225,43 +323,13 @@ class _Reader:
         if not token:
             self.error(f"unexpected character {self.peek()!r}")
         if not escaped:
-            number = parse_number(token)
+            try:
+                number = parse_number(token)
+            except ValueError as e:
+                self.error(str(e), start)
             if number is not None:
                 return number
         return sys.intern(token)
-
-
-def parse_number(token: str):
-    """Lisp number syntax, or None.  ``1.0d0`` → float; ``1/3`` → Fraction; ``+5`` → 5."""
-    t = token
-    try:
-        return int(t)
-    except ValueError:
-        pass
-    if "/" in t:
-        num, _, den = t.partition("/")
-        try:
-            n, d = int(num), int(den)
-        except ValueError:
-            return None
-        if d == 0:
-            return None
-        f = Fraction(n, d)
-        return f.numerator if f.denominator == 1 else f
-    if not any(ch.isdigit() for ch in t):
-        return None
-    for marker in "DFSLE":
-        if marker in t and marker != "E":
-            t = t.replace(marker, "E")
-    if t.endswith("."):  # "5." is an integer in CL
-        try:
-            return int(t[:-1])
-        except ValueError:
-            return None
-    try:
-        return float(t)
-    except ValueError:
-        return None
 
 
 def read_string(text: str, filename: str = "<string>") -> SList:
