@@ -3,7 +3,7 @@ PYTHON ?= python3
 VENV   ?= .venv
 BIN    := $(VENV)/bin
 
-.PHONY: install demo test bench clean
+.PHONY: install demo test bench clean fuzz
 
 install: $(VENV)/.installed
 
@@ -23,6 +23,9 @@ bench: install
 	$(BIN)/python bench/bench_planner.py
 	$(BIN)/python bench/bench_sim.py
 	$(BIN)/python bench/bench_bnb.py
+
+fuzz: install  # the long fuzz run, 10,000 cases by default (docs/fuzz.md); e.g. make fuzz FUZZ_ARGS='--cases 50000 --jobs 2'
+	PYTHONPATH=tests $(BIN)/python -m fuzz.run $(FUZZ_ARGS)
 
 clean:
 	rm -rf $(VENV) build *.egg-info
