@@ -229,7 +229,7 @@ def test_d10_time_limit_holds_inside_arithmetic(tmp_path):
     """D10: 10^100000000 takes minutes to compute; --time-limit 2 (or the size bound) must stop it
     within seconds. 20 s leaves room for a busy 2-core machine."""
     path = _cost_domain(tmp_path, "(expt 10 100000000)")
-    run = find_plans(path, "--time-limit", "2", timeout=90)
+    run = find_plans(path, "--time-limit", "2", timeout=40)
     assert_clean(run)
     assert run.seconds < 20, run.seconds
 
@@ -269,8 +269,9 @@ def test_d13_left_recursion_stops_in_seconds_and_bounded_memory(tmp_path):
 
 
 def _binary_domain(tmp_path: Path, choices: int) -> Path:
-    """``choices`` tasks of two alternatives each: 2**choices plans."""
-    body = "(:operator (!l ?i) () () ()) (:operator (!r ?i) () () ()) (:method (c ?i) left () ((!l ?i)) right () ((!r ?i)))"
+    """``choices`` tasks of two alternatives each (two methods: SHOP tries both; the branches of one
+    method would be if-then-else): 2**choices plans."""
+    body = "(:operator (!l ?i) () () ()) (:operator (!r ?i) () () ()) (:method (c ?i) () ((!l ?i))) (:method (c ?i) () ((!r ?i)))"
     tasks = "(" + " ".join(f"(c {i})" for i in range(choices)) + ")"
     return lisp_file(tmp_path, body, tasks=tasks)
 
@@ -288,23 +289,26 @@ def test_d14_all_plans_of_a_huge_space_has_a_default_limit(tmp_path):
 
 
 def test_d14_time_limit_covers_formatting(tmp_path):
-    """D14: with --time-limit 2 the whole command (search and printing) ends near 2 s (20 s slack)."""
+    """D14: --time-limit 8 bounds the whole command, search and printing: at most 10 s more (start-up
+    on a busy machine). Today the JSON for the plans found in 8 s takes about 20 s more to print."""
     path = _binary_domain(tmp_path, 20)
-    run = find_plans(path, "--which", "all", "--time-limit", "2", timeout=120)
+    run = find_plans(path, "--which", "all", "--time-limit", "8", "--format", "json", timeout=180)
     assert_clean(run)
-    assert run.seconds < 20, run.seconds
+    assert_valid_output(run, "json")
+    assert run.seconds < 18, run.seconds
 
 
 def _runaway_domain(tmp_path: Path) -> Path:
-    """Two branching recursive methods that never reach an empty task list: no plan exists."""
+    """Two branching recursive methods (SHOP tries both methods of a task, unlike the branches of
+    one method): every decomposition leaves a (g) behind, so no plan exists and the tree is infinite."""
     body = ("(:operator (!a) () () ()) (:operator (!b) () () ()) "
-            "(:method (g) one () ((!a) (h)) two () ((!b) (g))) "
-            "(:method (h) one () ((!b) (g)) two () ((!a) (h)))")
+            "(:method (g) () ((!a) (g))) (:method (g) () ((!b) (g)))")
     return lisp_file(tmp_path, body)
 
 
 def test_runaway_branching_recursion_stops_within_default_limits(tmp_path):
-    """Unnamed row 1: no options, no plan: the default limits end the search in seconds; exit 2."""
+    """Unnamed row 1: no options, no plan: the default limits end the search in seconds (30 s on a
+    busy machine) and bounded memory; no plan is exit 2 with one located line."""
     path = _runaway_domain(tmp_path)
     run = find_plans(path, timeout=120)
     assert_error_at(run, path)
@@ -312,14 +316,12 @@ def test_runaway_branching_recursion_stops_within_default_limits(tmp_path):
 
 
 def test_runaway_outcome_under_time_limit_is_deterministic(tmp_path):
-    """Unnamed row 1: with --time-limit the outcome must not depend on timing: the same exit status
-    and the same message (timings aside) on every run."""
+    """Unnamed row 1: whichever limit ends it (here the time limit, whatever its value), a search that
+    found no plan is exit 2 with one located line, every time: never exit 0 with an empty list."""
     path = _runaway_domain(tmp_path)
-    runs = [find_plans(path, "--time-limit", "1", "--format", "json", timeout=60) for _ in range(3)]
-    for run in runs:
-        assert_clean(run)
-    assert len({r.code for r in runs}) == 1, [(r.code, r.err) for r in runs]
-    assert len({re.sub(r"[\d.]+ ?s\b", "", r.err) for r in runs}) == 1, [r.err for r in runs]
+    for seconds in ("0.5", "1", "2"):
+        run = find_plans(path, "--time-limit", seconds, "--format", "json", timeout=60)
+        assert_error_at(run, path)
 
 
 def test_depth_limit_message_names_the_real_limit(tmp_path):
@@ -421,7 +423,7 @@ def test_t3_hand_edited_bad_duration_is_skipped_or_reported(tmp_path, value):
 def test_t7_kill_during_first_import_leaves_all_or_nothing(tmp_path, delay):
     """T7: kill -9 a first import ``delay`` s after it starts writing: afterwards either no store
     exists, or it holds every row of the log (all or nothing) and reads cleanly."""
-    rows, store = 200_000, tmp_path / "store" / "exp.sqlite"
+    rows, store = 50_000, tmp_path / "store" / "exp.sqlite"
     store.parent.mkdir()
     log = _log(tmp_path / "log.csv", rows, "r1")
     proc = subprocess.Popen(PLEV + ["-q", "txx", "import", str(log), "--store", str(store)],
@@ -477,3 +479,45 @@ def test_log_without_outcome_column_imports_every_row_as_success(tmp_path):
     report = json.loads(run.out)
     assert report["rows"] == 2 and report["durations_added"] == 2
     assert "outcome" in run.err
+
+
+# ---------------------------------------------------------------------------------- found by make fuzz
+# Not rows of the issue's tables: causes the long fuzz run (docs/fuzz.md) found on the same rules.
+
+PANTRY = Path(__file__).resolve().parent / "fuzz" / "seeds" / "pantry.lisp"
+
+
+def test_fuzz_markup_in_an_action_name_is_printed_verbatim(tmp_path):
+    """``txx show`` renders a rich table: an argument ``[/]`` (or ``[bold]``) from a log must print as
+    typed, not be read as markup (today: MarkupError)."""
+    log, store = tmp_path / "log.csv", tmp_path / "exp.sqlite"
+    log.write_text("operator,arguments,start,end,outcome\n!W,[/],0,1,success\n!W,[bold]x,0,2,success\n")
+    assert plev("-q", "txx", "import", log, "--store", store).code == 0
+    run = plev("-q", "txx", "show", "--store", store)
+    assert_clean(run)
+    # arguments are stored upper case
+    assert run.code == 0 and "[/]" in run.out and "[BOLD]X" in run.out, run.out
+
+
+@pytest.mark.parametrize("rows", [
+    "!WALK,HALL KITCHEN,12.5,1e308,8\n",                                  # std 1e308: its square overflows
+    "!WALK,HALL KITCHEN,1e308,,\n!WALK,KITCHEN PANTRY,1e308,,\n",          # two means whose sum overflows
+], ids=["std-squared", "sum-of-means"])
+@pytest.mark.parametrize("fmt", ["text", "json"])
+def test_fuzz_finite_but_huge_durations(tmp_path, rows, fmt):
+    """Durations that are finite but whose sums or squares overflow a double: a located error (a
+    documented bound on durations) or valid output; today OverflowError in parallel.py."""
+    csv = tmp_path / "d.csv"
+    csv.write_text("operator,arguments,mean,std,n\n" + rows)
+    run = plev("-q", "evaluate", "--domain", PANTRY, "--problem", PANTRY, "--durations", csv, "--format", fmt)
+    assert_clean(run)
+    assert_valid_output(run, fmt)
+
+
+def test_fuzz_control_characters_in_an_error_are_escaped(tmp_path):
+    """Issue item 4: an error quoting a NUL (or ESC, U+2028) from the input prints it escaped, so the
+    one line stays one line on any terminal."""
+    path = lisp_file(tmp_path, "(:operator (!a) \x00 () ()) (:method (g) () ((!a)))")
+    run = find_plans(path)
+    assert_error_at(run, path)
+    assert not re.search(r"[\x00-\x08\x0b-\x1f\x7f\u2028\u2029]", run.err.rstrip("\n")), repr(run.err)

@@ -117,7 +117,11 @@ def csv_case(index: int, rnd: random.Random) -> Case:
     data, names = mutate(_seed(SEEDS / "pantry.csv"), rnd, CSV_MUTATIONS, CSV_WEIGHTS, _count(rnd))
     pantry = "{repo}/tests/fuzz/seeds/pantry.lisp"
     args, json_out = _evaluate_args(rnd, pantry, pantry, "{dir}/durations.csv")
-    return Case(index, "csv", "pantry.csv", names, {"durations.csv": data}, (Step(args, json_out),), "durations.csv")
+    steps = [Step(args, json_out)]
+    if rnd.random() < 0.15:   # a chart: on error the --out file must not exist
+        steps.append(Step(("-q", "gantt", "--domain", pantry, "--problem", pantry, "--durations", "{dir}/durations.csv",
+                           "--out", "{dir}/chart.svg"), absent=("{dir}/chart.svg",)))
+    return Case(index, "csv", "pantry.csv", names, {"durations.csv": data}, tuple(steps), "durations.csv")
 
 
 def log_case(index: int, rnd: random.Random) -> Case:
@@ -133,6 +137,9 @@ def log_case(index: int, rnd: random.Random) -> Case:
                       json_out=False, unchanged=store if existing else None, absent=() if existing else (store,),
                       stop_on_error=True))
     pantry = "{repo}/tests/fuzz/seeds/pantry.lisp"
+    if rnd.random() < 0.15:   # the log's other reader: a chart of the measured schedule
+        steps.insert(0, Step(("-q", "gantt", "--domain", pantry, "--problem", pantry, "--log", "{dir}/log.csv",
+                              "--out", "{dir}/chart.svg"), absent=("{dir}/chart.svg",)))
     steps.extend((
         Step(("-q", "txx", "show", "--store", store)),
         Step(("-q", "txx", "show", "--store", store, "--format", "json"), json_out=True),

@@ -21,10 +21,12 @@ from queue import Queue
 from typing import Callable, Iterable
 
 from .corpus import REPO, Case
+from .mutate import sexp_spans
 from .worker import Violation, case_to_json
 
 TESTS = REPO / "tests"
 DEFAULT_TIMEOUT = 30.0   # seconds per case: beyond it the case is a hang
+SEXP_TRIES = 200          # of a shrink's runs, at most this many on deleting s-expressions
 DEFAULT_MEMORY_MB = 3072  # address space per worker: beyond it MemoryError (a traceback) or a crash
 
 
@@ -159,7 +161,7 @@ class Pool:
         return any(name == cause for name, _ in self.workers[0].run(case))
 
     def shrink(self, case: Case, cause: str, budget: int = 300, seconds: float = 30.0) -> Case:
-        """Delete lines, then bytes, of the mutated file (chunks halving in size, ddmin-style) while
+        """Delete lines, then whole s-expressions (longest first, else empty them to ``()``), then bytes, of the mutated file (chunks halving in size, ddmin-style) while
         the case still fails the same way: a reproducer of a few lines instead of a whole domain.
         At most ``budget`` runs and about ``seconds`` of time; hangs are not shrunk (each try would
         cost a whole timeout)."""
@@ -174,7 +176,8 @@ class Pool:
 
         lines, budget = _reduce(case.files[case.target].splitlines(keepends=True), lambda ls: keeps(b"".join(ls)),
                                 budget)
-        data, _ = _reduce(b"".join(lines), keeps, budget)
+        data, left = _drop_sexps(b"".join(lines), keeps, min(budget, SEXP_TRIES))
+        data, _ = _reduce(data, keeps, budget - (min(budget, SEXP_TRIES) - left))
         return replace(case, files={**case.files, case.target: data})
 
     def close(self) -> None:
@@ -198,3 +201,27 @@ def _reduce(units, keeps: Callable[[object], bool], budget: int):
         if not shrunk:
             chunk //= 2
     return units, budget
+
+
+def _drop_sexps(data: bytes, keeps: Callable[[bytes], bool], budget: int) -> tuple[bytes, int]:
+    """Delete balanced s-expressions, longest first (a domain stays readable, unlike after cutting
+    lines); where deleting one loses the failure, try emptying it to ``()``.  An expression whose
+    deletion (or emptying) lost the failure once is not tried again, wherever it moved to."""
+    tried: set[tuple[bytes, bytes]] = set()
+    progress = True
+    while progress and budget > 0:
+        progress = False
+        for start, end in sorted(sexp_spans(data), key=lambda s: (s[0] - s[1], s[0])):
+            for filler in (b"", b"()"):
+                key = (data[start:end], filler)
+                if key in tried or budget <= 0 or key[0] == filler:
+                    continue
+                tried.add(key)
+                candidate = data[:start] + filler + data[end:]
+                budget -= 1
+                if keeps(candidate):
+                    data, progress = candidate, True
+                    break
+            if progress:
+                break
+    return data, budget

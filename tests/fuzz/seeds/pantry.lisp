@@ -1,6 +1,6 @@
 ;;;; pantry.lisp -- a fuzzing seed made for plev's harness (tests/fuzz): a robot stocks a pantry.
-;;;; It touches most of the language on purpose: axioms with or/not/imply, forall, assign, call,
-;;;; eval, :sort-by, :first, :immediate, :unordered, :protection, costs with arithmetic, branch
+;;;; It touches most of the language on purpose: axioms with or/not/imply and call, forall, assign,
+;;;; setof, bagof, :sort-by, :first, :immediate, :unordered, :protection, costs with arithmetic, branch
 ;;;; labels.  Domain and problem in one file: plev find-plans pantry.lisp pantry.lisp --which all
 
 (defdomain pantry
