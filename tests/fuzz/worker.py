@@ -6,7 +6,7 @@
 - on exit 2, nothing written: files a step must not create do not exist, a store a failed import
   touched holds the same rows as before;
 - on exit 0 with ``--format json``, stdout is strict JSON (no ``Infinity``/``NaN``);
-  with text, no ``inf.0``/``nan.0`` numbers.
+  with text, no Python ``inf``/``nan`` (or ``inf.0``) numbers.
 
 ``run_case`` is the API (tests call it in-process); ``python -m fuzz.worker`` is the protocol the
 supervisor (harness.py) speaks: one JSON case per stdin line, one JSON result per stdout line."""
@@ -33,7 +33,7 @@ from .corpus import REPO, Case, Step
 
 ERROR_LINE = re.compile(r"^(?:[^\n]*?:\d+:\d+: \S|plev: error: \S)")
 CONTROL = re.compile(r"[\x00-\x08\x0b-\x1f\x7f\x85\u2028\u2029]")
-TEXT_INF = re.compile(r"(?<![\w.])-?(?:inf|nan)\.0\b", re.IGNORECASE)
+TEXT_INF = re.compile(r"(?<![\w.!?-])-?(?:inf|nan)(?:\.0)?(?![\w.-])")   # Lisp symbols print upper case
 OURS = ("plev_cli", "sim")
 FRESH_RECURSION_LIMIT = sys.getrecursionlimit()  # what a new `plev` process starts with
 
@@ -121,7 +121,7 @@ def _check_step(step: Step, result, directory: str, before) -> list[Violation]:
         if problem:
             found.append((f"invalid JSON on stdout ({problem})", ""))
     elif result.exit_code == 0 and TEXT_INF.search(stdout):
-        found.append(("inf.0 or nan.0 in text output", TEXT_INF.search(stdout).group(0)))
+        found.append(("Python inf/nan in text output", TEXT_INF.search(stdout).group(0)))
     return found
 
 
