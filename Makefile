@@ -3,7 +3,7 @@ PYTHON ?= python3
 VENV   ?= .venv
 BIN    := $(VENV)/bin
 
-.PHONY: install demo test bench clean fuzz
+.PHONY: install demo test bench clean
 
 install: $(VENV)/.installed
 
