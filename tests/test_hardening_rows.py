@@ -263,7 +263,7 @@ def test_d13_left_recursion_stops_in_seconds_and_bounded_memory(tmp_path):
     """D13: ``(g) → (g) (!a)`` never makes progress. Default limits only: it must end within seconds
     (20 s on a busy machine) in 1 GB of address space, with no plan: exit 2, one located line."""
     path = lisp_file(tmp_path, f"{OP_A} (:method (g) () ((g) (!a)))")
-    run = find_plans(path, timeout=120)
+    run = find_plans(path, timeout=60)
     assert_error_at(run, path)
     assert run.seconds < 20, run.seconds
 
@@ -310,7 +310,7 @@ def test_runaway_branching_recursion_stops_within_default_limits(tmp_path):
     """Unnamed row 1: no options, no plan: the default limits end the search in seconds (30 s on a
     busy machine) and bounded memory; no plan is exit 2 with one located line."""
     path = _runaway_domain(tmp_path)
-    run = find_plans(path, timeout=120)
+    run = find_plans(path, timeout=60)
     assert_error_at(run, path)
     assert run.seconds < 30, run.seconds
 
