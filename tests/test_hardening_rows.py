@@ -404,6 +404,8 @@ def test_t3_hand_edited_bad_duration_is_skipped_or_reported(tmp_path, value):
     assert plev("-q", "txx", "import", _log(tmp_path / "log.csv", 3, "r1"), "--store", store).code == 0
     bad_id = _store_rows(store)[1][0]
     con = sqlite3.connect(store)
+    # the store's schema refuses such values itself; a hand edit with another tool may not check
+    con.execute("PRAGMA ignore_check_constraints = ON")
     con.execute("UPDATE experience SET duration = ? WHERE id = ?", (value, bad_id))
     con.commit()
     con.close()

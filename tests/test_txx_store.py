@@ -283,7 +283,7 @@ def test_log_without_outcome_imports_successes_and_says_so(tmp_path):
     result = cli("txx", "import", log, "--store", store)
     assert result.exit_code == 0
     assert "2 rows, 2 new durations" in result.stdout
-    assert f"note: {log}:1:1: no outcome column: all 2 rows imported as successes" in result.stdout
+    assert f"{log}:1:1: note: no outcome column: all 2 rows imported as successes" in result.stderr
     as_json = json.loads(cli("txx", "import", log, "--store", store, "--format", "json").stdout)
     assert as_json["outcomes"]["success"] == 2 and "no outcome column" in as_json["notes"][0]
     assert TxxStore(store).table().get(*TORSO) == Estimate(20.0, 1.0, 2, "store")

@@ -11,6 +11,7 @@ import click
 from rich.console import Console
 from rich.table import Table
 
+from plev_cli.commands import common
 from plev_cli.commands.options import format_option, store_option
 from plev_cli.evaluator.durations import export_csv
 from plev_cli.evaluator.files import format_number
@@ -70,8 +71,8 @@ def import_cmd(log: str, store: str | None, fmt: str) -> None:
         click.echo(json.dumps({"store": str(txx_store.path), **report.to_json()}, indent=2))
     else:
         click.echo(_import_summary(report, txx_store.path))
-        for line in report.notes:
-            click.echo(f"note: {line}")
+    for line in report.notes:   # what plev assumed about the log: on stderr in both formats, unless -q
+        common.warn(line)
 
 
 def _import_summary(report: ImportReport, store: Path) -> str:

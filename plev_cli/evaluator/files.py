@@ -222,11 +222,19 @@ def finite_number(cell: Cell, what: str) -> float:
     return value
 
 
+# No robot action lasts a billion seconds (31.7 years).  The bound keeps every sum, square and product
+# the evaluator forms of durations (plans of up to a million actions, variances) finite.
+MAX_SECONDS = 1e9
+
+
 def seconds(cell: Cell, what: str) -> float:
-    """A finite, non-negative number of seconds."""
+    """A finite, non-negative number of seconds, at most MAX_SECONDS."""
     value = finite_number(cell, what)
     if value < 0:
         raise DataError(f"{what} {cell.value} is negative", cell.loc)
+    if value > MAX_SECONDS:
+        raise DataError(f"{what} {cell.value} s is more than plev's bound of {MAX_SECONDS:g} s for one action",
+                        cell.loc)
     return value
 
 

@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Iterable
 
 from plev_cli.errors import DataError, Loc
-from plev_cli.evaluator.files import Cell, CsvRow, finite_number, read_csv_rows, seconds
+from plev_cli.evaluator.files import MAX_SECONDS, Cell, CsvRow, finite_number, read_csv_rows, seconds
 from plev_cli.evaluator.table import make_key, parse_arguments, parse_operator
 
 OUTCOMES = ("success", "failure", "collision", "precondition")
@@ -81,6 +81,9 @@ def _timing(row: CsvRow) -> tuple[float | None, float | None]:
     if not math.isfinite(end - start):
         raise DataError(f"end - start ({end_cell.value} - {start_cell.value}) is not a finite number of seconds",
                         end_cell.loc)
+    if end - start > MAX_SECONDS:
+        raise DataError(f"end - start ({end_cell.value} - {start_cell.value}) is more than plev's bound of "
+                        f"{MAX_SECONDS:g} s for one action", end_cell.loc)
     return start, end
 
 
@@ -120,7 +123,7 @@ def parse_log(path: str | Path) -> ParsedLog:
     rows = tuple(_log_row(r) for r in table)
     notes: tuple[str, ...] = ()
     if table and "outcome" not in table[0].cells:
-        notes = (f"{name}:1:1: no outcome column: all {len(rows)} rows imported as successes",)
+        notes = (f"{name}:1:1: note: no outcome column: all {len(rows)} rows imported as successes",)
     return ParsedLog(rows, tuple(f"{name}:{r.line}" for r in table), notes)
 
 
