@@ -14,7 +14,6 @@ corpus covers that ground again.  tests/test_hardening_rows.py has a focused tes
 from __future__ import annotations
 
 import random
-import re
 from dataclasses import dataclass
 from typing import Callable
 
@@ -23,7 +22,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from fuzz import mutate as mut
-from fuzz.corpus import REPO, SEEDS, Case, Step, make_case, nesting_depth
+from fuzz.corpus import REPO, SEEDS, Case, Step, make_case
 from fuzz.grammar import domains
 from fuzz.harness import Pool
 from fuzz.worker import run_case
@@ -49,13 +48,8 @@ def _text(case: Case) -> bytes:
     return case.files[case.target]
 
 
-_HUGE = re.compile(rb"\d{300,}|\d[eE]\+?(?:39|[4-9]\d|\d{3,})\b|expt|1\.8e308|3\.4028236e38")
 
-KNOWN = [
-    Known("D1/D2/D3", "parentheses or quotes nested 300 levels or more", lambda c: nesting_depth(_text(c)) >= 300),
-    Known("D7/D8/D9/D11", "a number token beyond single precision or 300 digits, or an expt, in a SHOP2 file",
-          lambda c: c.kind == "shop2" and bool(_HUGE.search(_text(c)))),
-]
+KNOWN: list[Known] = []
 
 
 def _excluded(case: Case) -> list[str]:
@@ -71,7 +65,7 @@ def test_seeded_corpus_has_no_failures():
         report = pool.run(kept)
     finally:
         pool.close()
-    assert report.cases == len(kept) and len(kept) >= FAST_CASES * 0.8, (report.cases, len(kept))
+    assert report.cases == len(kept) == FAST_CASES, (report.cases, len(kept))
     failures = {name: (cause.count, cause.smallest.index, cause.detail) for name, cause in report.causes.items()}
     assert not failures, failures
 
@@ -103,9 +97,8 @@ def test_generated_domains(text, fmt, which):
 
 
 SHOP2_SEEDS = [SEEDS / "pantry.lisp", REPO / "shop2_domains" / "basic.lisp", REPO / "tests" / "data" / "warm_dish.lisp"]
-# The fast properties leave out the two operators whose every output is a known bug (KNOWN): deep_nesting
-# (D1–D3) and huge_number (D7–D11).  The long run and the seeded corpus keep them.
-FAST_LISP = [(m, w) for m, w in zip(mut.LISP_MUTATIONS, mut.LISP_WEIGHTS) if m.name not in ("deep_nesting", "huge_number")]
+# Every mutation operator, deep nesting (D1–D3) and huge numbers (D7–D11) included.
+FAST_LISP = list(zip(mut.LISP_MUTATIONS, mut.LISP_WEIGHTS))
 
 
 @FAST
