@@ -3,7 +3,7 @@ PYTHON ?= python3
 VENV   ?= .venv
 BIN    := $(VENV)/bin
 
-.PHONY: install demo test bench dist clean
+.PHONY: install demo test bench dist fuzz clean
 
 install: $(VENV)/.installed
 
@@ -31,6 +31,7 @@ bench: install
 	$(BIN)/python bench/bench_sim.py
 	$(BIN)/python bench/bench_bnb.py
 	$(BIN)/python bench/bench_optimise.py
+	$(BIN)/python bench/bench_learn.py
 
 fuzz: install  # the long fuzz run, 10,000 cases by default (docs/fuzz.md); e.g. make fuzz FUZZ_ARGS='--cases 50000 --jobs 2'
 	PYTHONPATH=tests $(BIN)/python -m fuzz.run $(FUZZ_ARGS)

@@ -24,6 +24,7 @@ from pathlib import Path
 from typing import Callable, Sequence
 
 from plev_cli.analysis import gantt as gantt_mod
+from plev_cli.analysis.plans import plan_label
 from plev_cli.evaluator import durations as durations_mod
 from plev_cli.evaluator.parallel import load_resources
 from plev_cli.evaluator.estimate import Geometry
@@ -117,7 +118,7 @@ def _record(directory: Path, the_world: World, done: Executed, ev: Evaluation, p
     """The record's pictures: the driven path, and the Gantt chart with the lanes of ``plev gantt``."""
     model = load_resources()
     drawer = gantt_mod.record_drawer(ev.problem, plan, mode, model.holds, model.resources, done.result.records)
-    return write_record(directory, the_world, done.result, plan, f"{ev.problem} plan #{plan.index + 1}", drawer)
+    return write_record(directory, the_world, done.result, plan, f"{ev.problem} plan {plan_label(plan)}", drawer)
 
 
 # --------------------------------------------------------------------------- the closed loop

@@ -15,6 +15,7 @@ from rich.table import Table
 from plev_cli import api
 from plev_cli.analysis import metric as metric_mod
 from plev_cli.analysis.metric import Metric
+from plev_cli.analysis.plans import plan_label
 from plev_cli.commands import common
 from plev_cli.commands.options import (domain_option, durations_option, format_option, metric_option, problem_option,
                                        schedule_option, seed_option, store_option, unknown_option, world_option)
@@ -97,7 +98,7 @@ def _report_execution(done: api.Execution, metric: str, mode: str, fmt: str) -> 
     predicted_total = plan.parallel(mode)
     by_index = {r.index: r for r in res.records}
     if fmt == "json":
-        out = {"problem": ev.problem, "plan": plan.index + 1, "metric": metric, "schedule": mode,
+        out = {"problem": ev.problem, "plan": plan.number, "metric": metric, "schedule": mode,
                "succeeded": res.succeeded, "failure": res.failure, "predicted_total": predicted_total,
                "measured_total": res.total, "sim_time": res.sim_time, "wall_time": res.wall_time,
                "actions": [{"index": i + 1, "op": a.op, "args": list(a.args), "predicted": a.duration,
@@ -109,7 +110,7 @@ def _report_execution(done: api.Execution, metric: str, mode: str, fmt: str) -> 
         return
     width = Console().width
     console = Console(highlight=False, soft_wrap=True, width=max(width, 150))
-    console.print(f"Plan #{plan.index + 1} of {len(ev.plans)} ({METRIC_NAMES[metric]} {metric}), "
+    console.print(f"Plan {plan_label(plan)} of {len(ev.plans)} ({METRIC_NAMES[metric]} {metric}), "
                   f"{mode} schedule, run {done.executed.episode.run_id}")
     table = Table(show_edge=False)
     for col in ("#", "action", "predicted", "start", "end", "measured", "outcome"):
@@ -199,7 +200,7 @@ def _report_learning(learned: Learning, metric: str, fmt: str) -> None:
 def _learning_json(learned: Learning, k: int, metric: str) -> dict:
     """One problem's rounds and final choices (``plev learn --format json``)."""
     final = learned.final[k]
-    choices = {m: (None if final.chosen(m) is None else final.chosen(m).index + 1) for m in METRICS}
+    choices = {m: (None if final.chosen(m) is None else final.chosen(m).number) for m in METRICS}
     return {"problem": final.problem, "metric": metric, "store": str(learned.store),
             "rounds": [{"run": r.run, "plan": r.plan, "predicted": r.predicted, "measured": r.measured,
                         "unknown_actions": r.unknown, "outcome": r.outcome, "executed": r.executed}

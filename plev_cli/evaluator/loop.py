@@ -103,17 +103,18 @@ class Problem:
             preds = tuple(frozenset(plan.graph.preds(j)) for j in range(n))
         else:
             preds = tuple(predecessors(plan.schedule, n))
-        run_id = f"{self.path.stem}/seed{seed}/run{run}/plan{plan.index + 1}"
+        run_id = f"{self.path.stem}/seed{seed}/run{run}/plan{plan.number}"
         return Episode(str(self.path), self.facts(), plan.steps, preds, seed, run, noise, run_id)
 
 
 def choose_plan(ev: Evaluation, metric: str, number: int | None = None) -> PlanResult:
     """Plan ``number`` (1-based, as ``plev plan`` numbers them), or the metric's choice."""
     if number is not None:
-        if not 1 <= number <= len(ev.plans):
+        plan = next((p for p in ev.plans if p.number == number), None)
+        if plan is None:
             raise PlanningError(f"there is no plan #{number}: the problem has {len(ev.plans)} distinct plans "
                                 f"of {ev.problem}", Loc("--plan", 1, 1))
-        return ev.plans[number - 1]
+        return plan
     chosen = ev.chosen(metric)
     if chosen is None:
         raise PlanningError(f"no plan is eligible for {METRIC_NAMES[metric]} (every plan has an action without a "
@@ -228,5 +229,5 @@ def _round(problem: Problem, chosen: PlanResult, result: Outcome, run: int, exec
     mode = problem.settings.schedule
     predicted = chosen.parallel(mode) if options.metric == "steps" else chosen.value(options.metric, mode)
     outcome = "success" if result.succeeded else (result.failure or "failure")
-    return Round(run + 1, chosen.index + 1, predicted, result.total, len(chosen.unknown_actions),
+    return Round(run + 1, chosen.number, predicted, result.total, len(chosen.unknown_actions),
                  outcome, executed)
