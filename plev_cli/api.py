@@ -92,12 +92,13 @@ def execute(problem: str | None = None, *, plan: int | None = None, metric: str 
 
     The durations to choose with are ``durations`` and ``store`` as in :func:`evaluate` (a store that
     does not exist yet is empty).  Afterwards the measured rows go to ``log`` (a CSV, written atomically)
-    and then into ``store`` (one transaction) — both get exactly the same rows.  ``record``: a directory
+    and then into ``store`` (default: the user's store, ``$PLEV_STORE``; one transaction) — both get
+    exactly the same rows.  ``record``: a directory
     for a top-down picture of the driven path and a Gantt chart of the measured schedule.
     ``on_tick(t, predicted)``: after every physics step, with the plan's predicted duration."""
     planned = Problem.load(Sources(problem, domain), settings)
-    ev = planned.evaluate(Experience(Path(store), durations).table() if store else
-                           durations_mod.load_table(durations, None))
+    experience = Experience(durations_mod.store_path(store), durations)
+    ev = planned.evaluate(experience.table())
     chosen = choose_plan(ev, metric, plan)
     predicted = chosen.parallel(settings.schedule)
     tick = None if on_tick is None else (lambda t: on_tick(t, predicted))
@@ -107,8 +108,7 @@ def execute(problem: str | None = None, *, plan: int | None = None, metric: str 
                             trace_every=max(1, round(0.1 / dt)) if record else 0)
     if log:
         simlog.write(log, done.log)
-    if store:
-        Experience(Path(store)).record(done.rows)
+    experience.record(done.rows)
     pictures = _record(Path(record), the_world, done, ev, chosen, settings.schedule) if record else []
     return Execution(ev, chosen, done, Path(log) if log else None, tuple(pictures))
 
@@ -138,7 +138,7 @@ def learn(problems: Sequence[str] = ("door",), *, runs: int = 20, explore: str =
     under that many seeds (``seed``, ``seed`` + 1, …) every round.  ``workers`` > 1 runs a round's
     executions in that many processes; the store and the choices are the same as with one.  ``log``: all
     rows as one CSV at the end; ``done(k)``: k more executions finished."""
-    experience = Experience(Path(store) if store else durations_mod.default_store_path(), durations)
+    experience = Experience(durations_mod.store_path(store), durations)
     options = Options(runs, explore, metric, seed, noise, seeds)
     planned = [Problem.load(Sources(p, domain), settings) for p in problems]
     with _executor(load_world(world), dt, workers) as executor:

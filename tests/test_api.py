@@ -66,7 +66,8 @@ def test_execute_a_plan_the_problem_does_not_have_is_a_user_error():
 
 def test_learn_runs_the_closed_loop_without_click(tmp_path):
     """Thesis ch. 6.2 / fig. 5.2: from an empty store the robot explores, then settles on the narrow door."""
-    learned = api.learn(["door"], runs=8, store=str(tmp_path / "exp.sqlite"), dt=DT, seed=5)
+    # durations="none": no prior, so every action the store has not seen costs 0 (the thesis's loop)
+    learned = api.learn(["door"], runs=8, store=str(tmp_path / "exp.sqlite"), durations="none", dt=DT, seed=5)
     rounds = learned.rounds[0]
     assert rounds[0].predicted == 0.0 and rounds[0].unknown == 6  # nothing known: every action costs 0
     assert all(r.outcome == "success" for r in rounds)

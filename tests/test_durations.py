@@ -341,12 +341,13 @@ def test_load_table_which_source_wins(tmp_path):
     store.record([LogRow("!MOVE_TORSO", ("TORSODOWNPOSTURE",), duration=30.0)])
     torso = ("!MOVE_TORSO", ("TORSODOWNPOSTURE",))
     tuck = ("!TUCK_ARMS", ("ARMTUCKEDPOSTURE", "ARMTUCKEDPOSTURE"))
-    default = load_table()  # no store: durations/thesis.csv
-    assert default.get(*torso).mean == 19.0144878049
-    only_store = load_table(store_path=store.path)  # store alone: unseen actions cost 0
+    default = load_table()  # the default store (PLEV_STORE: a fresh path per test) is empty: thesis.csv
+    assert default.get(*torso).mean == 19.0144878049 and default.get(*torso).source == "csv"
+    only_store = load_table("none", store.path)  # --durations none: the store alone, unseen actions cost 0
     assert only_store.get(*torso) == Estimate(30.0, 0.0, 1, "store")
     assert only_store.get(*tuck) == UNKNOWN
-    both = load_table(THESIS_CSV, store.path)  # store wins, the CSV fills the gaps
+    both = load_table(store_path=store.path)  # a store and the default prior: the store wins, the CSV fills
     assert both.get(*torso).source == "store" and both.get(*tuck).mean == 10.7535128205
+    assert load_table(THESIS_CSV, store.path) == both
     with pytest.raises(DataError, match="no such TXX store"):
         load_table(store_path=tmp_path / "typo.sqlite")

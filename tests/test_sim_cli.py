@@ -29,7 +29,7 @@ def learned(tmp_path_factory):
     store = tmp_path_factory.mktemp("learn") / "exp.sqlite"
     outputs = {}
     for problem in SCENARIOS:
-        res = _plev("learn", "--problem", problem, "--runs", "2", "--explore", "all", "--store", str(store),
+        res = _plev("learn", "--problem", problem, "--runs", "2", "--explore", "all", "--store", str(store), "--durations", "none",
                     "--dt", DT, "--seed", "11", "--format", "json")
         assert res.exit_code == 0, res.output
         outputs[problem] = json.loads(res.output)
@@ -158,8 +158,8 @@ def test_earliest_start_schedule_through_the_cli():
 
 def test_learning_the_chosen_plan_explores_unseen_actions_then_settles(tmp_path):
     store = tmp_path / "exp.sqlite"
-    res = _plev("learn", "--problem", "door", "--runs", "8", "--store", str(store), "--dt", DT, "--seed", "5",
-                "--format", "json")
+    res = _plev("learn", "--problem", "door", "--runs", "8", "--store", str(store), "--durations", "none",
+                "--dt", DT, "--seed", "5", "--format", "json")
     assert res.exit_code == 0, res.output
     rounds = json.loads(res.output)["rounds"]
     assert rounds[0]["predicted"] == 0.0 and rounds[0]["unknown_actions"] == 6  # nothing known: all cost 0

@@ -68,8 +68,9 @@ def execute_command(use_sim, plan_no, gui, record, metric, problem, domain, dura
                     fmt, log, world, seed, dt, noise):
     """Execute the chosen plan (or plan N) in simulation; print predicted against measured durations.
 
-    With --store the measured durations go straight into the TXX store (one transaction);
-    with --log the same rows are written as a CSV that `plev txx import` reads.
+    The measured durations go straight into the TXX store (the user's store, or --store; one
+    transaction), so the next evaluate uses them; with --log the same rows are also written as a CSV
+    that `plev txx import` reads.
 
     \b
     Examples:

@@ -139,15 +139,12 @@ def lookup_table(store: str | Path | None, durations: str | Path | None, *,
 
 
 def load_table(durations_path: str | Path | None = None, store_path: str | Path | None = None) -> DurationTable:
-    """The older entry point, kept for the callers not yet moved to ``lookup_table``:
+    """The durations every command evaluates with (docs/txx.md): the TXX store wins per action, the
+    durations CSV fills what the store has not seen, and an action neither has costs 0 (``unknown``).
 
-    - no store: the CSV, ``durations_path`` or else ``durations/thesis.csv``;
-    - a store only: the store alone (it must exist; unseen actions cost 0);
-    - both: the store wins for every action it has, the CSV fills the rest;
-    - ``durations_path`` ``none``: no CSV at all (``--durations none``).
-    """
-    if durations_path is not None and str(durations_path).lower() == NO_DURATIONS:
-        return lookup_table(store_path, None, require_store=True)
-    if store_path is None:
-        return load_csv(durations_path if durations_path is not None else paths.DEFAULT_DURATIONS)
-    return lookup_table(store_path, durations_path, require_store=True)
+    ``store_path``: the store, default ``default_store_path()`` ($PLEV_STORE, else the user's data
+    directory); a default store that does not exist yet has no experience, a store named explicitly
+    must exist (a typo must not silently drop every learned duration).  ``durations_path``: the CSV,
+    default the thesis's; ``none``: no prior at all."""
+    store = Path(store_path) if store_path is not None else default_store_path()
+    return lookup_table(store, prior_path(durations_path), require_store=store_path is not None)

@@ -127,17 +127,16 @@ def choose_plan(ev: Evaluation, metric: str, number: int | None = None) -> PlanR
 
 @dataclass(frozen=True, slots=True)
 class Experience:
-    """The TXX store the loop learns into, and the durations CSV that fills what it has not seen (None:
-    nothing; an action the store has not seen costs 0 and gets explored)."""
+    """The TXX store the loop learns into, and the ``--durations`` option for the CSV that fills what it
+    has not seen (None: the thesis's; ``"none"``: nothing, so an action the store has not seen costs 0
+    and gets explored, as in the thesis's closed loop)."""
 
     store: Path
     prior: str | None = None
 
     def table(self) -> durations_mod.DurationTable:
         """The durations to evaluate with now; a store that does not exist yet is an empty one."""
-        if not self.store.exists():
-            return durations_mod.load_csv(self.prior) if self.prior else durations_mod.DurationTable({})
-        return durations_mod.load_table(self.prior, str(self.store))
+        return durations_mod.lookup_table(self.store, durations_mod.prior_path(self.prior))
 
     def record(self, rows: Sequence[durations_mod.LogRow]) -> None:
         """One transaction: all the rows or none."""
