@@ -20,7 +20,7 @@ REPO = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(REPO))
 
 from plev_cli.shop2.compiler import compile_domain  # noqa: E402
-from plev_cli.shop2.search import find_plans  # noqa: E402
+from plev_cli.shop2.search import SearchOptions, find_plans  # noqa: E402
 from plev_cli.shop2.model import load_source  # noqa: E402
 from plev_cli.shop2.loader import load_domain  # noqa: E402
 
@@ -53,7 +53,7 @@ def main() -> int:
             times = []
             for _ in range(args.runs):
                 t0 = time.perf_counter()
-                plans = list(find_plans(programs[dfile], problem, which=which))
+                plans = list(find_plans(programs[dfile], problem, SearchOptions(which=which)))
                 times.append(time.perf_counter() - t0)
             ok = len(plans) == exp["plan_count"]
             rows.append((suite, exp["problem"], which, statistics.median(times), shop3, ok))

@@ -11,7 +11,7 @@ import pytest
 
 from conftest import CONFORMANCE, conformance_dir
 from plev_cli.shop2.compiler import compile_domain
-from plev_cli.shop2.search import cost_json, find_plans, step_json
+from plev_cli.shop2.search import SearchOptions, cost_json, find_plans, step_json
 from plev_cli.shop2.model import load_source
 from plev_cli.shop2.loader import load_domain
 
@@ -70,7 +70,7 @@ def test_matches_shop3(expected_file, encoding):
     problem = _problems(str(suite / exp["problem_file"]))[exp["problem"]]
     if encoding == "plain" and exp["problem"].startswith(PLAIN_SKIP):
         pytest.skip("large problem: checked with the indexed encoding only")
-    plans = list(find_plans(program, problem, which=exp["which"], encoding=encoding))
+    plans = list(find_plans(program, problem, SearchOptions(which=exp["which"], encoding=encoding)))
     assert len(plans) == exp["plan_count"], f"{exp['problem']}: {len(plans)} plans, SHOP3 found {exp['plan_count']}"
     for n, (got, want) in enumerate(zip(plans, exp["plans"])):
         steps = [step_json(s) for s in got.steps]

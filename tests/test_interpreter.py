@@ -7,7 +7,7 @@ import pytest
 
 from plev_cli.shop2.compiler import compile_domain
 from plev_cli.errors import DomainError, PlanningError
-from plev_cli.shop2.search import find_plans, step_effects
+from plev_cli.shop2.search import SearchOptions, find_plans, step_effects
 from plev_cli.shop2.model import load_source
 from plev_cli.shop2.reader import read_string
 
@@ -29,7 +29,7 @@ def plans_of(text: str, name: str | None = None, which: str = "all", **kw):
     src = source_of(text)
     program = compile_domain(src.domains[0])
     problem = src.problems[0] if name is None else next(p for p in src.problems if p.name == name)
-    return [p.steps for p in find_plans(program, problem, which=which, **kw)]
+    return [p.steps for p in find_plans(program, problem, SearchOptions(which=which, **kw))]
 
 
 DOMAIN = """
@@ -184,7 +184,7 @@ def test_branch_and_bound_hook_prunes_partial_plans():
     def extend(acc, step):
         n = acc + (step[1] == "B")
         return n if n <= 1 else None
-    plans = [p.steps for p in find_plans(prog, s.problems[0], extend=extend, acc0=0)]
+    plans = [p.steps for p in find_plans(prog, s.problems[0], SearchOptions(extend=extend, acc0=0))]
     assert plans == [(("!GO", "A"), ("!GO", "A")), (("!GO", "A"), ("!GO", "B")), (("!GO", "B"), ("!GO", "A"))]
 
 
@@ -193,7 +193,7 @@ def test_effects_recorded_by_the_search_equal_a_replay():
     from plev_cli.shop2.loader import load
     domain, problem = load(DEFAULT_DOMAIN, PROBLEMS / "door.lisp")
     prog = compile_domain(domain)
-    plans = list(find_plans(prog, problem, effects=True))
+    plans = list(find_plans(prog, problem, SearchOptions(effects=True)))
     assert len({p.steps for p in plans}) == 27   # thesis-results §4: 27 distinct door plans
     for plan in plans:
         assert list(plan.effects) == step_effects(prog, problem, plan.steps)

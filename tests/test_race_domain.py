@@ -50,7 +50,7 @@ def drive(to: str, speed: str, origin: str) -> tuple:
 def decompositions(problem: str) -> tuple[tuple[tuple, ...], ...]:
     """Every plan the planner returns (with duplicates), in planner order."""
     domain, prob = planner.load(paths.DEFAULT_DOMAIN, paths.PROBLEMS / f"{problem}.lisp")
-    return tuple(tuple(tuple(s) for s in p.steps) for p in interpreter.find_plans(domain, prob, which="all"))
+    return tuple(tuple(tuple(s) for s in p.steps) for p in interpreter.find_plans(domain, prob, interpreter.SearchOptions(which="all")))
 
 
 def distinct(problem: str) -> list[tuple[tuple, ...]]:
@@ -365,7 +365,7 @@ def test_door_category_2_and_3_plans_have_nothing_parallel():
 def test_basic_example_has_three_plans():
     path = paths.DOMAINS / "basic.lisp"
     domain, prob = planner.load(path, path)
-    plans = [tuple(tuple(s) for s in p.steps) for p in interpreter.find_plans(domain, prob, which="all")]
+    plans = [tuple(tuple(s) for s in p.steps) for p in interpreter.find_plans(domain, prob, interpreter.SearchOptions(which="all"))]
     assert len(plans) == len(set(plans)) == 3
     assert sorted(len(p) for p in plans) == [4, 4, 6]
     grippers = {s[2] for p in plans for s in p if s[0] == "!PICK"}

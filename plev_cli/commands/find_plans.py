@@ -11,7 +11,8 @@ import click
 from plev_cli.shop2 import lisp
 from plev_cli.shop2.compiler import compile_domain
 from plev_cli.errors import LimitReached, Loc
-from plev_cli.shop2.search import DEFAULT_DEPTH_LIMIT, SearchStats, cost_json, find_plans as search, plan_tree, step_json
+from plev_cli.shop2.search import (DEFAULT_DEPTH_LIMIT, SearchOptions, SearchStats, cost_json, find_plans as search,
+                                   plan_tree, step_json)
 from plev_cli.shop2.loader import load_many
 from plev_cli.commands import common
 from plev_cli.commands.options import format_option
@@ -56,8 +57,8 @@ def find_plans(domain_file, problem_file, problem_name, which, fmt, tree, plan_l
     for problem in problems:
         stats = SearchStats()
         start = time.perf_counter()
-        plans = list(search(program, problem, which=which, plan_limit=plan_limit, depth_limit=depth_limit,
-                            time_limit=time_limit, tree=tree, stats=stats))
+        plans = list(search(program, problem, SearchOptions(which=which, plan_limit=plan_limit, depth_limit=depth_limit,
+                                                            time_limit=time_limit, tree=tree, stats=stats)))
         elapsed = time.perf_counter() - start
         if fmt == "json":
             results.append(_result_json(domain, problem, plans, which, elapsed, stats, tree))

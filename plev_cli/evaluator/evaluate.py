@@ -475,8 +475,8 @@ def _plans(loaded: Loaded, stats, extend=None, acc0=None, effects: dict | None =
     steps, are left there under its steps for ``effects_of`` to take (no replay)."""
     from plev_cli.shop2 import search as interpreter
 
-    for plan in interpreter.find_plans(loaded.program, loaded.problem, which="all", stats=stats, extend=extend,
-                                       acc0=acc0, effects=effects is not None):
+    options = interpreter.SearchOptions(which="all", stats=stats, extend=extend, acc0=acc0, effects=effects is not None)
+    for plan in interpreter.find_plans(loaded.program, loaded.problem, options):
         if effects is not None:
             effects.setdefault(plan.steps, plan.effects)
         yield plan.steps

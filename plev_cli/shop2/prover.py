@@ -1,8 +1,4 @@
-"""The state and the theorem prover, with SHOP3's answer order.
-
-State: facts per predicate in insertion order (newest last), a second index on
-(predicate, first argument), and a change trail that is rolled back on backtracking.  The
-trail also holds variable bindings, so one ``undo(mark)`` restores both.
+"""The theorem prover: queries, the memo, and the proof depth.
 
 Answer order (SEMANTICS.md 1–2, 5, read off SHOP3's theorem prover): a query asked for one
 answer takes the newest matching fact first; asked for all answers, SHOP3 collects each
@@ -10,345 +6,137 @@ choice point's answers by prepending (``shop-union new old``), so every choice p
 reversed — oldest fact first — and duplicate answers (same values of the query's variables)
 count once.  ``and``/``or`` sub-queries are solved completely and then iterated (reversed
 again when all answers are wanted); axioms commit to their first branch whose body holds.
+The solvers, one per kind of goal, are in :mod:`plev_cli.shop2.solvers`.
+
+Depth: a proof recurses in Python, a few frames per nested goal.  ``seek`` counts the nesting;
+every ``SEGMENT`` levels the proof goes on in a fresh thread (whose recursion count starts
+at zero; the caller waits), so proofs never need a raised recursion limit.  A proof nested
+deeper than ``PROOF_DEPTH_LIMIT`` levels stops with a positioned error.
+
+Memo: ``not`` conditions are answered once per (condition, bindings, state content) — the
+state's digest makes this hold on every path that reaches the same facts — and method and
+operator preconditions once per (precondition, bindings, facts in order of the predicates it
+reads), since their answers' order follows the facts' order.  At most ``MEMO_LIMIT`` entries are
+kept per prover.
 """
 
 from __future__ import annotations
 
+import functools
+import threading
+import time
+from collections.abc import Callable, Iterable
+
+from plev_cli.errors import Loc, PlanningError
 from plev_cli.shop2 import lisp
-from plev_cli.shop2.compiler import Ctx, EvalError, FuncRef, Goal, Pre, goal_list, to_form
-from plev_cli.shop2.terms import (UNB, Compound, Dotted, Slot, Var, bind, deref, has_var, instantiate, new_env,  # noqa: F401
-                                 resolve, unify)
-from plev_cli.errors import PlanningError
+from plev_cli.shop2.compiler import Ctx, EvalError, FuncRef, Pre, goal_list, to_form
+from plev_cli.shop2.solvers import SOLVERS, Answers, Cont, Proj, dedup_rev
+from plev_cli.shop2.state import State
+from plev_cli.shop2.terms import UNB, Var, bind, deref, has_var
+
+# Nested goals in one proof (an axiom that calls itself forever stops here).
+PROOF_DEPTH_LIMIT = 20_000
+# Nested goals per thread: at most five Python frames each, well inside the default
+# recursion limit of 1000 frames with the caller's frames on top.
+SEGMENT = 125
+# Memo entries kept per prover; the memo starts again empty when it is full.
+MEMO_LIMIT = 100_000
+# A condition stays in the memo while at least one lookup in MEMO_WORTH finds its answer
+# (judged after MEMO_PROBATION lookups).
+MEMO_PROBATION = 64
+MEMO_WORTH = 8
+# Solver steps between two looks at the clock.
+CLOCK_EVERY = 1024
 
 
-# ---------------------------------------------------------------------------------------
-# the state
-
-
-class State:
-    """Facts by predicate, insertion-ordered (newest last), with per-argument indexes.
-
-    ``by_arg[(pred, position, key)]`` holds the facts whose argument at ``position`` (1–3) has
-    that key: the argument itself, or for a list argument ``("#", head)`` and
-    ``("#", head, second)``.  Every index dict sees the same inserts and removals as
-    ``by_pred``, so any of them lists its facts in state order."""
-
-    __slots__ = ("by_pred", "by_arg", "trail")
-
-    def __init__(self, facts=()):
-        self.by_pred: dict[str, dict] = {}
-        self.by_arg: dict[tuple, dict] = {}
-        self.trail: list = []
-        for f in facts:
-            self._insert(f)
-
-    def _insert(self, atom: tuple) -> None:
-        d = self.by_pred.get(atom[0])
-        if d is None:
-            d = self.by_pred[atom[0]] = {}
-        d[atom] = None
-        by_arg = self.by_arg
-        for k in _arg_keys(atom):
-            d2 = by_arg.get(k)
-            if d2 is None:
-                d2 = by_arg[k] = {}
-            d2[atom] = None
-
-    def _remove(self, atom: tuple) -> None:
-        del self.by_pred[atom[0]][atom]
-        by_arg = self.by_arg
-        for k in _arg_keys(atom):
-            del by_arg[k][atom]
-
-    def contains(self, atom: tuple) -> bool:
-        d = self.by_pred.get(atom[0])
-        return d is not None and atom in d
-
-    def add(self, atom: tuple) -> None:
-        if not self.contains(atom):
-            self._insert(atom)
-            self.trail.append(("+", atom))
-
-    def delete(self, atom: tuple) -> None:
-        if self.contains(atom):
-            self._remove(atom)
-            self.trail.append(("-", atom))
-
-    def undo(self, mark: int) -> None:
-        trail = self.trail
-        while len(trail) > mark:
-            e = trail.pop()
-            if type(e) is Var:
-                e.val = UNB
-            elif e[0] == "+":
-                self._remove(e[1])
-            else:
-                self._insert(e[1])   # SHOP3 pushes a restored fact to the front: newest
-
-    def atoms(self) -> list[tuple]:
-        return [a for d in self.by_pred.values() for a in d]
-
-    def candidates(self, pred: str, keys):
-        """Facts of ``pred``, newest first, from the smallest index among ``keys``."""
-        best = None
-        if keys:
-            by_arg = self.by_arg
-            for k in keys:
-                d = by_arg.get(k)
-                if not d:
-                    return ()
-                if best is None or len(d) < len(best):
-                    best = d
-        if best is None:
-            best = self.by_pred.get(pred)
-        return reversed(best) if best else ()
-
-
-class PlainState(State):
-    """The second state encoding: one insertion-ordered list per predicate, no argument index
-    (like SHOP3's list state).  Tests demand the same plans from both encodings."""
-
-    __slots__ = ()
-
-    def _insert(self, atom: tuple) -> None:
-        d = self.by_pred.get(atom[0])
-        if d is None:
-            d = self.by_pred[atom[0]] = {}
-        d[atom] = None
-
-    def _remove(self, atom: tuple) -> None:
-        del self.by_pred[atom[0]][atom]
-
-    def candidates(self, pred: str, keys):
-        d = self.by_pred.get(pred)
-        return reversed(d) if d else ()
-
-
-STATE_ENCODINGS = {"indexed": State, "plain": PlainState}
-
-INDEXED_POSITIONS = 3
-
-
-def _arg_keys(atom: tuple):
-    pred = atom[0]
-    for pos in range(1, min(len(atom), INDEXED_POSITIONS + 1)):
-        a = atom[pos]
-        if type(a) is not tuple:
-            yield (pred, pos, a)
-        elif a and type(a[0]) is str:
-            yield (pred, pos, "#", a[0])
-            for j in (1, 2):
-                if j < len(a) and type(a[j]) is not tuple:
-                    yield (pred, pos, "#", a[0], j, a[j])
-
-
-def _goal_keys(pred: str, vals: list, env) -> list:
-    """Index keys that every fact matching the (partially bound) goal arguments must have."""
-    keys = []
-    for pos in range(1, min(len(vals), INDEXED_POSITIONS) + 1):
-        f = vals[pos - 1]
-        tf = type(f)
-        if tf is Compound or tf is tuple:
-            items = f.items if tf is Compound else f
-            if not items or type(items[0]) is not str:
-                continue
-            head = items[0]
-            sub = None
-            for j in (1, 2):
-                if j < len(items):
-                    x = items[j]
-                    if type(x) is Slot:
-                        x = deref(env[x.i])
-                    if type(x) not in (tuple, Var, Compound, Dotted):
-                        sub = (pred, pos, "#", head, j, x)
-                        break
-            keys.append(sub or (pred, pos, "#", head))
-        elif tf is not Var and tf is not Dotted:
-            keys.append((pred, pos, f))
-    return keys
-
-
-def match_pattern(args: tuple, fact: tuple, env: list, trail: list) -> bool:
-    """Match compiled argument patterns against a ground fact's arguments."""
-    if len(args) != len(fact) - 1:
-        return False
-    i = 1
-    for p in args:
-        if not match_term(p, fact[i], env, trail):
-            return False
-        i += 1
-    return True
-
-
-def match_term(p, v, env: list, trail: list) -> bool:
-    """Match one compiled pattern against a ground value, binding the pattern's variables."""
-    tp = type(p)
-    if tp is Slot:
-        x = deref(env[p.i])
-        if type(x) is Var:
-            x.val = v
-            trail.append(x)
-            return True
-        if x == v:
-            return True
-        return type(x) in (tuple, Dotted) and unify(x, v, trail)
-    if tp is Compound:
-        if type(v) is not tuple:
-            return False
-        items = p.items
-        n = len(items)
-        if p.tail is None:
-            if len(v) != n:
-                return False
-        elif len(v) < n:
-            return False
-        for j in range(n):
-            if not match_term(items[j], v[j], env, trail):
-                return False
-        return p.tail is None or match_term(p.tail, v[n:], env, trail)
-    return p == v
-
-
-# ---------------------------------------------------------------------------------------
-# the prover
-
-
-class Proj:
-    """End of a query: snapshot the values of its variables."""
-
-    __slots__ = ("cells",)
-
-    def __init__(self, cells):
-        self.cells = cells
-
-    def snap(self) -> tuple:
-        return tuple(resolve(c) for c in self.cells)
-
-
-class Cont:
-    """Resume a caller's goal list after an axiom's body."""
-
-    __slots__ = ("goals", "i", "env", "k")
-
-    def __init__(self, goals, i, env, k):
-        self.goals, self.i, self.env, self.k = goals, i, env, k
-
-
-def dedup_rev(chunks: list[list]) -> list:
-    """SHOP3's repeated ``shop-union new old``: last chunk first, duplicates dropped."""
-    if len(chunks) == 1:
-        return chunks[0]
-    out, seen = [], set()
-    for chunk in reversed(chunks):
-        for a in chunk:
-            k = _key(a)
-            if k not in seen:
-                seen.add(k)
-                out.append(a)
-    return out
-
-
-def _key(a):
-    try:
-        hash(a)
-        return a
-    except TypeError:
-        return repr(a)
-
-
-def union(first: list, second: list) -> list:
-    if not second:
-        return first
-    if not first:
-        return second
-    seen = {_key(a) for a in first}
-    return first + [a for a in second if _key(a) not in seen]
+class TimeLimitReached(Exception):
+    """The search's deadline passed during a proof."""
 
 
 class Prover:
     """Proves compiled goals against a State with a program's axioms."""
 
-    def __init__(self, state: State, axioms: dict):
+    def __init__(self, state: State, axioms: dict, deadline: float | None = None) -> None:
         self.state = state
         self.axioms = axioms
         self.trail = state.trail
+        self.deadline = deadline
+        self.ticks = CLOCK_EVERY
+        self.depth = 0              # goals nested in the running proof
+        self.next_hop = SEGMENT     # the depth at which the proof moves to a fresh thread
+        self.memo: dict[tuple, object] = {}
+        self.reads: dict[int, tuple[str, ...] | None] = {}
+        self.memo_counts: dict[int, list[int]] = {}   # condition → [lookups, hits]
+        self.unmemoised: set[int] = set()
+        self.meta: dict[tuple, tuple[tuple, int]] = {}
 
     # -- queries -------------------------------------------------------------------------
-    def find(self, pre: Pre, env: list, just1: bool) -> list[tuple]:
+    def find(self, pre: Pre, env: list, just1: bool) -> Answers:
         """SHOP3's find-satisfiers: the answers (values of ``pre.qv``) in SHOP3's order."""
-        proj = Proj([env[i] for i in pre.qv])
-        if pre.mode == "first":
-            just1 = True
-        answers = self.seek(pre.goals, 0, env, proj, just1)
+        just1 = just1 or pre.mode == "first"
+        key = self._find_key(pre, env, just1)
+        if key is not None:
+            known = self.recall(key)
+            if known is not None:
+                return known
+        answers = self.seek(pre.goals, 0, env, Proj([env[i] for i in pre.qv]), just1)
         if pre.mode == "sort" and answers:
             answers = self._sort(pre, env, answers)
+        if key is not None:
+            kept = _kept(answers, pre.qv, env)
+            if kept is not None:
+                self.remember(key, kept)
+                return kept
         return answers
 
-    def _sort(self, pre: Pre, env, answers):
-        keyed = []
-        for a in answers:
-            mark = len(self.trail)
-            self.bind_answer(pre.qv, env, a)
-            try:
-                keyed.append((pre.key(env), a))
-            except EvalError as e:
-                raise PlanningError(f":sort-by key: {e}") from None
-            finally:
-                self.state.undo(mark)
-        cmp = pre.cmp(env) if pre.cmp is not None else None
-        name = cmp.name if isinstance(cmp, FuncRef) else "<"
-        if name in ("<", "<="):
-            keyed.sort(key=lambda p: p[0])
-        elif name in (">", ">="):
-            keyed.sort(key=lambda p: p[0], reverse=True)
-        else:
-            import functools
-            fn = cmp.fn
-
-            def c(p, q):
-                if lisp.truthy(fn(p[0], q[0])):
-                    return -1
-                if lisp.truthy(fn(q[0], p[0])):
-                    return 1
-                return 0
-            keyed.sort(key=functools.cmp_to_key(c))
-        return [a for _, a in keyed]
-
-    def bind_answer(self, qv, env, answer) -> None:
-        trail = self.trail
-        for i, v in zip(qv, answer):
-            cell = deref(env[i])
-            if type(cell) is Var and v is not cell:
-                if type(v) is Var and deref(v) is cell:
-                    continue
-                bind(cell, v, trail)
-
-    def sub(self, goals, env, qv, just1: bool) -> list[tuple]:
+    def sub(self, goals: tuple, env: list, qv: tuple, just1: bool) -> Answers:
+        """The answers (values of the slots ``qv``) of a goal list."""
         return self.seek(goals, 0, env, Proj([env[i] for i in qv]), just1)
 
-    def holds(self, goals, env) -> bool:
+    def holds(self, goals: tuple, env: list) -> bool:
+        """Does the goal list have an answer?  (Bindings are left as they were.)"""
         mark = len(self.trail)
-        r = self.seek(goals, 0, env, Proj(()), True)
+        answers = self.seek(goals, 0, env, Proj([]), True)
         self.state.undo(mark)
-        return bool(r)
+        return bool(answers)
+
+    def bind_answer(self, qv: tuple, env: list, answer: tuple) -> None:
+        """Bind the query variables ``qv`` of ``env`` to one answer's values."""
+        trail = self.trail
+        for i, val in zip(qv, answer):
+            if val is UNB:   # left unbound by the query
+                continue
+            cell = deref(env[i])
+            if type(cell) is Var and val is not cell:
+                if type(val) is Var and deref(val) is cell:
+                    continue
+                bind(cell, val, trail)
 
     # -- the workhorse -------------------------------------------------------------------
-    def seek(self, goals, i, env, k, just1):
+    def seek(self, goals: tuple, i: int, env: list, k: Cont | Proj, just1: bool) -> Answers:
+        """Prove ``goals[i:]`` and then the continuation ``k``: the answers of the query."""
         while i == len(goals):
             if type(k) is Proj:
                 return [k.snap()]
             goals, i, env, k = k.goals, k.i, k.env, k.k
-        g = goals[i]
-        return SOLVERS[g.kind](self, g, goals, i, env, k, just1)
+        goal = goals[i]
+        if self.depth >= self.next_hop:
+            return self._hop(goals, i, env, k, just1)
+        self.depth += 1
+        try:
+            return SOLVERS[goal.kind](self, goal, goals, i, env, k, just1)
+        finally:
+            self.depth -= 1
 
-    def _incorporate(self, pairs, goals, i, env, k, just1):
+    def incorporate(self, pairs: Iterable[tuple[tuple, tuple]], goals: tuple, i: int, env: list,
+                    k: Cont | Proj, just1: bool) -> Answers:
         """SHOP3's incorporate-unifiers: for each (variables, answer) bind and prove the rest;
         the first success when one answer is wanted, else every chunk, reversed."""
         chunks = []
         undo = self.state.undo
-        for qv, a in pairs:
+        for qv, answer in pairs:
             mark = len(self.trail)
-            self.bind_answer(qv, env, a)
+            self.bind_answer(qv, env, answer)
             new = self.seek(goals, i + 1, env, k, just1)
             undo(mark)
             if new:
@@ -357,234 +145,168 @@ class Prover:
                 chunks.append(new)
         return dedup_rev(chunks) if chunks else []
 
+    def _hop(self, goals: tuple, i: int, env: list, k: Cont | Proj, just1: bool) -> Answers:
+        """Go on with the proof in a fresh thread (the caller waits: one thread runs at a time)."""
+        if self.depth + SEGMENT > PROOF_DEPTH_LIMIT:
+            raise PlanningError(f"a proof nested deeper than {PROOF_DEPTH_LIMIT} goals (an axiom that never ends?)",
+                                goals[i].loc)
+        outcome: list = []
 
-def _solve_atom(P: Prover, g: Goal, goals, i, env, k, just1):
-    state, trail, undo = P.state, P.trail, P.state.undo
-    args = g.args
-    pred = g.pred
-    # a ground goal is a membership test; otherwise candidates come from the smallest index
-    ground = True
-    vals = []
-    for a in args:
-        ta = type(a)
-        if ta is Slot:
-            x = deref(env[a.i])
-            if type(x) is Var or (type(x) is tuple and has_var(x)):
-                ground = False
-            vals.append(x)
-        elif ta is Compound:
-            ground = False
-            vals.append(a)
+        def run() -> None:
+            try:
+                outcome.append(self.seek(goals, i, env, k, just1))
+            except BaseException as e:  # handed to the waiting caller, which raises it
+                outcome.append(e)
+
+        previous, self.next_hop = self.next_hop, self.depth + SEGMENT
+        try:
+            thread = threading.Thread(target=run, name="plev-proof", daemon=True)
+            thread.start()
+            thread.join()
+        finally:
+            self.next_hop = previous
+        if isinstance(outcome[0], BaseException):
+            raise outcome[0]
+        return outcome[0]
+
+    def tick(self) -> None:
+        """Look at the clock (solvers call this when ``ticks``, counted down per step, reaches
+        zero): stop if the deadline has passed."""
+        self.ticks = CLOCK_EVERY
+        if self.deadline is not None and time.perf_counter() > self.deadline:
+            raise TimeLimitReached()
+
+    # -- memo ------------------------------------------------------------------------------
+    def memo_key(self, condition: object, env: list) -> tuple | None:
+        """(condition, state content, bindings), or None when a binding is neither a value nor
+        a fresh variable (aliased variables would make equal keys mean different queries), or
+        when the condition's answers have come back too rarely to be worth keeping: after
+        MEMO_PROBATION lookups, one in MEMO_WORTH must have been a hit."""
+        cid = id(condition)
+        if cid in self.unmemoised:
+            return None
+        counts = self.memo_counts.get(cid)
+        if counts is None:
+            counts = self.memo_counts[cid] = [0, 0]
+        counts[0] += 1
+        if counts[0] > MEMO_PROBATION and counts[1] * MEMO_WORTH < counts[0]:
+            self.unmemoised.add(cid)
+            return None
+        values = []
+        for cell in env:
+            val = deref(cell)
+            if type(val) is Var:
+                if val is not cell:
+                    return None
+                val = UNB
+            elif type(val) is tuple and has_var(val):
+                return None
+            values.append(val)
+        return (cid, self.state.digest(), tuple(values))
+
+    def _find_key(self, pre: Pre, env: list, just1: bool) -> tuple | None:
+        """A precondition's answers depend on the bindings and on the facts, in their order, of
+        the predicates it reads (through axioms too); None when that is not known (a condition
+        held in a variable) or a binding is not a plain value."""
+        reads = self.reads.get(id(pre), ())
+        if reads == ():
+            reads = self.reads[id(pre)] = _predicates_read(pre.goals, self.axioms)
+        if reads is None:
+            return None
+        bindings = self.memo_key(pre, env)
+        if bindings is None:
+            return None
+        facts_id = self.state.facts_id
+        return (bindings[0], just1, tuple([facts_id(p) for p in reads]), bindings[2])
+
+    def recall(self, key: tuple) -> object:
+        """The memo's answer for a key (None when there is none), counted as a hit."""
+        known = self.memo.get(key)
+        if known is not None:
+            self.memo_counts[key[0]][1] += 1
+        return known
+
+    def remember(self, key: tuple, answer: object) -> None:
+        if len(self.memo) >= MEMO_LIMIT:
+            self.memo.clear()
+        self.memo[key] = answer
+
+    def compiled_condition(self, value: tuple, loc: Loc | None) -> tuple[tuple, int]:
+        """A condition held in a variable, compiled once per value: (goals, slots)."""
+        compiled = self.meta.get(value)
+        if compiled is None:
+            ctx = Ctx("condition")
+            compiled = (goal_list(to_form(value, loc), ctx, loc), ctx.nvars)
+            if len(self.meta) >= MEMO_LIMIT:
+                self.meta.clear()
+            self.meta[value] = compiled
+        return compiled
+
+    def _sort(self, pre: Pre, env: list, answers: Answers) -> Answers:
+        keyed = []
+        for answer in answers:
+            mark = len(self.trail)
+            self.bind_answer(pre.qv, env, answer)
+            try:
+                keyed.append((pre.key(env), answer))
+            except EvalError as e:
+                raise PlanningError(f":sort-by key: {e}") from None
+            finally:
+                self.state.undo(mark)
+        cmp = pre.cmp(env) if pre.cmp is not None else None
+        name = cmp.name if isinstance(cmp, FuncRef) else "<"
+        if name in ("<", "<="):
+            keyed.sort(key=lambda pair: pair[0])
+        elif name in (">", ">="):
+            keyed.sort(key=lambda pair: pair[0], reverse=True)
         else:
-            vals.append(a)
-    if ground:
-        atom = (pred, *vals)
-        cands = (atom,) if state.contains(atom) else ()
-    else:
-        cands = state.candidates(pred, _goal_keys(pred, vals, env))
-    chunks = []
-    for fact in cands:
-        mark = len(trail)
-        if match_pattern(args, fact, env, trail):
-            new = P.seek(goals, i + 1, env, k, just1)
-            undo(mark)
-            if new:
-                if just1:
-                    return new
-                chunks.append(new)
-        else:
-            undo(mark)
-    answers = dedup_rev(chunks) if chunks else []
-    axioms = P.axioms.get(pred)
-    if axioms:
-        ax_chunks = []
-        for ax in axioms:
-            r = _solve_axiom(P, ax, g, goals, i, env, k, just1)
-            if r:
-                if just1:
-                    return r
-                ax_chunks.append(r)
-        if ax_chunks:
-            answers = union(answers, dedup_rev(ax_chunks))
-    return answers
+            keyed.sort(key=functools.cmp_to_key(_comparison(cmp.fn)))
+        return [answer for _, answer in keyed]
 
 
-def _solve_axiom(P: Prover, ax, g: Goal, goals, i, env, k, just1):
-    if len(ax.head) != len(g.args):
-        return []
-    trail, undo = P.trail, P.state.undo
-    aenv = new_env(ax.nvars)
-    mark = len(trail)
-    for hp, gp in zip(ax.head, g.args):
-        if not unify(instantiate(hp, aenv), instantiate(gp, env), trail):
-            undo(mark)
-            return []
-    cont = Cont(goals, i + 1, env, k)
-    cut = aenv[ax.cut_slot]
-    for br in ax.branches:
-        res = P.seek(br.goals, 0, aenv, cont, just1 or br.first)
-        if res:
-            undo(mark)
-            return res
-        if cut.val is not UNB:
-            break
-    undo(mark)
-    return []
+def _predicates_read(goals: tuple, axioms: dict) -> tuple[str, ...] | None:
+    """The predicates a goal list may read, through axioms too; None if it proves a condition
+    held in a variable (unknown until it runs)."""
+    preds: set[str] = set()
+    todo = list(goals)
+    while todo:
+        goal = todo.pop()
+        if goal.kind == "META":
+            return None
+        if goal.kind == "ATOM" and goal.pred not in preds:
+            preds.add(goal.pred)
+            for axiom in axioms.get(goal.pred, ()):
+                for branch in axiom.branches:
+                    todo.extend(branch.goals)
+        for sub in goal.sub:
+            todo.extend(sub)
+    return tuple(sorted(preds))
 
 
-def _solve_cut(P, g, goals, i, env, k, just1):
-    env[g.slot].val = True   # commit: not trailed, the flag belongs to this activation
-    return P.seek(goals, i + 1, env, k, just1)
+def _kept(answers: Answers, qv: tuple, env: list) -> Answers | None:
+    """The answers as the memo keeps them: a query variable left unbound becomes UNB; None
+    when an answer holds another variable (it would not mean the same in another query)."""
+    kept = []
+    for answer in answers:
+        values = []
+        for slot, val in zip(qv, answer):
+            if type(val) is Var:
+                if val is not deref(env[slot]):
+                    return None
+                val = UNB
+            elif type(val) is tuple and has_var(val):
+                return None
+            values.append(val)
+        kept.append(tuple(values))
+    return kept
 
 
-def _solve_and(P, g, goals, i, env, k, just1):
-    qv = g.qv
-    return P._incorporate(((qv, a) for a in P.sub(g.sub[0], env, qv, False)), goals, i, env, k, just1)
-
-
-def _solve_enforce(P, g, goals, i, env, k, just1):
-    qv = g.qv
-    answers = P.sub(g.sub[0], env, qv, False)
-    if not answers:   # enforce: a condition that fails is an error, with the domain's message
-        raise PlanningError(str(g.extra), g.loc)
-    return P._incorporate(((qv, a) for a in answers), goals, i, env, k, just1)
-
-
-def _solve_or(P, g, goals, i, env, k, just1):
-    pairs = ((qv, a) for sub, qv in zip(g.sub, g.qv) for a in P.sub(sub, env, qv, False))
-    return P._incorporate(pairs, goals, i, env, k, just1)
-
-
-def _solve_not(P, g, goals, i, env, k, just1):
-    if P.holds(g.sub[0], env):
-        return []
-    return P.seek(goals, i + 1, env, k, just1)
-
-
-def _solve_imply(P, g, goals, i, env, k, just1):
-    for s in g.extra:
-        if has_var(resolve(env[s])):
-            raise PlanningError(f"imply: the condition has an unbound variable {deref(env[s]).name}", g.loc)
-    return _solve_and(P, g, goals, i, env, k, just1)
-
-
-def _each_holds(P, g, env):
-    """For each answer of a quantifier's bounds (lazily): do its conditions hold?"""
-    bounds, conds = g.sub
-    for a in P.sub(bounds, env, g.qv, False):
-        mark = len(P.trail)
-        P.bind_answer(g.qv, env, a)
-        ok = P.holds(conds, env)
-        P.state.undo(mark)
-        yield ok
-
-
-def _solve_forall(P, g, goals, i, env, k, just1):
-    if all(_each_holds(P, g, env)):
-        return P.seek(goals, i + 1, env, k, just1)
-    return []
-
-
-def _solve_exists(P, g, goals, i, env, k, just1):
-    if any(_each_holds(P, g, env)):
-        return P.seek(goals, i + 1, env, k, just1)
-    return []
-
-
-def _evaluate(g: Goal, env):
-    try:
-        return g.expr(env)
-    except EvalError as e:
-        raise PlanningError(str(e), g.loc) from None
-
-
-def _solve_eval(P, g, goals, i, env, k, just1):
-    if lisp.truthy(_evaluate(g, env)):
-        return P.seek(goals, i + 1, env, k, just1)
-    return []
-
-
-def _solve_assign(P, g, goals, i, env, k, just1):
-    val = _evaluate(g, env)
-    cell = deref(env[g.slot])
-    if type(cell) is Var:
-        mark = len(P.trail)
-        bind(cell, val, P.trail)
-        r = P.seek(goals, i + 1, env, k, just1)
-        P.state.undo(mark)
-        return r
-    if lisp.equalp(resolve(cell), val):
-        return P.seek(goals, i + 1, env, k, just1)
-    return []
-
-
-def _solve_assign_star(P, g, goals, i, env, k, just1):
-    vals = _evaluate(g, env)
-    if not isinstance(vals, tuple):
-        raise PlanningError("assign*: the expression must give a list", g.loc)
-    chunks = []
-    for val in vals:
-        cell = deref(env[g.slot])
-        mark = len(P.trail)
-        if type(cell) is Var:
-            bind(cell, val, P.trail)
-        elif not lisp.equalp(resolve(cell), val):
-            continue
-        new = P.seek(goals, i + 1, env, k, just1)
-        P.state.undo(mark)
-        if new:
-            if just1:
-                return new
-            chunks.append(new)
-    return dedup_rev(chunks) if chunks else []
-
-
-def _solve_collect(P, g, goals, i, env, k, just1):
-    raw = P.sub(g.sub[0], env, g.qv, False)
-    if not raw:
-        return []
-    vals = []
-    undo = P.state.undo
-    for a in raw:
-        mark = len(P.trail)
-        P.bind_answer(g.qv, env, a)
-        v = resolve(instantiate(g.args[0], env))
-        undo(mark)
-        if g.kind == "SETOF" and v in vals:
-            continue
-        vals.append(v)
-    cell = deref(env[g.slot])
-    mark = len(P.trail)
-    if type(cell) is Var:
-        bind(cell, tuple(vals), P.trail)
-    elif resolve(cell) != tuple(vals):
-        return []
-    r = P.seek(goals, i + 1, env, k, just1)
-    undo(mark)
-    return r
-
-
-_META_CACHE: dict = {}
-
-
-def _solve_meta(P, g, goals, i, env, k, just1):
-    v = resolve(env[g.slot])
-    if type(v) is Var or has_var(v):
-        raise PlanningError("a condition variable is unbound (or not ground) when it is proved", g.loc)
-    if v == ():
-        return P.seek(goals, i + 1, env, k, just1)
-    compiled = _META_CACHE.get(v)
-    if compiled is None:
-        ctx = Ctx("condition")
-        gl = goal_list(to_form(v, g.loc), ctx, g.loc)
-        compiled = _META_CACHE[v] = (gl, ctx.nvars)
-    gl, n = compiled
-    return P.seek(gl, 0, new_env(n), Cont(goals, i + 1, env, k), just1)
-
-
-SOLVERS = {
-    "META": _solve_meta,
-    "ATOM": _solve_atom, "AND": _solve_and, "ENFORCE": _solve_enforce, "OR": _solve_or, "NOT": _solve_not, "IMPLY": _solve_imply,
-    "FORALL": _solve_forall, "EXISTS": _solve_exists, "EVAL": _solve_eval, "ASSIGN": _solve_assign,
-    "ASSIGN*": _solve_assign_star, "SETOF": _solve_collect, "BAGOF": _solve_collect, "CUT": _solve_cut,
-}
+def _comparison(fn: Callable) -> Callable[[tuple, tuple], int]:
+    """A sort comparison from a Lisp predicate ``(fn a b)``: a first when it holds."""
+    def compare(p: tuple, q: tuple) -> int:
+        if lisp.truthy(fn(p[0], q[0])):
+            return -1
+        if lisp.truthy(fn(q[0], p[0])):
+            return 1
+        return 0
+    return compare

@@ -1,0 +1,277 @@
+"""Applying an operator to the state (SHOP3's apply-operator), and what a step read and changed.
+
+An operator's precondition takes its first answer; its delete list is applied before its add
+list; protections are counted, and a step that breaks one is not applicable.  ``StepEffects``
+tells the parallelizer which atoms a step read, required absent, added and deleted.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from fractions import Fraction
+
+from plev_cli.errors import PlanningError
+from plev_cli.shop2 import lisp
+from plev_cli.shop2.compiler import COperator, Effects, EvalError, Goal, Program, compile_domain, value
+from plev_cli.shop2.model import Domain, Problem
+from plev_cli.shop2.prover import Prover
+from plev_cli.shop2.state import STATE_ENCODINGS, State
+from plev_cli.shop2.tasks import Task
+from plev_cli.shop2.terms import Var, has_var, instantiate, new_env, resolve, unify
+
+PROTECTION = ":PROTECTION"
+Protections = tuple   # ((atom, count), ...)
+
+
+@dataclass(frozen=True, slots=True)
+class Applied:
+    """An operator applied: the plan step, its cost, the protections after it, its bindings."""
+
+    step: tuple
+    cost: object
+    protections: Protections
+    env: list
+
+
+@dataclass(frozen=True, slots=True)
+class StepEffects:
+    """What one plan step read and changed, for the parallelizer.
+
+    ``reads``: ground atoms its precondition matched; ``absent``: atoms or patterns (variables as
+    ``"?"``) its precondition required to be absent, and patterns it read under a quantifier;
+    ``adds``/``dels``: the ground atoms the step actually added/deleted in the replayed state."""
+
+    step: tuple
+    reads: frozenset
+    absent: frozenset
+    adds: frozenset
+    dels: frozenset
+
+
+def initial_state(problem: Problem, encoding: str = "indexed") -> State:
+    """The problem's initial facts in the chosen state encoding."""
+    return STATE_ENCODINGS[encoding](value(f) for f in problem.state)
+
+
+def unify_head(head: tuple, args: tuple, env: list, trail: list) -> bool:
+    """Unify a clause head's compiled arguments with a task's arguments."""
+    for pattern, arg in zip(head, args):
+        if not unify(instantiate(pattern, env), arg, trail):
+            return False
+    return True
+
+
+def apply_operator(prover: Prover, op: COperator, task: Task, protections: Protections) -> Applied | None:
+    """Apply ``op`` to ``task`` in the prover's state; None when it is not applicable (the
+    state is then as before)."""
+    args = task.args
+    if len(args) != len(op.head):
+        raise PlanningError(f"task ({op.name.lower()} ...) has {len(args)} argument(s) but the operator "
+                            f"takes {len(op.head)}", op.loc)
+    state = prover.state
+    env = new_env(op.nvars)
+    mark = len(state.trail)
+    if not unify_head(op.head, args, env, state.trail):
+        state.undo(mark)
+        return None
+    if op.pre is not None:
+        answers = prover.find(op.pre, env, True)
+        if not answers:
+            state.undo(mark)
+            return None
+        prover.bind_answer(op.pre.qv, env, answers[0])
+    deletions = _effects(prover, op.dels, env, op)
+    additions = _effects(prover, op.adds, env, op)
+    cost = _cost(op, env)
+    step = (op.name,) + tuple(resolve(instantiate(a, env)) for a in op.head)
+    protections = _apply(state, op, deletions, additions, protections)
+    if not all(_holds(prover, atom) for atom, _count in protections):
+        state.undo(mark)
+        return None
+    for atom in additions:
+        if atom[0] == PROTECTION:
+            if not _holds(prover, atom[1]):
+                raise PlanningError(f"operator {op.name.lower()} adds a protection of {lisp.fmt(atom[1])}, "
+                                    f"which does not hold", op.loc)
+            protections = _add_protection(protections, atom[1])
+    return Applied(step, cost, protections, env)
+
+
+def _apply(state: State, op: COperator, deletions: list, additions: list, protections: Protections) -> Protections:
+    """Deletions (a protection in the delete list lifts one count), then additions."""
+    for atom in deletions:
+        if atom[0] == PROTECTION:
+            protections = _del_protection(protections, atom[1])
+        else:
+            state.delete(atom)
+    for atom in additions:
+        if atom[0] != PROTECTION:
+            if has_var(atom):
+                raise PlanningError(f"operator {op.name.lower()} would add the non-ground atom "
+                                    f"{lisp.fmt(_show(atom))}: a variable in its effects is unbound", op.loc)
+            state.add(atom)
+    return protections
+
+
+def _holds(prover: Prover, atom: tuple) -> bool:
+    """Is the atom a fact, or provable through the axioms?"""
+    if prover.state.contains(atom):
+        return True
+    goal = Goal("ATOM", None, pred=atom[0], args=tuple(atom[1:]))
+    return prover.holds((goal,), [])
+
+
+def _effects(prover: Prover, effects: Effects, env: list, op: COperator) -> list[tuple]:
+    """SHOP3's process-add-list: each item is pushed to the front of the list (shop-union)."""
+    if effects.var is not None:
+        items = _effect_list(resolve(instantiate(effects.var, env)), op)
+    else:
+        items = []
+        for item in effects.items:
+            kind = item[0]
+            if kind == "ATOM":
+                items.append(resolve(instantiate(item[1], env)))
+            elif kind == "PROT":
+                items.append((PROTECTION, resolve(instantiate(item[1], env))))
+            else:
+                _, qv, goals, terms = item
+                for answer in prover.sub(goals, env, qv, False):
+                    mark = len(prover.trail)
+                    prover.bind_answer(qv, env, answer)
+                    items.extend(resolve(instantiate(t, env)) for t in terms)
+                    prover.state.undo(mark)
+    out: list = []
+    for atom in items:
+        if atom in out:
+            out.remove(atom)
+        out.insert(0, atom)
+    return out
+
+
+def _effect_list(effects: object, op: COperator) -> list[tuple]:
+    """A whole effect list given by a variable: it must be bound to a list of atoms."""
+    if type(effects) is Var:
+        raise PlanningError(f"operator {op.name.lower()}: effect variable {effects.name} is unbound", op.loc)
+    if effects == ():
+        return []
+    if not isinstance(effects, tuple) or not all(isinstance(a, tuple) and a for a in effects):
+        raise PlanningError(f"operator {op.name.lower()}: effect list {lisp.fmt(effects)} is not a list of atoms",
+                            op.loc)
+    return list(effects)
+
+
+def _cost(op: COperator, env: list) -> object:
+    """The step's cost: 1.0 without a cost expression; a non-number counts 1."""
+    if op.cost is None:
+        return 1.0
+    try:
+        cost = op.cost(env)
+    except EvalError as e:
+        raise PlanningError(f"cost of {op.name.lower()}: {e}", op.loc) from None
+    if isinstance(cost, (int, float, Fraction)) and not isinstance(cost, bool):
+        return cost
+    return 1
+
+
+def _show(x: object) -> object:
+    if type(x) is Var:
+        return x.name
+    if type(x) is tuple:
+        return tuple(_show(e) for e in x)
+    return x
+
+
+def _add_protection(protections: Protections, atom: tuple) -> Protections:
+    out = list(protections)
+    for j, (protected, count) in enumerate(out):
+        if protected == atom:
+            out[j] = (protected, count + 1)
+            return tuple(out)
+    return tuple(out) + ((atom, 1),)
+
+
+def _del_protection(protections: Protections, atom: tuple) -> Protections:
+    out = list(protections)
+    for j, (protected, count) in enumerate(out):
+        if protected == atom:
+            if count > 1:
+                out[j] = (protected, count - 1)
+            else:
+                del out[j]
+            return tuple(out)
+    return protections
+
+
+# ---------------------------------------------------------------------------------------
+# what a step read and changed
+
+
+def effects_of(op: COperator, applied: Applied, trail: list, mark: int) -> StepEffects:
+    """A step's effects: its precondition's atoms under the bindings, the trail's changes since mark."""
+    changes = [e for e in trail[mark:] if type(e) is tuple]
+    reads: set = set()
+    absent: set = set()
+    if op.pre is not None:
+        _collect_reads(op.pre.goals, applied.env, reads, absent, False)
+    return StepEffects(applied.step, frozenset(reads), frozenset(absent),
+                       frozenset(a for sign, a in changes if sign == "+"),
+                       frozenset(a for sign, a in changes if sign == "-"))
+
+
+def step_effects(program: Program | Domain, problem: Problem, steps: list) -> list[StepEffects]:
+    """Replay ``steps`` from the problem's initial state and report each step's effects."""
+    if not isinstance(program, Program):
+        program = compile_domain(program)
+    state = initial_state(problem)
+    prover = Prover(state, program.axioms)
+    out, protections = [], ()
+    for n, step in enumerate(steps):
+        op = program.operators.get(step[0])
+        if op is None:
+            raise PlanningError(f"step {n + 1} ({step[0].lower()} ...) has no operator", problem.loc)
+        before = len(state.trail)
+        applied = apply_operator(prover, op, Task(False, step[0], tuple(step[1:])), protections)
+        if applied is None:
+            raise PlanningError(f"step {n + 1} ({lisp.fmt(step)}) is not applicable when the plan is replayed",
+                                problem.loc)
+        protections = applied.protections
+        out.append(effects_of(op, applied, state.trail, before))
+    return out
+
+
+def _pattern(x: object) -> object:
+    x = resolve(x)
+    if type(x) is Var:
+        return "?"
+    if type(x) is tuple:
+        return tuple(_pattern(e) for e in x)
+    return x
+
+
+def _collect_reads(goals: tuple, env: list, reads: set, absent: set, negated: bool) -> None:
+    for goal in goals:
+        kind = goal.kind
+        if kind == "ATOM":
+            atom = (goal.pred,) + tuple(_pattern(instantiate(a, env)) for a in goal.args)
+            ground = "?" not in _flat(atom)
+            if negated or not ground:
+                absent.add(atom)
+            else:
+                reads.add(atom)
+        elif kind == "NOT":
+            _collect_reads(goal.sub[0], env, reads, absent, not negated)
+        elif kind in ("AND", "OR", "IMPLY", "FORALL", "EXISTS", "SETOF", "BAGOF"):
+            for sub in goal.sub:
+                _collect_reads(sub, env, reads, absent, negated)
+
+
+def _flat(x: object) -> list:
+    """The atoms of a nested tuple, depth first."""
+    out, todo = [], [x]
+    while todo:
+        item = todo.pop()
+        if type(item) is tuple:
+            todo.extend(reversed(item))
+        else:
+            out.append(item)
+    return out

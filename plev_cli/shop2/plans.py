@@ -1,0 +1,138 @@
+"""Plans as the search yields them, their decomposition trees, and their JSON form.
+
+A plan's steps exclude SHOP3's ``!!INOP``; costs are per step.  With ``tree``, a plan carries
+the decomposition events of its search path (``Decomposed``/``Done``), which ``plan_tree``
+turns into nested dicts.  JSON values follow the conformance files' form.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from fractions import Fraction
+from typing import NamedTuple, Union
+
+from plev_cli.shop2 import lisp
+from plev_cli.shop2.compiler import INOP
+from plev_cli.shop2.tasks import Network, Task, task_leaves
+from plev_cli.shop2.terms import Var
+
+
+class Decomposed(NamedTuple):
+    """A compound task reduced by a method's branch (``method_index``: which :method form)."""
+
+    task: Task
+    label: str
+    reduction: Network
+    method_index: int
+
+
+class Done(NamedTuple):
+    """A primitive task done as a plan step."""
+
+    task: Task
+    step: tuple
+
+
+Event = Union[Decomposed, Done]
+
+
+@dataclass(frozen=True, slots=True)
+class Plan:
+    """One plan: its steps ((name, arg, ...), ...), their costs, and what was asked for."""
+
+    steps: tuple
+    costs: tuple
+    total_cost: object
+    tree: tuple = ()      # decomposition events, see plan_tree()
+    effects: tuple = ()   # StepEffects per step (with ``effects``), as step_effects() reports them
+
+
+class Link(NamedTuple):
+    """One step of a partial plan, linked to the steps before it (shared between plans)."""
+
+    step: tuple
+    cost: object
+    before: Link | None
+    effects: object
+
+
+def unlink(last: Link | None, tree: tuple, with_effects: bool) -> Plan:
+    """The plan whose last step is ``last``, without ``!!INOP`` steps."""
+    steps, costs, effects = [], [], []
+    while last is not None:
+        if last.step[0] != INOP:
+            steps.append(last.step)
+            costs.append(last.cost)
+            effects.append(last.effects)
+        last = last.before
+    steps.reverse()
+    costs.reverse()
+    effects.reverse()
+    total = 0
+    for cost in costs:
+        total = total + cost
+    return Plan(tuple(steps), tuple(costs), total, tree, tuple(effects) if with_effects else ())
+
+
+def events(chain: tuple | None) -> tuple:
+    """A linked list (event, earlier) of decomposition events, oldest first."""
+    out = []
+    while chain is not None:
+        event, chain = chain
+        out.append(event)
+    out.reverse()
+    return tuple(out)
+
+
+def plan_tree(plan: Plan) -> list[dict]:
+    """The decomposition tree of a plan (requires ``tree``): nested dicts
+    ``{"task": [...], "method": NAME, "branch": LABEL, "children": [...]}`` / ``{"step": i}``."""
+    nodes: dict[int, dict] = {}
+    order: list[dict] = []
+    child_ids: set[int] = set()
+    step_index = 0
+    for event in plan.tree:
+        node = nodes.setdefault(id(event.task), {"task": task_json(event.task)})
+        if type(event) is Decomposed:
+            node["method"] = event.task.name
+            node["method_index"] = event.method_index   # which of the task's :method forms, in file order
+            node["branch"] = event.label
+            kids = [nodes.setdefault(id(leaf), {"task": task_json(leaf)}) for leaf in task_leaves(event.reduction)]
+            node["children"] = kids
+            child_ids.update(id(kid) for kid in kids)
+        elif event.step[0] != INOP:
+            node["step"] = step_index
+            step_index += 1
+        else:
+            node["step"] = None
+        order.append(node)
+    return [node for node in order if id(node) not in child_ids]
+
+
+def task_json(task: Task) -> list:
+    return [task.name] + [to_json(a) for a in task.args]
+
+
+def to_json(x: object) -> object:
+    """Runtime value → JSON in the conformance files' form."""
+    if isinstance(x, tuple):
+        return "NIL" if not x else [to_json(e) for e in x]
+    if isinstance(x, Fraction):
+        return f"{x.numerator}/{x.denominator}"
+    if type(x) is Var:
+        return x.name
+    if isinstance(x, float):
+        return lisp.single(x)
+    return x
+
+
+def step_json(step: tuple) -> list:
+    return [step[0]] + [to_json(a) for a in step[1:]]
+
+
+def cost_json(cost: object) -> object:
+    if isinstance(cost, Fraction):
+        return f"{cost.numerator}/{cost.denominator}"
+    if isinstance(cost, float):
+        return lisp.single(cost)
+    return cost

@@ -1,0 +1,336 @@
+"""The solvers of the theorem prover: one function per kind of goal.
+
+A solver takes (prover, goal, goals, i, env, k, just1) — the goal ``goals[i]``, the clause
+environment, the continuation ``k`` (a ``Cont``, or the query's ``Proj``) and whether one
+answer is enough — proves the goal and the rest through ``prover.seek``, and returns the
+answers (values of the query's variables) in SHOP3's order.  Every solver undoes the bindings
+it made before it returns.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable, Iterator
+from typing import Protocol
+
+from plev_cli.errors import Loc, PlanningError
+from plev_cli.shop2 import lisp
+from plev_cli.shop2.compiler import EvalError, Goal
+from plev_cli.shop2.state import State, goal_keys, match_pattern
+from plev_cli.shop2.terms import UNB, Compound, Slot, Var, bind, deref, has_var, instantiate, new_env, resolve, unify
+
+Answers = list    # of tuples: the values of a query's variables
+
+
+class ProofContext(Protocol):
+    """What a solver uses of the prover."""
+
+    state: State
+    trail: list
+    axioms: dict
+    ticks: int
+
+    def seek(self, goals: tuple, i: int, env: list, k: object, just1: bool) -> Answers: ...
+    def sub(self, goals: tuple, env: list, qv: tuple, just1: bool) -> Answers: ...
+    def holds(self, goals: tuple, env: list) -> bool: ...
+    def incorporate(self, pairs: Iterable[tuple[tuple, tuple]], goals: tuple, i: int, env: list, k: object,
+                    just1: bool) -> Answers: ...
+    def tick(self) -> None: ...
+    def bind_answer(self, qv: tuple, env: list, answer: tuple) -> None: ...
+    def memo_key(self, condition: object, env: list) -> tuple | None: ...
+    def recall(self, key: tuple) -> object: ...
+    def remember(self, key: tuple, answer: object) -> None: ...
+    def compiled_condition(self, value: tuple, loc: Loc | None) -> tuple[tuple, int]: ...
+
+
+class Proj:
+    """End of a query: snapshot the values of its variables."""
+
+    __slots__ = ("cells",)
+
+    def __init__(self, cells: list) -> None:
+        self.cells = cells
+
+    def snap(self) -> tuple:
+        return tuple(resolve(c) for c in self.cells)
+
+
+class Cont:
+    """Resume a caller's goal list after an axiom's body."""
+
+    __slots__ = ("goals", "i", "env", "k")
+
+    def __init__(self, goals: tuple, i: int, env: list, k: Cont | Proj) -> None:
+        self.goals, self.i, self.env, self.k = goals, i, env, k
+
+
+def dedup_rev(chunks: list[Answers]) -> Answers:
+    """SHOP3's repeated ``shop-union new old``: last chunk first, duplicates dropped."""
+    if len(chunks) == 1:
+        return chunks[0]
+    out, seen = [], set()
+    for chunk in reversed(chunks):
+        for answer in chunk:
+            if answer not in seen:
+                seen.add(answer)
+                out.append(answer)
+    return out
+
+
+def union(first: Answers, second: Answers) -> Answers:
+    """``first`` then the answers of ``second`` not in it."""
+    if not second:
+        return first
+    if not first:
+        return second
+    seen = set(first)
+    return first + [a for a in second if a not in seen]
+
+
+
+def _solve_atom(P: ProofContext, g: Goal, goals: tuple, i: int, env: list, k: object, just1: bool) -> Answers:
+    """A fact or an axiom: each matching fact (a ground goal is a membership test, otherwise
+    the candidates come from the smallest index), then each axiom (SHOP3: facts' answers
+    first, the axioms' after)."""
+    P.ticks -= 1
+    if not P.ticks:
+        P.tick()
+    state, trail, undo = P.state, P.trail, P.state.undo
+    args, pred = g.args, g.pred
+    ground = True
+    vals = []
+    for arg in args:
+        ta = type(arg)
+        if ta is Slot:
+            x = deref(env[arg.i])
+            if type(x) is Var or (type(x) is tuple and has_var(x)):
+                ground = False
+            vals.append(x)
+        elif ta is Compound:
+            ground = False
+            vals.append(arg)
+        else:
+            vals.append(arg)
+    if ground:
+        atom = (pred, *vals)
+        candidates: Iterable[tuple] = (atom,) if state.contains(atom) else ()
+    else:
+        candidates = state.candidates(pred, goal_keys(pred, vals, env))
+    chunks = []
+    for fact in candidates:
+        mark = len(trail)
+        if match_pattern(args, fact, env, trail):
+            new = P.seek(goals, i + 1, env, k, just1)
+            undo(mark)
+            if new:
+                if just1:
+                    return new
+                chunks.append(new)
+        else:
+            undo(mark)
+    answers = dedup_rev(chunks) if chunks else []
+    axioms = P.axioms.get(pred)
+    if axioms:
+        axiom_chunks = []
+        for axiom in axioms:
+            new = _solve_axiom(P, axiom, g, goals, i, env, k, just1)
+            if new:
+                if just1:
+                    return new
+                axiom_chunks.append(new)
+        if axiom_chunks:
+            answers = union(answers, dedup_rev(axiom_chunks))
+    return answers
+
+
+def _solve_axiom(P: ProofContext, axiom: object, g: Goal, goals: tuple, i: int, env: list, k: object,
+                 just1: bool) -> Answers:
+    """The first branch of the axiom whose body (and the caller's rest) holds, up to a cut."""
+    if len(axiom.head) != len(g.args):
+        return []
+    trail, undo = P.trail, P.state.undo
+    axiom_env = new_env(axiom.nvars)
+    mark = len(trail)
+    for head_arg, goal_arg in zip(axiom.head, g.args):
+        if not unify(instantiate(head_arg, axiom_env), instantiate(goal_arg, env), trail):
+            undo(mark)
+            return []
+    cont = Cont(goals, i + 1, env, k)
+    cut = axiom_env[axiom.cut_slot]
+    for branch in axiom.branches:
+        new = P.seek(branch.goals, 0, axiom_env, cont, just1 or branch.first)
+        if new:
+            undo(mark)
+            return new
+        if cut.val is not UNB:
+            break
+    undo(mark)
+    return []
+
+
+def _solve_cut(P: ProofContext, g: Goal, goals: tuple, i: int, env: list, k: object, just1: bool) -> Answers:
+    """Commit to this axiom branch: the flag belongs to this activation, so it is not trailed."""
+    env[g.slot].val = True
+    return P.seek(goals, i + 1, env, k, just1)
+
+
+def _solve_and(P: ProofContext, g: Goal, goals: tuple, i: int, env: list, k: object, just1: bool) -> Answers:
+    """A sub-query: all its answers first, then each one with the rest."""
+    qv = g.qv
+    return P.incorporate(((qv, a) for a in P.sub(g.sub[0], env, qv, False)), goals, i, env, k, just1)
+
+
+def _solve_enforce(P: ProofContext, g: Goal, goals: tuple, i: int, env: list, k: object, just1: bool) -> Answers:
+    """A condition that must hold: failing is an error, with the domain's message."""
+    qv = g.qv
+    answers = P.sub(g.sub[0], env, qv, False)
+    if not answers:
+        raise PlanningError(str(g.extra), g.loc)
+    return P.incorporate(((qv, a) for a in answers), goals, i, env, k, just1)
+
+
+def _solve_or(P: ProofContext, g: Goal, goals: tuple, i: int, env: list, k: object, just1: bool) -> Answers:
+    """Each disjunct's answers in turn, as one incorporation (a later disjunct is proved only
+    when it is needed)."""
+    pairs = ((qv, a) for sub, qv in zip(g.sub, g.qv) for a in P.sub(sub, env, qv, False))
+    return P.incorporate(pairs, goals, i, env, k, just1)
+
+
+def _solve_not(P: ProofContext, g: Goal, goals: tuple, i: int, env: list, k: object, just1: bool) -> Answers:
+    """Negation as failure, memoised per (condition, bindings, state content)."""
+    key = P.memo_key(g, env)
+    held = P.recall(key) if key is not None else None
+    if held is None:
+        held = P.holds(g.sub[0], env)
+        if key is not None:
+            P.remember(key, held)
+    if held:
+        return []
+    return P.seek(goals, i + 1, env, k, just1)
+
+
+def _solve_imply(P: ProofContext, g: Goal, goals: tuple, i: int, env: list, k: object, just1: bool) -> Answers:
+    for s in g.extra:
+        if has_var(resolve(env[s])):
+            raise PlanningError(f"imply: the condition has an unbound variable {deref(env[s]).name}", g.loc)
+    return _solve_and(P, g, goals, i, env, k, just1)
+
+
+def _each_holds(P: ProofContext, g: Goal, env: list) -> Iterator[bool]:
+    """For each answer of a quantifier's bounds (lazily): do its conditions hold?"""
+    bounds, conditions = g.sub
+    for answer in P.sub(bounds, env, g.qv, False):
+        mark = len(P.trail)
+        P.bind_answer(g.qv, env, answer)
+        held = P.holds(conditions, env)
+        P.state.undo(mark)
+        yield held
+
+
+def _solve_forall(P: ProofContext, g: Goal, goals: tuple, i: int, env: list, k: object, just1: bool) -> Answers:
+    if all(_each_holds(P, g, env)):
+        return P.seek(goals, i + 1, env, k, just1)
+    return []
+
+
+def _solve_exists(P: ProofContext, g: Goal, goals: tuple, i: int, env: list, k: object, just1: bool) -> Answers:
+    if any(_each_holds(P, g, env)):
+        return P.seek(goals, i + 1, env, k, just1)
+    return []
+
+
+def _evaluate(g: Goal, env: list) -> object:
+    try:
+        return g.expr(env)
+    except EvalError as e:
+        raise PlanningError(str(e), g.loc) from None
+
+
+def _solve_eval(P: ProofContext, g: Goal, goals: tuple, i: int, env: list, k: object, just1: bool) -> Answers:
+    if lisp.truthy(_evaluate(g, env)):
+        return P.seek(goals, i + 1, env, k, just1)
+    return []
+
+
+def _solve_assign(P: ProofContext, g: Goal, goals: tuple, i: int, env: list, k: object, just1: bool) -> Answers:
+    val = _evaluate(g, env)
+    cell = deref(env[g.slot])
+    if type(cell) is Var:
+        mark = len(P.trail)
+        bind(cell, val, P.trail)
+        answers = P.seek(goals, i + 1, env, k, just1)
+        P.state.undo(mark)
+        return answers
+    if lisp.equalp(resolve(cell), val):
+        return P.seek(goals, i + 1, env, k, just1)
+    return []
+
+
+def _solve_assign_star(P: ProofContext, g: Goal, goals: tuple, i: int, env: list, k: object,
+                       just1: bool) -> Answers:
+    """assign*: each value of a list in turn."""
+    vals = _evaluate(g, env)
+    if not isinstance(vals, tuple):
+        raise PlanningError("assign*: the expression must give a list", g.loc)
+    chunks = []
+    for val in vals:
+        P.ticks -= 1
+        if not P.ticks:
+            P.tick()
+        cell = deref(env[g.slot])
+        mark = len(P.trail)
+        if type(cell) is Var:
+            bind(cell, val, P.trail)
+        elif not lisp.equalp(resolve(cell), val):
+            continue
+        new = P.seek(goals, i + 1, env, k, just1)
+        P.state.undo(mark)
+        if new:
+            if just1:
+                return new
+            chunks.append(new)
+    return dedup_rev(chunks) if chunks else []
+
+
+def _solve_collect(P: ProofContext, g: Goal, goals: tuple, i: int, env: list, k: object, just1: bool) -> Answers:
+    """setof/bagof: the list of a term's values over the answers (setof drops repeats)."""
+    raw = P.sub(g.sub[0], env, g.qv, False)
+    if not raw:
+        return []
+    vals = []
+    undo = P.state.undo
+    for answer in raw:
+        mark = len(P.trail)
+        P.bind_answer(g.qv, env, answer)
+        val = resolve(instantiate(g.args[0], env))
+        undo(mark)
+        if g.kind == "SETOF" and val in vals:
+            continue
+        vals.append(val)
+    cell = deref(env[g.slot])
+    mark = len(P.trail)
+    if type(cell) is Var:
+        bind(cell, tuple(vals), P.trail)
+    elif resolve(cell) != tuple(vals):
+        return []
+    answers = P.seek(goals, i + 1, env, k, just1)
+    undo(mark)
+    return answers
+
+
+def _solve_meta(P: ProofContext, g: Goal, goals: tuple, i: int, env: list, k: object, just1: bool) -> Answers:
+    """A condition held in a variable, compiled once per prover and value."""
+    val = resolve(env[g.slot])
+    if type(val) is Var or has_var(val):
+        raise PlanningError("a condition variable is unbound (or not ground) when it is proved", g.loc)
+    if val == ():
+        return P.seek(goals, i + 1, env, k, just1)
+    body, nvars = P.compiled_condition(val, g.loc)
+    return P.seek(body, 0, new_env(nvars), Cont(goals, i + 1, env, k), just1)
+
+
+SOLVERS: dict[str, Callable[..., Answers]] = {
+    "META": _solve_meta, "ATOM": _solve_atom, "AND": _solve_and, "ENFORCE": _solve_enforce, "OR": _solve_or,
+    "NOT": _solve_not, "IMPLY": _solve_imply, "FORALL": _solve_forall, "EXISTS": _solve_exists,
+    "EVAL": _solve_eval, "ASSIGN": _solve_assign, "ASSIGN*": _solve_assign_star, "SETOF": _solve_collect,
+    "BAGOF": _solve_collect, "CUT": _solve_cut,
+}

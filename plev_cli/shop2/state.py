@@ -1,0 +1,236 @@
+"""The planning state: facts by predicate, argument indexes, a trail, and a content digest.
+
+Facts are kept per predicate in insertion order (newest last), with a second index on the
+first arguments.  A change trail is rolled back on backtracking; it also holds variable
+bindings, so one ``undo(mark)`` restores both.  ``digest()`` identifies the state's content
+(the sums of its facts' hashes and of their squares, kept up to date on every change), and
+``facts_id(pred)`` one predicate's facts in their order, so the prover can reuse an answer
+wherever the same facts come back, on whatever path.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Iterator
+
+from plev_cli.shop2.terms import UNB, Compound, Dotted, Slot, Var, deref, unify
+
+INDEXED_POSITIONS = 3
+INTERNED_LIMIT = 20_000
+
+
+class State:
+    """Facts by predicate, insertion-ordered (newest last), with per-argument indexes.
+
+    ``by_arg[(pred, position, key)]`` holds the facts whose argument at ``position`` (1–3) has
+    that key: the argument itself, or for a list argument ``("#", head)`` and
+    ``("#", head, second)``.  Every index dict sees the same inserts and removals as
+    ``by_pred``, so any of them lists its facts in state order."""
+
+    __slots__ = ("by_pred", "by_arg", "trail", "sum1", "sum2", "pred_ids", "interned", "next_id")
+
+    def __init__(self, facts: Iterable[tuple] = ()) -> None:
+        self.by_pred: dict[str, dict[tuple, None]] = {}
+        self.by_arg: dict[tuple, dict[tuple, None]] = {}
+        self.trail: list = []
+        self.sum1 = self.sum2 = 0
+        self.pred_ids: dict[str, int] = {}          # predicate → id of its facts in order (while unchanged)
+        self.interned: dict[tuple, int] = {}        # facts in order → their id
+        self.next_id = 0
+        for fact in facts:
+            if not self.contains(fact):
+                self._insert(fact)
+                self._count(fact, 1)
+
+    def _count(self, atom: tuple, sign: int) -> None:
+        self.pred_ids.pop(atom[0], None)
+        h = hash(atom)
+        self.sum1 += sign * h
+        self.sum2 += sign * h * h
+
+    def digest(self) -> tuple[int, int]:
+        """The state's content, as a key (equal facts give equal digests, on any path)."""
+        return self.sum1, self.sum2
+
+    def facts_id(self, pred: str) -> int:
+        """An id of the predicate's facts in their order: equal ids, equal facts in equal order
+        (ids are never reused; at most INTERNED_LIMIT orders are remembered)."""
+        known = self.pred_ids.get(pred)
+        if known is None:
+            facts = tuple(self.by_pred.get(pred, ()))
+            known = self.interned.get(facts)
+            if known is None:
+                if len(self.interned) >= INTERNED_LIMIT:
+                    self.interned.clear()
+                known = self.interned[facts] = self.next_id
+                self.next_id += 1
+            self.pred_ids[pred] = known
+        return known
+
+    def _insert(self, atom: tuple) -> None:
+        facts = self.by_pred.get(atom[0])
+        if facts is None:
+            facts = self.by_pred[atom[0]] = {}
+        facts[atom] = None
+        by_arg = self.by_arg
+        for key in _arg_keys(atom):
+            indexed = by_arg.get(key)
+            if indexed is None:
+                indexed = by_arg[key] = {}
+            indexed[atom] = None
+
+    def _remove(self, atom: tuple) -> None:
+        del self.by_pred[atom[0]][atom]
+        by_arg = self.by_arg
+        for key in _arg_keys(atom):
+            del by_arg[key][atom]
+
+    def contains(self, atom: tuple) -> bool:
+        facts = self.by_pred.get(atom[0])
+        return facts is not None and atom in facts
+
+    def add(self, atom: tuple) -> None:
+        if not self.contains(atom):
+            self._insert(atom)
+            self._count(atom, 1)
+            self.trail.append(("+", atom))
+
+    def delete(self, atom: tuple) -> None:
+        if self.contains(atom):
+            self._remove(atom)
+            self._count(atom, -1)
+            self.trail.append(("-", atom))
+
+    def undo(self, mark: int) -> None:
+        """Roll facts and bindings back to trail length ``mark``."""
+        trail = self.trail
+        while len(trail) > mark:
+            entry = trail.pop()
+            if type(entry) is Var:
+                entry.val = UNB
+            elif entry[0] == "+":
+                self._remove(entry[1])
+                self._count(entry[1], -1)
+            else:
+                self._insert(entry[1])   # SHOP3 pushes a restored fact to the front: newest
+                self._count(entry[1], 1)
+
+    def atoms(self) -> list[tuple]:
+        return [a for facts in self.by_pred.values() for a in facts]
+
+    def candidates(self, pred: str, keys: list) -> Iterable[tuple]:
+        """Facts of ``pred``, newest first, from the smallest index among ``keys``."""
+        best = None
+        if keys:
+            by_arg = self.by_arg
+            for key in keys:
+                indexed = by_arg.get(key)
+                if not indexed:
+                    return ()
+                if best is None or len(indexed) < len(best):
+                    best = indexed
+        if best is None:
+            best = self.by_pred.get(pred)
+        return reversed(best) if best else ()
+
+
+class PlainState(State):
+    """The second state encoding: one insertion-ordered list per predicate, no argument index
+    (like SHOP3's list state).  Tests demand the same plans from both encodings."""
+
+    __slots__ = ()
+
+    def _insert(self, atom: tuple) -> None:
+        facts = self.by_pred.get(atom[0])
+        if facts is None:
+            facts = self.by_pred[atom[0]] = {}
+        facts[atom] = None
+
+    def _remove(self, atom: tuple) -> None:
+        del self.by_pred[atom[0]][atom]
+
+    def candidates(self, pred: str, keys: list) -> Iterable[tuple]:
+        facts = self.by_pred.get(pred)
+        return reversed(facts) if facts else ()
+
+
+STATE_ENCODINGS: dict[str, type[State]] = {"indexed": State, "plain": PlainState}
+
+
+def _arg_keys(atom: tuple) -> Iterator[tuple]:
+    pred = atom[0]
+    for pos in range(1, min(len(atom), INDEXED_POSITIONS + 1)):
+        arg = atom[pos]
+        if type(arg) is not tuple:
+            yield (pred, pos, arg)
+        elif arg and type(arg[0]) is str:
+            yield (pred, pos, "#", arg[0])
+            for j in (1, 2):
+                if j < len(arg) and type(arg[j]) is not tuple:
+                    yield (pred, pos, "#", arg[0], j, arg[j])
+
+
+def goal_keys(pred: str, vals: list, env: list) -> list[tuple]:
+    """Index keys that every fact matching the (partially bound) goal arguments must have."""
+    keys = []
+    for pos in range(1, min(len(vals), INDEXED_POSITIONS) + 1):
+        val = vals[pos - 1]
+        tv = type(val)
+        if tv is Compound or tv is tuple:
+            items = val.items if tv is Compound else val
+            if not items or type(items[0]) is not str:
+                continue
+            head = items[0]
+            sub = None
+            for j in (1, 2):
+                if j < len(items):
+                    x = items[j]
+                    if type(x) is Slot:
+                        x = deref(env[x.i])
+                    if type(x) not in (tuple, Var, Compound, Dotted):
+                        sub = (pred, pos, "#", head, j, x)
+                        break
+            keys.append(sub or (pred, pos, "#", head))
+        elif tv is not Var and tv is not Dotted:
+            keys.append((pred, pos, val))
+    return keys
+
+
+def match_pattern(args: tuple, fact: tuple, env: list, trail: list) -> bool:
+    """Match compiled argument patterns against a ground fact's arguments."""
+    if len(args) != len(fact) - 1:
+        return False
+    i = 1
+    for pattern in args:
+        if not match_term(pattern, fact[i], env, trail):
+            return False
+        i += 1
+    return True
+
+
+def match_term(pattern: object, val: object, env: list, trail: list) -> bool:
+    """Match one compiled pattern against a ground value, binding the pattern's variables."""
+    tp = type(pattern)
+    if tp is Slot:
+        x = deref(env[pattern.i])
+        if type(x) is Var:
+            x.val = val
+            trail.append(x)
+            return True
+        if x == val:
+            return True
+        return type(x) in (tuple, Dotted) and unify(x, val, trail)
+    if tp is Compound:
+        if type(val) is not tuple:
+            return False
+        items = pattern.items
+        n = len(items)
+        if pattern.tail is None:
+            if len(val) != n:
+                return False
+        elif len(val) < n:
+            return False
+        for j in range(n):
+            if not match_term(items[j], val[j], env, trail):
+                return False
+        return pattern.tail is None or match_term(pattern.tail, val[n:], env, trail)
+    return pattern == val

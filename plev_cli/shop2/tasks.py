@@ -1,0 +1,235 @@
+"""Task networks: SHOP3's task reductions as persistent trees.
+
+A network is a ``Task``, an ``Ordered`` list or an ``Unordered`` set of networks.  An ordered
+list is a chain of cons cells, so a reduction that replaces the first task of a long list
+shares the list's rest instead of copying it: a search path of depth d holds O(d) cells, not
+O(d²).  Every operation looks only at the network's frontier (the first member of an ordered
+list, every member of an unordered one), like SHOP3's ``get-top-tasks``, ``replace-task-main-list``,
+``delete-task-main-list`` and ``find-next-main-list``.  Tasks are compared by value, like
+SHOP3's ``equal``; Ordered/Unordered nodes by identity.
+
+Recursion runs over the nesting of ordered and unordered lists, never along a list; a network
+nested deeper than ``NESTING_LIMIT`` levels stops with ``NestingTooDeep``.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple, Union
+
+from plev_cli.shop2.compiler import ORDERED, TaskT
+from plev_cli.shop2.terms import instantiate, resolve
+
+# Ordered and unordered lists nest one level per reduction at most; 400 levels is far beyond
+# any real domain's and well inside Python's recursion limit of 1000 frames.
+NESTING_LIMIT = 400
+
+
+class Task(NamedTuple):
+    """A ground task ``(name arg...)``; ``immediate`` for SHOP3's ``(:immediate ...)``."""
+
+    immediate: bool
+    name: str
+    args: tuple
+
+
+class Ordered:
+    """A non-empty ordered list: its first member and the rest of the list (None at the end)."""
+
+    __slots__ = ("first", "rest")
+
+    def __init__(self, first: Network, rest: Ordered | None) -> None:
+        self.first, self.rest = first, rest
+
+
+class Unordered:
+    """An unordered set of networks, in the order they were written."""
+
+    __slots__ = ("children",)
+
+    def __init__(self, children: tuple[Network, ...]) -> None:
+        self.children = children
+
+
+Network = Union[Task, Ordered, Unordered]
+
+# The empty list: behaves the same whether it was written ordered or unordered.
+EMPTY = Unordered(())
+
+
+class NestingTooDeep(Exception):
+    """A reduction would nest the network deeper than NESTING_LIMIT levels."""
+
+
+def ordered(members: list[Network]) -> Network:
+    """The ordered list of ``members`` (EMPTY when there are none)."""
+    chain: Ordered | None = None
+    for member in reversed(members):
+        chain = Ordered(member, chain)
+    return EMPTY if chain is None else chain
+
+
+def members(chain: Ordered | None) -> list[Network]:
+    """The members of an ordered list, in order."""
+    out = []
+    while chain is not None:
+        out.append(chain.first)
+        chain = chain.rest
+    return out
+
+
+def is_empty(node: Network) -> bool:
+    """True for a list without members (an Ordered cell always has one)."""
+    return type(node) is Unordered and not node.children
+
+
+def build(template: object, env: list) -> Network:
+    """Instantiate a compiled task-list template (TaskT or (kind, template...)) into a network."""
+    if type(template) is TaskT:
+        return Task(template.imm, template.name, tuple(resolve(instantiate(a, env)) for a in template.args))
+    children = [build(c, env) for c in template[1:]]
+    if template[0] is ORDERED:
+        return ordered(children)
+    return Unordered(tuple(children))
+
+
+def top_tasks(node: Network) -> list[Task]:
+    """SHOP3's get-top-tasks: the tasks that may be done first, in network order."""
+    kind = type(node)
+    if kind is Task:
+        return [node]
+    if kind is Ordered:
+        return top_tasks(node.first)
+    out: list[Task] = []
+    for child in node.children:
+        out.extend(top_tasks(child))
+    return out
+
+
+def replace_task(node: Network, task: Task, reduction: Network, depth: int = 0) -> tuple[Network, bool]:
+    """Replace the first frontier occurrence of ``task`` by ``reduction``: (network, found).
+
+    An ordered reduction (or an ordered list that now starts with one) is spliced into the
+    enclosing ordered list, as SHOP3 does."""
+    kind = type(node)
+    if kind is Task:
+        return (reduction, True) if node == task else (node, False)
+    if depth >= NESTING_LIMIT:
+        raise NestingTooDeep()
+    if kind is Unordered:
+        children = node.children
+        for j, child in enumerate(children):
+            new, found = replace_task(child, task, reduction, depth + 1)
+            if found:
+                return Unordered(children[:j] + (new,) + children[j + 1:]), True
+        return node, False
+    first, found = replace_task(node.first, task, reduction, depth + 1)
+    if not found:
+        return node, False
+    if type(first) is Ordered:
+        return _splice(first, node.rest), True
+    return Ordered(first, node.rest), True
+
+
+def _splice(chain: Ordered, rest: Ordered | None) -> Ordered:
+    """The members of ``chain`` followed by ``rest`` (which is shared, not copied)."""
+    for member in reversed(members(chain)):
+        rest = Ordered(member, rest)
+    return rest
+
+
+def delete_task(node: Network, task: Task, deleted: bool = False) -> tuple[Network | None, bool]:
+    """SHOP3's delete-task-main-list: remove the first frontier occurrence of ``task``.
+
+    Returns (the new network, or None when ``node`` is that task itself; whether a task has
+    been deleted so far).  Lists left empty on the frontier disappear."""
+    kind = type(node)
+    if kind is Task:
+        if not deleted and node == task:
+            return None, True
+        return node, deleted
+    if kind is Unordered:
+        children = []
+        for child in node.children:
+            new, deleted = delete_task(child, task, deleted)
+            if new is not None and not is_empty(new):
+                children.append(new)
+        return Unordered(tuple(children)), deleted
+    first, deleted = delete_task(node.first, task, deleted)
+    if first is None or is_empty(first):
+        return (node.rest or EMPTY), deleted
+    if first is node.first:
+        return node, deleted
+    return Ordered(first, node.rest), deleted
+
+
+def next_tasks(task: Task, node: Network) -> tuple[list[Task], bool, bool]:
+    """SHOP3's find-next-main-list: the tasks that become top when ``task`` is done.
+
+    Returns (tasks, found, go_next): go_next when the list holding ``task`` is finished, so
+    the caller's next member becomes top."""
+    kind = type(node)
+    if kind is Task:
+        return [], False, True
+    if kind is Unordered:
+        last = len(node.children) <= 1
+        for child in node.children:
+            if child == task:
+                return [], True, last
+            tasks, found, go_next = next_tasks(task, child)
+            if found:
+                return tasks, True, go_next and last
+        return [], False, True
+    if node.first == task:
+        found, go_next, tasks = True, True, []
+    else:
+        tasks, found, go_next = next_tasks(task, node.first)
+        if not found:
+            return [], False, False
+    if not go_next:
+        return tasks, True, False
+    if node.rest is None:
+        return tasks, True, True
+    return top_tasks(node.rest.first), True, False
+
+
+def is_immediate(reduction: Network) -> bool:
+    """Does the reduction already start with an :immediate task?"""
+    kind = type(reduction)
+    if kind is Task:
+        return reduction.immediate
+    if kind is Ordered:
+        return is_immediate(reduction.first)
+    return any(is_immediate(c) for c in reduction.children)
+
+
+def force_immediate(reduction: Network) -> list[Network]:
+    """SHOP3's force-immediate-reduction: the reductions with a first task made :immediate."""
+    if is_immediate(reduction):
+        return [reduction]
+    kind = type(reduction)
+    if kind is Task:
+        return [reduction._replace(immediate=True)]
+    if kind is Ordered:
+        return [Ordered(r, reduction.rest) for r in force_immediate(reduction.first)]
+    return [Unordered(children) for children in _force_unordered(reduction.children)]
+
+
+def _force_unordered(children: tuple[Network, ...]) -> list[tuple[Network, ...]]:
+    """Each way to make one member's first task :immediate, members in order."""
+    out = []
+    for j, child in enumerate(children):
+        for forced in force_immediate(child):
+            out.append(children[:j] + (forced,) + children[j + 1:])
+    return out
+
+
+def task_leaves(node: Network) -> list[Task]:
+    """Every task of a network, in written order."""
+    kind = type(node)
+    if kind is Task:
+        return [node]
+    items = members(node) if kind is Ordered else node.children
+    out: list[Task] = []
+    for child in items:
+        out.extend(task_leaves(child))
+    return out
