@@ -12,9 +12,11 @@ case), then expand each — a primitive task by its operator, a compound task by
 Reductions make their first task :immediate; tasks are compared by value, like SHOP3's ``equal``.
 
 A search ends when the plans run out or a limit stops it; ``SearchStats.stopped`` says which:
-``"plan-limit"``, ``"time-limit"`` (checked between expansions and inside proofs), or
+``"plan-limit"``, ``"time-limit"`` (checked between expansions and inside proofs),
 ``"depth-limit"`` when decompositions were cut at the depth limit (the plans found are then
-those within it).
+those within it), or ``"loop-check"`` when nodes that repeat an ancestor were cut (where
+SHOP3 itself would search forever).  The outcome depends only on the domain, the problem and
+the options — never on timing — except for the time limit.
 """
 
 from __future__ import annotations
@@ -29,8 +31,10 @@ from plev_cli.shop2.model import Domain, Problem
 from plev_cli.shop2.operators import StepEffects, apply_operator, effects_of, initial_state, step_effects, unify_head
 from plev_cli.shop2.plans import Decomposed, Done, Link, Plan, cost_json, events, plan_tree, step_json, to_json, unlink
 from plev_cli.shop2.prover import Prover, TimeLimitReached
+from plev_cli.shop2.state import State
 from plev_cli.shop2.tasks import (NESTING_LIMIT, NestingTooDeep, Network, Ordered, Task, build, delete_task,
-                                  force_immediate, members, next_tasks, replace_task, top_tasks)
+                                  force_immediate, members, network_key, next_tasks, replace_task, same_network,
+                                  top_tasks)
 from plev_cli.shop2.terms import new_env
 
 __all__ = ["DEFAULT_DEPTH_LIMIT", "Plan", "SearchOptions", "SearchStats", "StepEffects", "cost_json", "find_plans",
@@ -52,8 +56,9 @@ class SearchStats:
     max_depth: int = 0
     plans: int = 0
     pruned: int = 0
+    loop_cutoffs: int = 0
     elapsed: float = 0.0
-    stopped: str = ""     # "", "plan-limit", "time-limit", "depth-limit"
+    stopped: str = ""     # "", "plan-limit", "time-limit", "depth-limit", "loop-check"
 
 
 @dataclass(frozen=True, slots=True)
@@ -70,6 +75,8 @@ class SearchOptions:
     accumulator, or None to prune the partial plan and everything below it.  Plans are yielded
     as usual, so a caller can tighten its bound between plans.
 
+    ``loop_check``: cut a node equal to one of its ancestors (see LoopCheck).
+
     ``stats``: a SearchStats the search fills in (read it after the generator ends)."""
 
     which: str = "all"
@@ -81,6 +88,7 @@ class SearchOptions:
     effects: bool = False
     extend: Callable[[object, tuple], object] | None = None
     acc0: object = None
+    loop_check: bool = True
     stats: SearchStats | None = field(default=None, compare=False)
 
 
@@ -96,6 +104,38 @@ class Node:
     protections: tuple
     events: tuple | None   # linked list (event, earlier) with ``tree``
     acc: object = None     # the caller's bound accumulator (see SearchOptions.extend)
+
+
+class LoopCheck:
+    """The nodes on the current search path, by (state, task network, protections).
+
+    A node equal to one of its ancestors has the same futures, so its subtree holds the
+    ancestor's again, without end: SHOP3's depth-first search would never leave it.  Cutting it
+    changes nothing where SHOP3 terminates, and ends domains that loop without changing the
+    state (two methods that recurse into each other, a task that undoes itself)."""
+
+    def __init__(self, state: State) -> None:
+        self.state = state
+        self.on_path: dict[tuple, Node] = {}
+
+    def key(self, node: Node) -> tuple:
+        return (self.state.digest(), network_key(node.network), node.protections)
+
+    def repeats(self, node: Node) -> bool:
+        """Is an ancestor of ``node`` (in this state) the same node again?"""
+        ancestor = self.on_path.get(self.key(node))
+        return ancestor is not None and same_network(ancestor.network, node.network)
+
+    def enter(self, node: Node) -> tuple | None:
+        """Put a node on the path; the key to leave it by (None if its key was taken)."""
+        key = self.key(node)
+        if key in self.on_path:
+            return None
+        self.on_path[key] = node
+        return key
+
+    def leave(self, key: tuple) -> None:
+        del self.on_path[key]
 
 
 class Search:
@@ -125,13 +165,16 @@ class Search:
                 stats.plans += 1
                 yield self._plan(self.root)
                 return
-            stack = [(self.expand(self.root), len(trail))]
+            path = LoopCheck(self.state) if self.options.loop_check else None
+            stack = [(self.expand(self.root), len(trail), path and path.enter(self.root))]
             while stack:
-                alternatives, mark = stack[-1]
+                alternatives, mark, entered = stack[-1]
                 undo(mark)
                 child = next(alternatives, None)
                 if child is None:
                     stack.pop()
+                    if entered is not None:
+                        path.leave(entered)
                     continue
                 stats.expansions += 1
                 if self.deadline is not None and stats.expansions % CLOCK_EVERY == 0 \
@@ -146,11 +189,12 @@ class Search:
                         return
                 elif child.depth >= depth_limit:
                     stats.depth_cutoffs += 1
+                elif path is not None and path.repeats(child):
+                    stats.loop_cutoffs += 1
                 else:
                     stats.max_depth = max(stats.max_depth, child.depth)
-                    stack.append((self.expand(child), len(trail)))
-            if stats.depth_cutoffs:
-                stats.stopped = "depth-limit"
+                    stack.append((self.expand(child), len(trail), path and path.enter(child)))
+            stats.stopped = "depth-limit" if stats.depth_cutoffs else "loop-check" if stats.loop_cutoffs else ""
         except TimeLimitReached:
             stats.stopped = "time-limit"
         finally:

@@ -9,7 +9,8 @@ list, every member of an unordered one), like SHOP3's ``get-top-tasks``, ``repla
 SHOP3's ``equal``; Ordered/Unordered nodes by identity.
 
 Recursion runs over the nesting of ordered and unordered lists, never along a list; a network
-nested deeper than ``NESTING_LIMIT`` levels stops with ``NestingTooDeep``.
+nested deeper than ``NESTING_LIMIT`` levels stops with ``NestingTooDeep``.  Each list carries a
+hash of its value, so the search can tell in constant time whether a network came back.
 """
 
 from __future__ import annotations
@@ -33,27 +34,61 @@ class Task(NamedTuple):
 
 
 class Ordered:
-    """A non-empty ordered list: its first member and the rest of the list (None at the end)."""
+    """A non-empty ordered list: its first member and the rest of the list (None at the end).
+    ``key`` is a hash of its value, computed once from its parts'."""
 
-    __slots__ = ("first", "rest")
+    __slots__ = ("first", "rest", "key")
 
     def __init__(self, first: Network, rest: Ordered | None) -> None:
         self.first, self.rest = first, rest
+        self.key = hash((network_key(first), 0 if rest is None else rest.key))
 
 
 class Unordered:
     """An unordered set of networks, in the order they were written."""
 
-    __slots__ = ("children",)
+    __slots__ = ("children", "key")
 
     def __init__(self, children: tuple[Network, ...]) -> None:
         self.children = children
+        self.key = hash(("U",) + tuple(network_key(c) for c in children))
 
 
 Network = Union[Task, Ordered, Unordered]
 
 # The empty list: behaves the same whether it was written ordered or unordered.
 EMPTY = Unordered(())
+
+
+def network_key(node: Network) -> int:
+    """A hash of the network's value (equal networks, equal keys), in constant time."""
+    return hash(node) if type(node) is Task else node.key
+
+
+def same_network(a: Network, b: Network) -> bool:
+    """Are two networks equal in value (kinds, order, tasks)?"""
+    todo = [(a, b)]
+    while todo:
+        x, y = todo.pop()
+        if x is y:
+            continue
+        kind = type(x)
+        if kind is not type(y) or network_key(x) != network_key(y):
+            return False
+        if kind is Task:
+            if x != y:
+                return False
+        elif kind is Ordered:
+            todo.append((x.first, y.first))
+            if (x.rest is None) != (y.rest is None):
+                return False
+            if x.rest is not None:
+                todo.append((x.rest, y.rest))
+        elif len(x.children) != len(y.children):
+            return False
+        else:
+            todo.extend(zip(x.children, y.children))
+    return True
 
 
 class NestingTooDeep(Exception):

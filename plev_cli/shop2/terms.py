@@ -13,10 +13,10 @@ class Slot:
 
     __slots__ = ("i", "name")
 
-    def __init__(self, i: int, name: str):
+    def __init__(self, i: int, name: str) -> None:
         self.i, self.name = i, name
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return self.name
 
 
@@ -25,17 +25,19 @@ class Compound:
 
     __slots__ = ("items", "tail")
 
-    def __init__(self, items: tuple, tail=None):
+    def __init__(self, items: tuple, tail: object = None) -> None:
         self.items, self.tail = items, tail
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return f"C{self.items}" + (f" . {self.tail}" if self.tail is not None else "")
 
 
 class _Unbound:
+    """The value of a variable that is not bound (a singleton, UNB)."""
+
     __slots__ = ()
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return "<unbound>"
 
 
@@ -47,15 +49,16 @@ class Var:
 
     __slots__ = ("val", "name")
 
-    def __init__(self, name: str = "?"):
-        self.val = UNB
+    def __init__(self, name: str = "?") -> None:
+        self.val: object = UNB
         self.name = name
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         return self.name if self.val is UNB else f"{self.name}={self.val!r}"
 
 
-def deref(x):
+def deref(x: object) -> object:
+    """Follow a chain of bound variables to a value or an unbound variable."""
     while type(x) is Var:
         v = x.val
         if v is UNB:
@@ -64,7 +67,7 @@ def deref(x):
     return x
 
 
-def resolve(x):
+def resolve(x: object) -> object:
     """Deep dereference: a runtime term with every bound variable replaced by its value."""
     x = deref(x)
     if type(x) is tuple and x:
@@ -72,13 +75,14 @@ def resolve(x):
     return x
 
 
-def resolve_value(x):
+def resolve_value(x: object) -> object:
     """Like resolve, but None when the result still contains an unbound variable."""
     r = resolve(x)
     return None if has_var(r) else r
 
 
-def has_var(x) -> bool:
+def has_var(x: object) -> bool:
+    """Does the runtime term contain a variable (bound or not)?"""
     if type(x) is Var:
         return True
     if type(x) is tuple:
@@ -86,7 +90,8 @@ def has_var(x) -> bool:
     return False
 
 
-def instantiate(t, env):
+def instantiate(t: object, env: list) -> object:
+    """A compiled template with its slots replaced by the environment's cells."""
     tt = type(t)
     if tt is Slot:
         return env[t.i]
@@ -108,20 +113,23 @@ class Dotted:
 
     __slots__ = ("items", "tail")
 
-    def __init__(self, items, tail):
+    def __init__(self, items: tuple, tail: Var) -> None:
         self.items, self.tail = items, tail
 
 
-def new_env(n: int) -> list:
+def new_env(n: int) -> list[Var]:
+    """A clause environment of ``n`` fresh variables."""
     return [Var() for _ in range(n)]
 
 
-def bind(v: Var, x, trail: list) -> None:
+def bind(v: Var, x: object, trail: list) -> None:
+    """Bind a variable, recording it on the trail (undone on backtracking)."""
     v.val = x
     trail.append(v)
 
 
-def unify(a, b, trail: list) -> bool:
+def unify(a: object, b: object, trail: list) -> bool:
+    """Unify two runtime terms, binding variables on the trail; False when they differ."""
     a = deref(a)
     b = deref(b)
     if a is b:
