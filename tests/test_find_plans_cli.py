@@ -69,6 +69,11 @@ def test_recursion_forever_ends_at_depth_limit(tmp_path):
     f = tmp_path / "loop.lisp"
     f.write_text("(defdomain r ((:method (loop) () ((loop)))))\n(defproblem p r () ((loop)))")
     r = run("find-plans", str(f), str(f), "--depth-limit", "300")
+    # (loop) → ((loop)) repeats the root's state and network: the loop check cuts it
+    assert r.exit_code == 2 and "repeat an earlier state and task network" in r.output
+    f.write_text("(defdomain r ((:operator (!a) () () ()) (:method (loop) () ((loop) (!a)))))\n"
+                 "(defproblem p r () ((loop)))")
+    r = run("find-plans", str(f), str(f), "--depth-limit", "300")   # left recursion: the network grows
     assert r.exit_code == 2 and "depth limit of 300" in r.output
 
 

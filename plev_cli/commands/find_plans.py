@@ -111,6 +111,12 @@ def _report_limits(stats, depth_limit, time_limit, plan_limit, problem_file, pro
                    f"the list is incomplete", err=True)
     elif stats.stopped == "plan-limit" and plan_limit:
         click.echo(f"{loc}: note: stopped after --plan-limit {plan_limit} plan(s)", err=True)
+    if stats.loop_cutoffs:
+        msg = (f"the search cut {stats.loop_cutoffs} decomposition(s) that repeat an earlier state and task "
+               f"network (SHOP3 would search them forever)")
+        if not plans and not stats.depth_cutoffs:
+            raise LimitReached(msg + ": no plan found (does a method recurse forever?)", loc)
+        click.echo(f"{loc}: note: {msg}", err=True)
     if stats.depth_cutoffs:
         msg = (f"the search reached the depth limit of {depth_limit} {stats.depth_cutoffs} time(s); "
                f"deeper decompositions were not explored (--depth-limit)")
