@@ -75,7 +75,7 @@ def apply_operator(prover: Prover, op: COperator, task: Task, protections: Prote
         state.undo(mark)
         return None
     if op.pre is not None:
-        answers = prover.find(op.pre, env, True)
+        answers = prover.find(op.pre, env, True, None if has_var(args) else args)
         if not answers:
             state.undo(mark)
             return None

@@ -71,10 +71,11 @@ class Prover:
         self.meta: dict[tuple, tuple[tuple, int]] = {}
 
     # -- queries -------------------------------------------------------------------------
-    def find(self, pre: Pre, env: list, just1: bool) -> Answers:
-        """SHOP3's find-satisfiers: the answers (values of ``pre.qv``) in SHOP3's order."""
+    def find(self, pre: Pre, env: list, just1: bool, args: tuple | None = None) -> Answers:
+        """SHOP3's find-satisfiers: the answers (values of ``pre.qv``) in SHOP3's order.
+        ``args``: the ground task arguments that alone bound ``env`` (a shorter memo key)."""
         just1 = just1 or pre.mode == "first"
-        key = self._find_key(pre, env, just1)
+        key = self._find_key(pre, env, just1, args)
         if key is not None:
             known = self.recall(key)
             if known is not None:
@@ -178,46 +179,62 @@ class Prover:
 
     # -- memo ------------------------------------------------------------------------------
     def memo_key(self, condition: object, env: list) -> tuple | None:
-        """(condition, state content, bindings), or None when a binding is neither a value nor
-        a fresh variable (aliased variables would make equal keys mean different queries), or
-        when the condition's answers have come back too rarely to be worth keeping: after
-        MEMO_PROBATION lookups, one in MEMO_WORTH must have been a hit."""
+        """A ``not`` condition's key: (condition, state content, bindings); None when it is not
+        worth keeping or a binding is not a plain value (see ``_bindings``)."""
         cid = id(condition)
-        if cid in self.unmemoised:
+        if not self.worth_keeping(cid):
             return None
+        values = _bindings(env)
+        if values is None:
+            return None
+        return (cid, self.state.digest(), values)
+
+    def worth_keeping(self, cid: int) -> bool:
+        """Is the memo worth asking for this condition?  After MEMO_PROBATION lookups, one in
+        MEMO_WORTH must have found its answer (a lookup is counted here, a hit in ``recall``)."""
+        if cid in self.unmemoised:
+            return False
         counts = self.memo_counts.get(cid)
         if counts is None:
             counts = self.memo_counts[cid] = [0, 0]
         counts[0] += 1
         if counts[0] > MEMO_PROBATION and counts[1] * MEMO_WORTH < counts[0]:
             self.unmemoised.add(cid)
-            return None
-        values = []
-        for cell in env:
-            val = deref(cell)
-            if type(val) is Var:
-                if val is not cell:
-                    return None
-                val = UNB
-            elif type(val) is tuple and has_var(val):
-                return None
-            values.append(val)
-        return (cid, self.state.digest(), tuple(values))
+            return False
+        return True
 
-    def _find_key(self, pre: Pre, env: list, just1: bool) -> tuple | None:
-        """A precondition's answers depend on the bindings and on the facts, in their order, of
-        the predicates it reads (through axioms too); None when that is not known (a condition
-        held in a variable) or a binding is not a plain value."""
-        reads = self.reads.get(id(pre), ())
+    def facts_key(self, owner: object, goal_lists: Iterable[tuple]) -> tuple | None:
+        """Ids of the facts, in their order, of every predicate the goal lists may read (through
+        axioms too); None when that is not known (a condition held in a variable)."""
+        reads = self.reads.get(id(owner), ())
         if reads == ():
-            reads = self.reads[id(pre)] = _predicates_read(pre.goals, self.axioms)
+            found: set[str] = set()
+            for goals in goal_lists:
+                preds = _predicates_read(goals, self.axioms)
+                if preds is None:
+                    found = None
+                    break
+                found.update(preds)
+            reads = self.reads[id(owner)] = None if found is None else tuple(sorted(found))
         if reads is None:
             return None
-        bindings = self.memo_key(pre, env)
-        if bindings is None:
-            return None
         facts_id = self.state.facts_id
-        return (bindings[0], just1, tuple([facts_id(p) for p in reads]), bindings[2])
+        return tuple([facts_id(p) for p in reads])
+
+    def _find_key(self, pre: Pre, env: list, just1: bool, args: tuple | None) -> tuple | None:
+        """A precondition's answers depend on the bindings (the task's ground arguments
+        ``args`` when the clause's variables are bound by nothing else) and on the facts, in
+        their order, of the predicates it reads."""
+        cid = id(pre)
+        if not self.worth_keeping(cid):
+            return None
+        facts = self.facts_key(pre, (pre.goals,))
+        if facts is None:
+            return None
+        if args is not None:
+            return (cid, just1, facts, "args", args)
+        values = _bindings(env)
+        return None if values is None else (cid, just1, facts, "env", values)
 
     def recall(self, key: tuple) -> object:
         """The memo's answer for a key (None when there is none), counted as a hit."""
@@ -262,6 +279,22 @@ class Prover:
         else:
             keyed.sort(key=functools.cmp_to_key(_comparison(cmp.fn)))
         return [answer for _, answer in keyed]
+
+
+def _bindings(env: list) -> tuple | None:
+    """The environment's values (UNB for a fresh variable), or None when a variable is aliased
+    or a value holds a variable (equal keys would then mean different queries)."""
+    values = []
+    for cell in env:
+        val = deref(cell)
+        if type(val) is Var:
+            if val is not cell:
+                return None
+            val = UNB
+        elif type(val) is tuple and has_var(val):
+            return None
+        values.append(val)
+    return tuple(values)
 
 
 def _predicates_read(goals: tuple, axioms: dict) -> tuple[str, ...] | None:

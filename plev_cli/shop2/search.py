@@ -35,7 +35,7 @@ from plev_cli.shop2.state import State
 from plev_cli.shop2.tasks import (NESTING_LIMIT, NestingTooDeep, Network, Ordered, Task, build, delete_task,
                                   force_immediate, members, network_key, next_tasks, replace_task, same_network,
                                   top_tasks)
-from plev_cli.shop2.terms import new_env
+from plev_cli.shop2.terms import has_var, new_env
 
 __all__ = ["DEFAULT_DEPTH_LIMIT", "Plan", "SearchOptions", "SearchStats", "StepEffects", "cost_json", "find_plans",
            "plan_tree", "step_effects", "step_json", "to_json"]
@@ -246,13 +246,15 @@ class Search:
             if task.name in self.program.operators:
                 return
             self._missing(task.name, "method or operator")
+        ground = not has_var(task.args)
         for index, method in enumerate(methods):
             if len(method.head) != len(task.args):
                 raise PlanningError(f"task ({task.name.lower()} ...) has {len(task.args)} argument(s) but method "
                                     f"{method.name.lower()} takes {len(method.head)}", method.loc)
             env = new_env(method.nvars)
-            for label, reduction in self.reductions(method, env, task):
-                unify_head(method.head, task.args, env, self.trail)   # the task's variables, while below
+            for label, reduction in self.reductions(method, env, task, ground):
+                if not ground:   # the task's variables, bound by the method's head while below
+                    unify_head(method.head, task.args, env, self.trail)
                 yield self._reduced(node, task, label, reduction, index, method)
 
     def _reduced(self, node: Node, task: Task, label: str, reduction: Network, index: int,
@@ -267,16 +269,33 @@ class Search:
         history = (Decomposed(task, label, reduction, index), node.events) if self.options.tree else None
         return Node(network, top, node.plan, node.cost, node.depth + 1, node.protections, history, node.acc)
 
-    def reductions(self, method: CMethod, env: list, task: Task) -> list[tuple[str, Network]]:
+    def reductions(self, method: CMethod, env: list, task: Task, ground: bool) -> list[tuple[str, Network]]:
         """SHOP3's apply-method: the first branch whose precondition holds gives one reduction
-        per answer (duplicates dropped), each with its first task made :immediate."""
+        per answer (duplicates dropped), each with its first task made :immediate.  Kept per
+        (method, ground task, facts the preconditions read), unless plans carry their trees
+        (which tell tasks apart by identity)."""
+        key = None
+        if ground and not self.options.tree and self.prover.worth_keeping(id(method)):
+            facts = self.prover.facts_key(method, [branch.pre.goals for branch in method.branches])
+            if facts is not None:
+                key = (id(method), task.args, facts)
+                known = self.prover.recall(key)
+                if known is not None:
+                    return known
+        out = self._reductions(method, env, task, ground)
+        if key is not None:
+            self.prover.remember(key, out)
+        return out
+
+    def _reductions(self, method: CMethod, env: list, task: Task, ground: bool) -> list[tuple[str, Network]]:
         prover, trail, undo = self.prover, self.trail, self.state.undo
         mark = len(trail)
         try:
             if not unify_head(method.head, task.args, env, trail):
                 return []
+            args = task.args if ground else None
             for branch in method.branches:
-                answers = prover.find(branch.pre, env, False)
+                answers = prover.find(branch.pre, env, False, args)
                 if not answers:
                     continue
                 out: list[tuple[str, Network]] = []

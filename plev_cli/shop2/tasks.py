@@ -45,13 +45,15 @@ class Ordered:
 
 
 class Unordered:
-    """An unordered set of networks, in the order they were written."""
+    """An unordered set of networks, in the order they were written.  ``key``: the sum of the
+    children's keys (kept up to date in constant time when one child changes; equal networks
+    have equal keys, and ``same_network`` tells the rest apart)."""
 
     __slots__ = ("children", "key")
 
-    def __init__(self, children: tuple[Network, ...]) -> None:
+    def __init__(self, children: tuple[Network, ...], key: int | None = None) -> None:
         self.children = children
-        self.key = hash(("U",) + tuple(network_key(c) for c in children))
+        self.key = sum(network_key(c) for c in children) if key is None else key
 
 
 Network = Union[Task, Ordered, Unordered]
@@ -155,7 +157,8 @@ def replace_task(node: Network, task: Task, reduction: Network, depth: int = 0) 
         for j, child in enumerate(children):
             new, found = replace_task(child, task, reduction, depth + 1)
             if found:
-                return Unordered(children[:j] + (new,) + children[j + 1:]), True
+                key = node.key - network_key(child) + network_key(new)
+                return Unordered(children[:j] + (new,) + children[j + 1:], key), True
         return node, False
     first, found = replace_task(node.first, task, reduction, depth + 1)
     if not found:
@@ -183,12 +186,17 @@ def delete_task(node: Network, task: Task, deleted: bool = False) -> tuple[Netwo
             return None, True
         return node, deleted
     if kind is Unordered:
-        children = []
+        children, key = [], node.key
         for child in node.children:
             new, deleted = delete_task(child, task, deleted)
+            if new is child:
+                children.append(child)
+                continue
+            key -= network_key(child)
             if new is not None and not is_empty(new):
                 children.append(new)
-        return Unordered(tuple(children)), deleted
+                key += network_key(new)
+        return Unordered(tuple(children), key), deleted
     first, deleted = delete_task(node.first, task, deleted)
     if first is None or is_empty(first):
         return (node.rest or EMPTY), deleted

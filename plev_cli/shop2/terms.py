@@ -68,10 +68,11 @@ def deref(x: object) -> object:
 
 
 def resolve(x: object) -> object:
-    """Deep dereference: a runtime term with every bound variable replaced by its value."""
+    """Deep dereference: a runtime term with every bound variable replaced by its value (a term
+    without variables is returned as it is)."""
     x = deref(x)
-    if type(x) is tuple and x:
-        return tuple(resolve(e) for e in x)
+    if type(x) is tuple and has_var(x):
+        return tuple([resolve(e) for e in x])
     return x
 
 
@@ -83,10 +84,16 @@ def resolve_value(x: object) -> object:
 
 def has_var(x: object) -> bool:
     """Does the runtime term contain a variable (bound or not)?"""
-    if type(x) is Var:
-        return True
-    if type(x) is tuple:
-        return any(has_var(e) for e in x)
+    if type(x) is not tuple:
+        return type(x) is Var
+    todo = [x]
+    while todo:
+        for e in todo.pop():
+            te = type(e)
+            if te is Var:
+                return True
+            if te is tuple and e:
+                todo.append(e)
     return False
 
 
