@@ -61,33 +61,40 @@ def unify_head(head: tuple, args: tuple, env: list, trail: list) -> bool:
     return True
 
 
-def apply_operator(prover: Prover, op: COperator, task: Task, protections: Protections) -> Applied | None:
+def apply_operator(prover: Prover, op: COperator, task: Task, protections: Protections,
+                   keep_bindings: bool = True) -> Applied | None:
     """Apply ``op`` to ``task`` in the prover's state; None when it is not applicable (the
-    state is then as before)."""
+    state is then as before).  Without ``keep_bindings`` (no StepEffects wanted), what the
+    operator would do — step, cost, deletions, additions — is kept per (operator, ground task,
+    facts its precondition and effects read), and ``Applied.env`` is empty."""
     args = task.args
     if len(args) != len(op.head):
         raise PlanningError(f"task ({op.name.lower()} ...) has {len(args)} argument(s) but the operator "
                             f"takes {len(op.head)}", op.loc)
     state = prover.state
-    env = new_env(op.nvars)
     mark = len(state.trail)
-    if not unify_head(op.head, args, env, state.trail):
+    key = None
+    if not keep_bindings and not has_var(args) and prover.worth_keeping(id(op)):
+        facts = prover.facts_key(op, _goals_read(op))
+        if facts is not None:
+            key = (id(op), args, facts)
+    outcome = prover.recall(key) if key is not None else None
+    env: list = []
+    if outcome is None:
+        env = new_env(op.nvars)
+        outcome = _outcome(prover, op, task, env)
+        if key is not None:
+            prover.remember(key, outcome)
+            env = []
+    if outcome is NOT_APPLICABLE:
         state.undo(mark)
         return None
-    if op.pre is not None:
-        answers = prover.find(op.pre, env, True, None if has_var(args) else args)
-        if not answers:
+    step, cost, deletions, additions = outcome
+    protections = _apply(state, op, deletions, additions, protections)
+    for atom, _count in protections:
+        if not state.contains(atom) and not _holds(prover, atom):
             state.undo(mark)
             return None
-        prover.bind_answer(op.pre.qv, env, answers[0])
-    deletions = _effects(prover, op.dels, env, op)
-    additions = _effects(prover, op.adds, env, op)
-    cost = _cost(op, env)
-    step = (op.name,) + tuple(resolve(instantiate(a, env)) for a in op.head)
-    protections = _apply(state, op, deletions, additions, protections)
-    if not all(_holds(prover, atom) for atom, _count in protections):
-        state.undo(mark)
-        return None
     for atom in additions:
         if atom[0] == PROTECTION:
             if not _holds(prover, atom[1]):
@@ -95,6 +102,34 @@ def apply_operator(prover: Prover, op: COperator, task: Task, protections: Prote
                                     f"which does not hold", op.loc)
             protections = _add_protection(protections, atom[1])
     return Applied(step, cost, protections, env)
+
+
+NOT_APPLICABLE = ()   # the outcome of an operator whose precondition fails
+
+
+def _outcome(prover: Prover, op: COperator, task: Task, env: list) -> tuple:
+    """(step, cost, deletions, additions) of the operator on the task in this state, with
+    ``env`` bound to its precondition's first answer; NOT_APPLICABLE when it has none."""
+    args = task.args
+    if not unify_head(op.head, args, env, prover.trail):
+        return NOT_APPLICABLE
+    if op.pre is not None:
+        answers = prover.find(op.pre, env, True, None if has_var(args) else args)
+        if not answers:
+            return NOT_APPLICABLE
+        prover.bind_answer(op.pre.qv, env, answers[0])
+    deletions = _effects(prover, op.dels, env, op)
+    additions = _effects(prover, op.adds, env, op)
+    step = (op.name,) + tuple(resolve(instantiate(a, env)) for a in op.head)
+    return step, _cost(op, env), deletions, additions
+
+
+def _goals_read(op: COperator) -> list[tuple]:
+    """The goal lists an operator proves: its precondition and its effects' forall conditions."""
+    goals = [op.pre.goals] if op.pre is not None else []
+    for effects in (op.dels, op.adds):
+        goals.extend(item[2] for item in effects.items if item[0] == "FORALL")
+    return goals
 
 
 def _apply(state: State, op: COperator, deletions: list, additions: list, protections: Protections) -> Protections:

@@ -67,6 +67,7 @@ class Prover:
         self.memo: dict[tuple, object] = {}
         self.reads: dict[int, tuple[str, ...] | None] = {}
         self.memo_counts: dict[int, list[int]] = {}   # condition → [lookups, hits]
+        self.memoised: set[int] = set()
         self.unmemoised: set[int] = set()
         self.meta: dict[tuple, tuple[tuple, int]] = {}
 
@@ -190,17 +191,23 @@ class Prover:
         return (cid, self.state.digest(), values)
 
     def worth_keeping(self, cid: int) -> bool:
-        """Is the memo worth asking for this condition?  After MEMO_PROBATION lookups, one in
-        MEMO_WORTH must have found its answer (a lookup is counted here, a hit in ``recall``)."""
+        """Is the memo worth asking for this condition?  After MEMO_PROBATION lookups (counted
+        here; hits are counted in ``recall``) it is kept if one lookup in MEMO_WORTH was a hit,
+        and that decision holds for the rest of the search."""
+        if cid in self.memoised:
+            return True
         if cid in self.unmemoised:
             return False
         counts = self.memo_counts.get(cid)
         if counts is None:
             counts = self.memo_counts[cid] = [0, 0]
         counts[0] += 1
-        if counts[0] > MEMO_PROBATION and counts[1] * MEMO_WORTH < counts[0]:
-            self.unmemoised.add(cid)
-            return False
+        if counts[0] > MEMO_PROBATION:
+            del self.memo_counts[cid]
+            if counts[1] * MEMO_WORTH < counts[0]:
+                self.unmemoised.add(cid)
+                return False
+            self.memoised.add(cid)
         return True
 
     def facts_key(self, owner: object, goal_lists: Iterable[tuple]) -> tuple | None:
@@ -240,7 +247,9 @@ class Prover:
         """The memo's answer for a key (None when there is none), counted as a hit."""
         known = self.memo.get(key)
         if known is not None:
-            self.memo_counts[key[0]][1] += 1
+            counts = self.memo_counts.get(key[0])
+            if counts is not None:
+                counts[1] += 1
         return known
 
     def remember(self, key: tuple, answer: object) -> None:

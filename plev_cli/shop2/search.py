@@ -221,7 +221,7 @@ class Search:
         if op is None:
             self._missing(task.name, "operator")
         mark = len(self.trail)
-        applied = apply_operator(self.prover, op, task, node.protections)
+        applied = apply_operator(self.prover, op, task, node.protections, keep_bindings=self.options.effects)
         if applied is None:
             return
         effects = effects_of(op, applied, self.trail, mark) if self.options.effects else None
