@@ -7,7 +7,7 @@ import pytest
 
 from plev_cli.shop2.compiler import compile_domain
 from plev_cli.errors import DomainError, PlanningError
-from plev_cli.shop2.search import SearchOptions, find_plans, step_effects
+from plev_cli.shop2.search import SearchOptions, find_plans, plan_tree, step_effects
 from plev_cli.shop2.model import load_source
 from plev_cli.shop2.reader import read_string
 
@@ -208,3 +208,14 @@ def test_enforce_fails_loudly_and_external_falls_back_to_the_state():
     with pytest.raises(PlanningError) as e:
         plans_of(text, "BAD")
     assert "not ok" in str(e.value)
+
+
+def test_plan_trees_tell_equal_tasks_apart():
+    # two equal tasks (c), each reduced by the same method to (!x): the tree has two roots, the
+    # first one's child is step 0, the second one's step 1 (the memo must not share their tasks)
+    src = source_of("(defdomain t ((:operator (!x) () () ()) (:method (c) () ((!x)))))\n"
+                    "(defproblem p t () ((c) (c)))")
+    (plan,) = find_plans(compile_domain(src.domains[0]), src.problems[0], SearchOptions(tree=True))
+    roots = plan_tree(plan)
+    assert [r["task"] for r in roots] == [["C"], ["C"]]
+    assert [[kid["step"] for kid in r["children"]] for r in roots] == [[0], [1]]

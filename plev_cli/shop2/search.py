@@ -41,7 +41,8 @@ __all__ = ["DEFAULT_DEPTH_LIMIT", "Plan", "SearchOptions", "SearchStats", "StepE
            "plan_tree", "step_effects", "step_json", "to_json"]
 
 # Decompositions deeper than this are cut (a domain that recurses forever ends here).  A search
-# path costs a few hundred bytes per level, so the default bounds a search's memory too.
+# path costs about 2.6 kB per level (measured on a left-recursive method), so the default also
+# bounds a search's memory: some 260 MB at most.
 DEFAULT_DEPTH_LIMIT = 100_000
 # Expansions between two looks at the clock.
 CLOCK_EVERY = 256
