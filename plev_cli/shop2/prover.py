@@ -115,23 +115,23 @@ class Prover:
                 bind(cell, val, trail)
 
     # -- the workhorse -------------------------------------------------------------------
-    def seek(self, goals: tuple, i: int, env: list, k: Cont | Proj, just1: bool) -> Answers:
-        """Prove ``goals[i:]`` and then the continuation ``k``: the answers of the query."""
+    def seek(self, goals: tuple, i: int, env: list, then: Cont | Proj, just1: bool) -> Answers:
+        """Prove ``goals[i:]`` and then the continuation ``then``: the answers of the query."""
         while i == len(goals):
-            if type(k) is Proj:
-                return [k.snap()]
-            goals, i, env, k = k.goals, k.i, k.env, k.k
+            if type(then) is Proj:
+                return [then.snap()]
+            goals, i, env, then = then.goals, then.i, then.env, then.then
         goal = goals[i]
         if self.depth >= self.next_hop:
-            return self._hop(goals, i, env, k, just1)
+            return self._hop(goals, i, env, then, just1)
         self.depth += 1
         try:
-            return SOLVERS[goal.kind](self, goal, goals, i, env, k, just1)
+            return SOLVERS[goal.kind](self, goal, goals, i, env, then, just1)
         finally:
             self.depth -= 1
 
     def incorporate(self, pairs: Iterable[tuple[tuple, tuple]], goals: tuple, i: int, env: list,
-                    k: Cont | Proj, just1: bool) -> Answers:
+                    then: Cont | Proj, just1: bool) -> Answers:
         """SHOP3's incorporate-unifiers: for each (variables, answer) bind and prove the rest;
         the first success when one answer is wanted, else every chunk, reversed."""
         chunks = []
@@ -139,7 +139,7 @@ class Prover:
         for qv, answer in pairs:
             mark = len(self.trail)
             self.bind_answer(qv, env, answer)
-            new = self.seek(goals, i + 1, env, k, just1)
+            new = self.seek(goals, i + 1, env, then, just1)
             undo(mark)
             if new:
                 if just1:
@@ -147,7 +147,7 @@ class Prover:
                 chunks.append(new)
         return dedup_rev(chunks) if chunks else []
 
-    def _hop(self, goals: tuple, i: int, env: list, k: Cont | Proj, just1: bool) -> Answers:
+    def _hop(self, goals: tuple, i: int, env: list, then: Cont | Proj, just1: bool) -> Answers:
         """Go on with the proof in a fresh thread (the caller waits: one thread runs at a time)."""
         if self.depth + SEGMENT > PROOF_DEPTH_LIMIT:
             raise PlanningError(f"a proof nested deeper than {PROOF_DEPTH_LIMIT} goals (an axiom that never ends?)",
@@ -156,7 +156,7 @@ class Prover:
 
         def run() -> None:
             try:
-                outcome.append(self.seek(goals, i, env, k, just1))
+                outcome.append(self.seek(goals, i, env, then, just1))
             except BaseException as e:  # handed to the waiting caller, which raises it
                 outcome.append(e)
 

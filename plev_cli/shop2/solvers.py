@@ -1,7 +1,7 @@
 """The solvers of the theorem prover: one function per kind of goal.
 
-A solver takes (prover, goal, goals, i, env, k, just1) — the goal ``goals[i]``, the clause
-environment, the continuation ``k`` (a ``Cont``, or the query's ``Proj``) and whether one
+A solver takes (prover, goal, goals, i, env, then, just1) — the goal ``goals[i]``, the clause
+environment, the continuation ``then`` (a ``Cont``, or the query's ``Proj``) and whether one
 answer is enough — proves the goal and the rest through ``prover.seek``, and returns the
 answers (values of the query's variables) in SHOP3's order.  Every solver undoes the bindings
 it made before it returns.
@@ -21,7 +21,7 @@ from plev_cli.shop2.terms import UNB, Compound, Slot, Var, bind, deref, has_var,
 Answers = list    # of tuples: the values of a query's variables
 
 
-class ProofContext(Protocol):
+class Proving(Protocol):
     """What a solver uses of the prover."""
 
     state: State
@@ -29,10 +29,10 @@ class ProofContext(Protocol):
     axioms: dict
     ticks: int
 
-    def seek(self, goals: tuple, i: int, env: list, k: object, just1: bool) -> Answers: ...
+    def seek(self, goals: tuple, i: int, env: list, then: object, just1: bool) -> Answers: ...
     def sub(self, goals: tuple, env: list, qv: tuple, just1: bool) -> Answers: ...
     def holds(self, goals: tuple, env: list) -> bool: ...
-    def incorporate(self, pairs: Iterable[tuple[tuple, tuple]], goals: tuple, i: int, env: list, k: object,
+    def incorporate(self, pairs: Iterable[tuple[tuple, tuple]], goals: tuple, i: int, env: list, then: object,
                     just1: bool) -> Answers: ...
     def tick(self) -> None: ...
     def bind_answer(self, qv: tuple, env: list, answer: tuple) -> None: ...
@@ -57,10 +57,10 @@ class Proj:
 class Cont:
     """Resume a caller's goal list after an axiom's body."""
 
-    __slots__ = ("goals", "i", "env", "k")
+    __slots__ = ("goals", "i", "env", "then")
 
-    def __init__(self, goals: tuple, i: int, env: list, k: Cont | Proj) -> None:
-        self.goals, self.i, self.env, self.k = goals, i, env, k
+    def __init__(self, goals: tuple, i: int, env: list, then: Cont | Proj) -> None:
+        self.goals, self.i, self.env, self.then = goals, i, env, then
 
 
 def dedup_rev(chunks: list[Answers]) -> Answers:
@@ -87,15 +87,15 @@ def union(first: Answers, second: Answers) -> Answers:
 
 
 
-def _solve_atom(P: ProofContext, g: Goal, goals: tuple, i: int, env: list, k: object, just1: bool) -> Answers:
+def _solve_atom(prover: Proving, goal: Goal, goals: tuple, i: int, env: list, then: object, just1: bool) -> Answers:
     """A fact or an axiom: each matching fact (a ground goal is a membership test, otherwise
     the candidates come from the smallest index), then each axiom (SHOP3: facts' answers
     first, the axioms' after)."""
-    P.ticks -= 1
-    if not P.ticks:
-        P.tick()
-    state, trail, undo = P.state, P.trail, P.state.undo
-    args, pred = g.args, g.pred
+    prover.ticks -= 1
+    if not prover.ticks:
+        prover.tick()
+    state, trail, undo = prover.state, prover.trail, prover.state.undo
+    args, pred = goal.args, goal.pred
     ground = True
     vals = []
     for arg in args:
@@ -119,7 +119,7 @@ def _solve_atom(P: ProofContext, g: Goal, goals: tuple, i: int, env: list, k: ob
     for fact in candidates:
         mark = len(trail)
         if match_pattern(args, fact, env, trail):
-            new = P.seek(goals, i + 1, env, k, just1)
+            new = prover.seek(goals, i + 1, env, then, just1)
             undo(mark)
             if new:
                 if just1:
@@ -128,11 +128,11 @@ def _solve_atom(P: ProofContext, g: Goal, goals: tuple, i: int, env: list, k: ob
         else:
             undo(mark)
     answers = dedup_rev(chunks) if chunks else []
-    axioms = P.axioms.get(pred)
+    axioms = prover.axioms.get(pred)
     if axioms:
         axiom_chunks = []
         for axiom in axioms:
-            new = _solve_axiom(P, axiom, g, goals, i, env, k, just1)
+            new = _solve_axiom(prover, axiom, goal, goals, i, env, then, just1)
             if new:
                 if just1:
                     return new
@@ -142,22 +142,22 @@ def _solve_atom(P: ProofContext, g: Goal, goals: tuple, i: int, env: list, k: ob
     return answers
 
 
-def _solve_axiom(P: ProofContext, axiom: object, g: Goal, goals: tuple, i: int, env: list, k: object,
+def _solve_axiom(prover: Proving, axiom: object, goal: Goal, goals: tuple, i: int, env: list, then: object,
                  just1: bool) -> Answers:
     """The first branch of the axiom whose body (and the caller's rest) holds, up to a cut."""
-    if len(axiom.head) != len(g.args):
+    if len(axiom.head) != len(goal.args):
         return []
-    trail, undo = P.trail, P.state.undo
+    trail, undo = prover.trail, prover.state.undo
     axiom_env = new_env(axiom.nvars)
     mark = len(trail)
-    for head_arg, goal_arg in zip(axiom.head, g.args):
+    for head_arg, goal_arg in zip(axiom.head, goal.args):
         if not unify(instantiate(head_arg, axiom_env), instantiate(goal_arg, env), trail):
             undo(mark)
             return []
-    cont = Cont(goals, i + 1, env, k)
+    cont = Cont(goals, i + 1, env, then)
     cut = axiom_env[axiom.cut_slot]
     for branch in axiom.branches:
-        new = P.seek(branch.goals, 0, axiom_env, cont, just1 or branch.first)
+        new = prover.seek(branch.goals, 0, axiom_env, cont, just1 or branch.first)
         if new:
             undo(mark)
             return new
@@ -167,123 +167,123 @@ def _solve_axiom(P: ProofContext, axiom: object, g: Goal, goals: tuple, i: int, 
     return []
 
 
-def _solve_cut(P: ProofContext, g: Goal, goals: tuple, i: int, env: list, k: object, just1: bool) -> Answers:
+def _solve_cut(prover: Proving, goal: Goal, goals: tuple, i: int, env: list, then: object, just1: bool) -> Answers:
     """Commit to this axiom branch: the flag belongs to this activation, so it is not trailed."""
-    env[g.slot].val = True
-    return P.seek(goals, i + 1, env, k, just1)
+    env[goal.slot].val = True
+    return prover.seek(goals, i + 1, env, then, just1)
 
 
-def _solve_and(P: ProofContext, g: Goal, goals: tuple, i: int, env: list, k: object, just1: bool) -> Answers:
+def _solve_and(prover: Proving, goal: Goal, goals: tuple, i: int, env: list, then: object, just1: bool) -> Answers:
     """A sub-query: all its answers first, then each one with the rest."""
-    qv = g.qv
-    return P.incorporate(((qv, a) for a in P.sub(g.sub[0], env, qv, False)), goals, i, env, k, just1)
+    qv = goal.qv
+    return prover.incorporate(((qv, a) for a in prover.sub(goal.sub[0], env, qv, False)), goals, i, env, then, just1)
 
 
-def _solve_enforce(P: ProofContext, g: Goal, goals: tuple, i: int, env: list, k: object, just1: bool) -> Answers:
+def _solve_enforce(prover: Proving, goal: Goal, goals: tuple, i: int, env: list, then: object, just1: bool) -> Answers:
     """A condition that must hold: failing is an error, with the domain's message."""
-    qv = g.qv
-    answers = P.sub(g.sub[0], env, qv, False)
+    qv = goal.qv
+    answers = prover.sub(goal.sub[0], env, qv, False)
     if not answers:
-        raise PlanningError(str(g.extra), g.loc)
-    return P.incorporate(((qv, a) for a in answers), goals, i, env, k, just1)
+        raise PlanningError(str(goal.extra), goal.loc)
+    return prover.incorporate(((qv, a) for a in answers), goals, i, env, then, just1)
 
 
-def _solve_or(P: ProofContext, g: Goal, goals: tuple, i: int, env: list, k: object, just1: bool) -> Answers:
+def _solve_or(prover: Proving, goal: Goal, goals: tuple, i: int, env: list, then: object, just1: bool) -> Answers:
     """Each disjunct's answers in turn, as one incorporation (a later disjunct is proved only
     when it is needed)."""
-    pairs = ((qv, a) for sub, qv in zip(g.sub, g.qv) for a in P.sub(sub, env, qv, False))
-    return P.incorporate(pairs, goals, i, env, k, just1)
+    pairs = ((qv, a) for sub, qv in zip(goal.sub, goal.qv) for a in prover.sub(sub, env, qv, False))
+    return prover.incorporate(pairs, goals, i, env, then, just1)
 
 
-def _solve_not(P: ProofContext, g: Goal, goals: tuple, i: int, env: list, k: object, just1: bool) -> Answers:
+def _solve_not(prover: Proving, goal: Goal, goals: tuple, i: int, env: list, then: object, just1: bool) -> Answers:
     """Negation as failure, memoised per (condition, bindings, state content)."""
-    key = P.memo_key(g, env)
-    held = P.recall(key) if key is not None else None
+    key = prover.memo_key(goal, env)
+    held = prover.recall(key) if key is not None else None
     if held is None:
-        held = P.holds(g.sub[0], env)
+        held = prover.holds(goal.sub[0], env)
         if key is not None:
-            P.remember(key, held)
+            prover.remember(key, held)
     if held:
         return []
-    return P.seek(goals, i + 1, env, k, just1)
+    return prover.seek(goals, i + 1, env, then, just1)
 
 
-def _solve_imply(P: ProofContext, g: Goal, goals: tuple, i: int, env: list, k: object, just1: bool) -> Answers:
-    for s in g.extra:
+def _solve_imply(prover: Proving, goal: Goal, goals: tuple, i: int, env: list, then: object, just1: bool) -> Answers:
+    for s in goal.extra:
         if has_var(resolve(env[s])):
-            raise PlanningError(f"imply: the condition has an unbound variable {deref(env[s]).name}", g.loc)
-    return _solve_and(P, g, goals, i, env, k, just1)
+            raise PlanningError(f"imply: the condition has an unbound variable {deref(env[s]).name}", goal.loc)
+    return _solve_and(prover, goal, goals, i, env, then, just1)
 
 
-def _each_holds(P: ProofContext, g: Goal, env: list) -> Iterator[bool]:
+def _each_holds(prover: Proving, goal: Goal, env: list) -> Iterator[bool]:
     """For each answer of a quantifier's bounds (lazily): do its conditions hold?"""
-    bounds, conditions = g.sub
-    for answer in P.sub(bounds, env, g.qv, False):
-        mark = len(P.trail)
-        P.bind_answer(g.qv, env, answer)
-        held = P.holds(conditions, env)
-        P.state.undo(mark)
+    bounds, conditions = goal.sub
+    for answer in prover.sub(bounds, env, goal.qv, False):
+        mark = len(prover.trail)
+        prover.bind_answer(goal.qv, env, answer)
+        held = prover.holds(conditions, env)
+        prover.state.undo(mark)
         yield held
 
 
-def _solve_forall(P: ProofContext, g: Goal, goals: tuple, i: int, env: list, k: object, just1: bool) -> Answers:
-    if all(_each_holds(P, g, env)):
-        return P.seek(goals, i + 1, env, k, just1)
+def _solve_forall(prover: Proving, goal: Goal, goals: tuple, i: int, env: list, then: object, just1: bool) -> Answers:
+    if all(_each_holds(prover, goal, env)):
+        return prover.seek(goals, i + 1, env, then, just1)
     return []
 
 
-def _solve_exists(P: ProofContext, g: Goal, goals: tuple, i: int, env: list, k: object, just1: bool) -> Answers:
-    if any(_each_holds(P, g, env)):
-        return P.seek(goals, i + 1, env, k, just1)
+def _solve_exists(prover: Proving, goal: Goal, goals: tuple, i: int, env: list, then: object, just1: bool) -> Answers:
+    if any(_each_holds(prover, goal, env)):
+        return prover.seek(goals, i + 1, env, then, just1)
     return []
 
 
-def _evaluate(g: Goal, env: list) -> object:
+def _evaluate(goal: Goal, env: list) -> object:
     try:
-        return g.expr(env)
+        return goal.expr(env)
     except EvalError as e:
-        raise PlanningError(str(e), g.loc) from None
+        raise PlanningError(str(e), goal.loc) from None
 
 
-def _solve_eval(P: ProofContext, g: Goal, goals: tuple, i: int, env: list, k: object, just1: bool) -> Answers:
-    if lisp.truthy(_evaluate(g, env)):
-        return P.seek(goals, i + 1, env, k, just1)
+def _solve_eval(prover: Proving, goal: Goal, goals: tuple, i: int, env: list, then: object, just1: bool) -> Answers:
+    if lisp.truthy(_evaluate(goal, env)):
+        return prover.seek(goals, i + 1, env, then, just1)
     return []
 
 
-def _solve_assign(P: ProofContext, g: Goal, goals: tuple, i: int, env: list, k: object, just1: bool) -> Answers:
-    val = _evaluate(g, env)
-    cell = deref(env[g.slot])
+def _solve_assign(prover: Proving, goal: Goal, goals: tuple, i: int, env: list, then: object, just1: bool) -> Answers:
+    val = _evaluate(goal, env)
+    cell = deref(env[goal.slot])
     if type(cell) is Var:
-        mark = len(P.trail)
-        bind(cell, val, P.trail)
-        answers = P.seek(goals, i + 1, env, k, just1)
-        P.state.undo(mark)
+        mark = len(prover.trail)
+        bind(cell, val, prover.trail)
+        answers = prover.seek(goals, i + 1, env, then, just1)
+        prover.state.undo(mark)
         return answers
     if lisp.equalp(resolve(cell), val):
-        return P.seek(goals, i + 1, env, k, just1)
+        return prover.seek(goals, i + 1, env, then, just1)
     return []
 
 
-def _solve_assign_star(P: ProofContext, g: Goal, goals: tuple, i: int, env: list, k: object,
+def _solve_assign_star(prover: Proving, goal: Goal, goals: tuple, i: int, env: list, then: object,
                        just1: bool) -> Answers:
     """assign*: each value of a list in turn."""
-    vals = _evaluate(g, env)
+    vals = _evaluate(goal, env)
     if not isinstance(vals, tuple):
-        raise PlanningError("assign*: the expression must give a list", g.loc)
+        raise PlanningError("assign*: the expression must give a list", goal.loc)
     chunks = []
     for val in vals:
-        P.ticks -= 1
-        if not P.ticks:
-            P.tick()
-        cell = deref(env[g.slot])
-        mark = len(P.trail)
+        prover.ticks -= 1
+        if not prover.ticks:
+            prover.tick()
+        cell = deref(env[goal.slot])
+        mark = len(prover.trail)
         if type(cell) is Var:
-            bind(cell, val, P.trail)
+            bind(cell, val, prover.trail)
         elif not lisp.equalp(resolve(cell), val):
             continue
-        new = P.seek(goals, i + 1, env, k, just1)
-        P.state.undo(mark)
+        new = prover.seek(goals, i + 1, env, then, just1)
+        prover.state.undo(mark)
         if new:
             if just1:
                 return new
@@ -291,41 +291,41 @@ def _solve_assign_star(P: ProofContext, g: Goal, goals: tuple, i: int, env: list
     return dedup_rev(chunks) if chunks else []
 
 
-def _solve_collect(P: ProofContext, g: Goal, goals: tuple, i: int, env: list, k: object, just1: bool) -> Answers:
+def _solve_collect(prover: Proving, goal: Goal, goals: tuple, i: int, env: list, then: object, just1: bool) -> Answers:
     """setof/bagof: the list of a term's values over the answers (setof drops repeats)."""
-    raw = P.sub(g.sub[0], env, g.qv, False)
+    raw = prover.sub(goal.sub[0], env, goal.qv, False)
     if not raw:
         return []
     vals = []
-    undo = P.state.undo
+    undo = prover.state.undo
     for answer in raw:
-        mark = len(P.trail)
-        P.bind_answer(g.qv, env, answer)
-        val = resolve(instantiate(g.args[0], env))
+        mark = len(prover.trail)
+        prover.bind_answer(goal.qv, env, answer)
+        val = resolve(instantiate(goal.args[0], env))
         undo(mark)
-        if g.kind == "SETOF" and val in vals:
+        if goal.kind == "SETOF" and val in vals:
             continue
         vals.append(val)
-    cell = deref(env[g.slot])
-    mark = len(P.trail)
+    cell = deref(env[goal.slot])
+    mark = len(prover.trail)
     if type(cell) is Var:
-        bind(cell, tuple(vals), P.trail)
+        bind(cell, tuple(vals), prover.trail)
     elif resolve(cell) != tuple(vals):
         return []
-    answers = P.seek(goals, i + 1, env, k, just1)
+    answers = prover.seek(goals, i + 1, env, then, just1)
     undo(mark)
     return answers
 
 
-def _solve_meta(P: ProofContext, g: Goal, goals: tuple, i: int, env: list, k: object, just1: bool) -> Answers:
+def _solve_meta(prover: Proving, goal: Goal, goals: tuple, i: int, env: list, then: object, just1: bool) -> Answers:
     """A condition held in a variable, compiled once per prover and value."""
-    val = resolve(env[g.slot])
+    val = resolve(env[goal.slot])
     if type(val) is Var or has_var(val):
-        raise PlanningError("a condition variable is unbound (or not ground) when it is proved", g.loc)
+        raise PlanningError("a condition variable is unbound (or not ground) when it is proved", goal.loc)
     if val == ():
-        return P.seek(goals, i + 1, env, k, just1)
-    body, nvars = P.compiled_condition(val, g.loc)
-    return P.seek(body, 0, new_env(nvars), Cont(goals, i + 1, env, k), just1)
+        return prover.seek(goals, i + 1, env, then, just1)
+    body, nvars = prover.compiled_condition(val, goal.loc)
+    return prover.seek(body, 0, new_env(nvars), Cont(goals, i + 1, env, then), just1)
 
 
 SOLVERS: dict[str, Callable[..., Answers]] = {
