@@ -119,24 +119,20 @@ class LoopCheck:
         self.state = state
         self.on_path: dict[tuple, Node] = {}
 
-    def key(self, node: Node) -> tuple:
-        return (self.state.digest(), network_key(node.network), node.protections)
-
-    def repeats(self, node: Node) -> bool:
-        """Is an ancestor of ``node`` (in this state) the same node again?"""
-        ancestor = self.on_path.get(self.key(node))
-        return ancestor is not None and same_network(ancestor.network, node.network)
-
     def enter(self, node: Node) -> tuple | None:
-        """Put a node on the path; the key to leave it by (None if its key was taken)."""
-        key = self.key(node)
-        if key in self.on_path:
-            return None
-        self.on_path[key] = node
-        return key
+        """Put a node on the path and return its key; None when an ancestor is the same node
+        again (cut it); () when an unequal node holds its key (search it, off the path)."""
+        key = (self.state.digest(), network_key(node.network), node.protections)
+        ancestor = self.on_path.get(key)
+        if ancestor is None:
+            self.on_path[key] = node
+            return key
+        return None if same_network(ancestor.network, node.network) else ()
 
     def leave(self, key: tuple) -> None:
-        del self.on_path[key]
+        """Take a node off the path (its search is over)."""
+        if key:
+            del self.on_path[key]
 
 
 class Search:
@@ -167,14 +163,14 @@ class Search:
                 yield self._plan(self.root)
                 return
             path = LoopCheck(self.state) if self.options.loop_check else None
-            stack = [(self.expand(self.root), len(trail), path and path.enter(self.root))]
+            stack = [(self.expand(self.root), len(trail), path.enter(self.root) if path is not None else ())]
             while stack:
                 alternatives, mark, entered = stack[-1]
                 undo(mark)
                 child = next(alternatives, None)
                 if child is None:
                     stack.pop()
-                    if entered is not None:
+                    if entered:
                         path.leave(entered)
                     continue
                 stats.expansions += 1
@@ -190,11 +186,14 @@ class Search:
                         return
                 elif child.depth >= depth_limit:
                     stats.depth_cutoffs += 1
-                elif path is not None and path.repeats(child):
-                    stats.loop_cutoffs += 1
                 else:
-                    stats.max_depth = max(stats.max_depth, child.depth)
-                    stack.append((self.expand(child), len(trail), path and path.enter(child)))
+                    entered = path.enter(child) if path is not None else ()
+                    if entered is None:
+                        stats.loop_cutoffs += 1
+                        continue
+                    if child.depth > stats.max_depth:
+                        stats.max_depth = child.depth
+                    stack.append((self.expand(child), len(trail), entered))
             stats.stopped = "depth-limit" if stats.depth_cutoffs else "loop-check" if stats.loop_cutoffs else ""
         except TimeLimitReached:
             stats.stopped = "time-limit"
@@ -210,32 +209,34 @@ class Search:
         """Every child of a node: each candidate task, expanded in turn."""
         for task in candidates(node.top):
             if task.name.startswith("!"):
-                yield from self.expand_primitive(node, task)
+                child = self.expand_primitive(node, task)
+                if child is not None:
+                    yield child
             else:
                 yield from self.expand_compound(node, task)
 
     # -- primitive tasks -----------------------------------------------------------------
-    def expand_primitive(self, node: Node, task: Task) -> Iterator[Node]:
-        """A primitive task: apply its operator; at most one child, with the step added and
-        the task removed from the network."""
+    def expand_primitive(self, node: Node, task: Task) -> Node | None:
+        """A primitive task: apply its operator; the one child, with the step added and the
+        task removed from the network, or None when the operator does not apply."""
         op = self.program.operators.get(task.name)
         if op is None:
             self._missing(task.name, "operator")
         mark = len(self.trail)
         applied = apply_operator(self.prover, op, task, node.protections, keep_bindings=self.options.effects)
         if applied is None:
-            return
+            return None
         effects = effects_of(op, applied, self.trail, mark) if self.options.effects else None
         acc = node.acc
         if self.options.extend is not None:
             acc = self.options.extend(acc, applied.step)
             if acc is None:   # the caller's bound says no completion of this plan can be better
                 self.stats.pruned += 1
-                return
+                return None
         top = _without(node.top, task) + next_tasks(task, node.network)[0]
         network, _ = delete_task(node.network, task)
         history = (Done(task, applied.step), node.events) if self.options.tree else None
-        yield Node(network, top, Link(applied.step, applied.cost, node.plan, effects), node.cost + applied.cost,
+        return Node(network, top, Link(applied.step, applied.cost, node.plan, effects), node.cost + applied.cost,
                    node.depth + 1, applied.protections, history, acc)
 
     # -- compound tasks ------------------------------------------------------------------
