@@ -75,7 +75,7 @@ def apply_operator(prover: Prover, op: COperator, task: Task, protections: Prote
     mark = len(state.trail)
     key = None
     if not keep_bindings and not has_var(args) and prover.worth_keeping(id(op)):
-        facts = prover.facts_key(op, _goals_read(op))
+        facts = prover.facts_key(op, lambda: _goals_read(op))
         if facts is not None:
             key = (id(op), args, facts)
     outcome = prover.recall(key) if key is not None else None

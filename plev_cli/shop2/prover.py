@@ -210,13 +210,14 @@ class Prover:
             self.memoised.add(cid)
         return True
 
-    def facts_key(self, owner: object, goal_lists: Iterable[tuple]) -> tuple | None:
-        """Ids of the facts, in their order, of every predicate the goal lists may read (through
-        axioms too); None when that is not known (a condition held in a variable)."""
+    def facts_key(self, owner: object, goal_lists: Callable[[], Iterable[tuple]]) -> tuple | None:
+        """Ids of the facts, in their order, of every predicate that the goal lists of ``owner``
+        (a clause; ``goal_lists()`` gives them, asked once) may read, through axioms too; None
+        when that is not known (a condition held in a variable)."""
         reads = self.reads.get(id(owner), ())
         if reads == ():
             found: set[str] = set()
-            for goals in goal_lists:
+            for goals in goal_lists():
                 preds = _predicates_read(goals, self.axioms)
                 if preds is None:
                     found = None
@@ -235,7 +236,7 @@ class Prover:
         cid = id(pre)
         if not self.worth_keeping(cid):
             return None
-        facts = self.facts_key(pre, (pre.goals,))
+        facts = self.facts_key(pre, lambda: (pre.goals,))
         if facts is None:
             return None
         if args is not None:

@@ -253,7 +253,7 @@ class Search:
             if len(method.head) != len(task.args):
                 raise PlanningError(f"task ({task.name.lower()} ...) has {len(task.args)} argument(s) but method "
                                     f"{method.name.lower()} takes {len(method.head)}", method.loc)
-            env = new_env(method.nvars)
+            env = None if ground else new_env(method.nvars)   # a ground task binds no variable of its own
             for label, reduction in self.reductions(method, env, task, ground):
                 if not ground:   # the task's variables, bound by the method's head while below
                     unify_head(method.head, task.args, env, self.trail)
@@ -271,20 +271,20 @@ class Search:
         history = (Decomposed(task, label, reduction, index), node.events) if self.options.tree else None
         return Node(network, top, node.plan, node.cost, node.depth + 1, node.protections, history, node.acc)
 
-    def reductions(self, method: CMethod, env: list, task: Task, ground: bool) -> list[tuple[str, Network]]:
+    def reductions(self, method: CMethod, env: list | None, task: Task, ground: bool) -> list[tuple[str, Network]]:
         """SHOP3's apply-method: the first branch whose precondition holds gives one reduction
         per answer (duplicates dropped), each with its first task made :immediate.  Kept per
         (method, ground task, facts the preconditions read), unless plans carry their trees
         (which tell tasks apart by identity)."""
         key = None
         if ground and not self.options.tree and self.prover.worth_keeping(id(method)):
-            facts = self.prover.facts_key(method, [branch.pre.goals for branch in method.branches])
+            facts = self.prover.facts_key(method, lambda: [branch.pre.goals for branch in method.branches])
             if facts is not None:
                 key = (id(method), task.args, facts)
                 known = self.prover.recall(key)
                 if known is not None:
                     return known
-        out = self._reductions(method, env, task, ground)
+        out = self._reductions(method, new_env(method.nvars) if env is None else env, task, ground)
         if key is not None:
             self.prover.remember(key, out)
         return out
