@@ -17,7 +17,7 @@ from plev_cli.shop2.model import Domain, Problem
 from plev_cli.shop2.prover import Prover
 from plev_cli.shop2.state import STATE_ENCODINGS, State
 from plev_cli.shop2.tasks import Task
-from plev_cli.shop2.terms import Var, has_var, instantiate, new_env, resolve, unify
+from plev_cli.shop2.terms import Compound, Var, has_var, instantiate, new_env, resolve, unify
 
 PROTECTION = ":PROTECTION"
 Protections = tuple   # ((atom, count), ...)
@@ -46,6 +46,25 @@ class StepEffects:
     absent: frozenset
     adds: frozenset
     dels: frozenset
+
+
+def mutable_predicates(program: Program) -> frozenset[str] | None:
+    """The predicates some operator adds or deletes (the others keep their facts, in their
+    order, for the whole search); None when an effect's predicate is not known in advance."""
+    preds: set[str] = set()
+    for op in program.operators.values():
+        for effects in (op.dels, op.adds):
+            if effects.var is not None:
+                return None
+            for item in effects.items:
+                if item[0] == "PROT":
+                    continue
+                for term in ((item[1],) if item[0] == "ATOM" else item[3]):
+                    items = term.items if isinstance(term, Compound) else term
+                    if not isinstance(items, tuple) or not items or not isinstance(items[0], str):
+                        return None
+                    preds.add(items[0])
+    return frozenset(preds)
 
 
 def initial_state(problem: Problem, encoding: str = "indexed") -> State:

@@ -56,8 +56,10 @@ class TimeLimitReached(Exception):
 class Prover:
     """Proves compiled goals against a State with a program's axioms."""
 
-    def __init__(self, state: State, axioms: dict, deadline: float | None = None) -> None:
+    def __init__(self, state: State, axioms: dict, deadline: float | None = None,
+                 mutable: frozenset[str] | None = None) -> None:
         self.state = state
+        self.mutable = mutable   # the predicates whose facts may change (None: any)
         self.axioms = axioms
         self.trail = state.trail
         self.deadline = deadline
@@ -223,6 +225,8 @@ class Prover:
                     found = None
                     break
                 found.update(preds)
+            if found is not None and self.mutable is not None:
+                found &= self.mutable   # facts that never change need no key
             reads = self.reads[id(owner)] = None if found is None else tuple(sorted(found))
         if reads is None:
             return None

@@ -28,7 +28,8 @@ from dataclasses import dataclass, field
 from plev_cli.errors import PlanningError
 from plev_cli.shop2.compiler import CMethod, Ctx, Program, compile_domain, tasklist
 from plev_cli.shop2.model import Domain, Problem
-from plev_cli.shop2.operators import StepEffects, apply_operator, effects_of, initial_state, step_effects, unify_head
+from plev_cli.shop2.operators import (StepEffects, apply_operator, effects_of, initial_state, mutable_predicates,
+                                     step_effects, unify_head)
 from plev_cli.shop2.plans import Decomposed, Done, Link, Plan, cost_json, events, plan_tree, step_json, to_json, unlink
 from plev_cli.shop2.prover import Prover, TimeLimitReached
 from plev_cli.shop2.state import State
@@ -147,7 +148,7 @@ class Search:
         self.trail = self.state.trail
         self.start = time.perf_counter()
         self.deadline = self.start + options.time_limit if options.time_limit else None
-        self.prover = Prover(self.state, program.axioms, self.deadline)
+        self.prover = Prover(self.state, program.axioms, self.deadline, mutable_predicates(program))
         ctx = Ctx(problem.name)
         network = build(tasklist(problem.tasks, ctx, problem.loc, program.task_locs), new_env(ctx.nvars))
         self.root = Node(network, top_tasks(network), None, 0, 0, (), None, options.acc0)
