@@ -18,6 +18,7 @@ from plev_cli.shop2.compiler import compile_domain
 from plev_cli.shop2.model import load_source
 from plev_cli.shop2.prover import PROOF_DEPTH_LIMIT
 from plev_cli.shop2.search import SearchOptions, SearchStats, find_plans
+from plev_cli.shop2.tasks import NESTING_LIMIT
 
 
 def load(text: str):
@@ -208,3 +209,15 @@ def load_source_text(text: str):
         return load_source(name).problems
     finally:
         os.unlink(name)
+
+
+def test_a_network_nested_past_the_limit_stops_with_the_methods_position():
+    # (g) → (:unordered (:ordered (g) (!a)) (!b)): each reduction of the inner (g) puts a new
+    # unordered list inside the ordered one, two levels deeper every time, until NESTING_LIMIT
+    text = """(defdomain nest ((:operator (!a) () () ()) (:operator (!b) () () ())
+  (:method (g) () (:unordered (:ordered (g) (!a)) (!b)))))
+(defproblem p nest () ((g)))"""
+    with pytest.raises(PlanningError) as e:
+        run(text)
+    assert f"deeper than the limit of {NESTING_LIMIT} levels" in str(e.value)
+    assert ":2:" in str(e.value)   # the method's line
