@@ -33,7 +33,7 @@ from plev_cli.evaluator.pipeline import Sources, evaluate_problem
 from plev_cli.evaluator.loop import Experience, Learning, Options, Problem, choose_plan, learn as learn_loop
 from plev_cli.shop2.compiler import compile_domain
 from plev_cli.shop2.loader import load
-from plev_cli.shop2.search import Plan, SearchStats, find_plans as search
+from plev_cli.shop2.search import Plan, SearchOptions, SearchStats, find_plans as search
 from plev_sim import log as simlog
 from plev_sim.campaign import Executed, SimExecutor, Workers
 from plev_sim.executor import DEFAULT_DT
@@ -52,7 +52,7 @@ def find_plans(domain_file: str | Path, problem_file: str | Path, problem: str |
     ``tree`` (keep each plan's decomposition tree); ``stats``: a ``SearchStats`` the search fills in
     (expansions, why it stopped).  Each plan has ``steps`` (tuples, upper-case symbols) and ``costs``."""
     domain, chosen = load(domain_file, problem_file, problem)
-    return list(search(compile_domain(domain), chosen, which=which, stats=stats, **limits))
+    return list(search(compile_domain(domain), chosen, SearchOptions(which=which, stats=stats, **limits)))
 
 
 def evaluate(problem: str | None = None, *, domain: str | None = None, durations: str | None = None,

@@ -325,14 +325,17 @@ def test_runaway_outcome_under_time_limit_is_deterministic(tmp_path):
 
 
 def test_depth_limit_message_names_the_real_limit(tmp_path):
-    """Unnamed row 2: ``(:- (loop ?x) ((loop ?x)))`` is stopped with a message naming a limit N; an
-    axiom chain that recurses 0.9·N times (well inside the limit) must then be provable."""
+    """Unnamed row 2: ``(:- (loop ?x) ((loop ?x)))`` is stopped with a message naming a limit of N nested
+    goals; an axiom chain whose proof nests 0.9·N goals (well inside the limit) must then be provable.
+    Each link of ``(reach ?x) <- (next ?x ?y) (reach ?y)`` nests three goals in the prover's
+    continuation order (the ``next`` fact, the ``reach`` call, the axiom's body it opens), so the chain
+    has 0.9·N / 3 links."""
     looping = lisp_file(tmp_path, f"(:- (loop ?x) ((loop ?x))) {OP_A} (:method (g) ((loop a)) ((!a)))", name="l.lisp")
     run = find_plans(looping, timeout=120)
     assert_error_at(run, looping)
     numbers = [int(n) for n in re.findall(r"\b\d{3,}\b", run.err.split(": ", 1)[1])]
     assert numbers, run.err
-    depth = int(max(numbers) * 0.9)
+    depth = int(max(numbers) * 0.9) // 3
     facts = " ".join(f"(next {i} {i + 1})" for i in range(depth)) + f" (end {depth})"
     chain = (f"(:- (reach ?x) ((end ?x))) (:- (reach ?x) ((next ?x ?y) (reach ?y))) {OP_A} "
              f"(:method (g) ((reach 0)) ((!a)))")

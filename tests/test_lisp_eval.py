@@ -17,7 +17,7 @@ from plev_cli.shop2.lispdefs import build_library
 from plev_cli.shop2.lispruntime import Run, guarded
 from plev_cli.shop2.model import load_source
 from plev_cli.shop2.reader import LispString, read_string
-from plev_cli.shop2.search import find_plans
+from plev_cli.shop2.search import SearchOptions, find_plans
 
 
 def source_of(text: str, tmp_path):
@@ -195,7 +195,7 @@ def test_a_defun_as_sort_by_comparator_orders_candidates(tmp_path):
               (:method (go) (:sort-by ?d #'far-p ((dist ?p ?d))) ((!go ?p)))))
 (defproblem p d ((dist a 2) (dist b 7) (dist c 4)) ((go)))"""
     src = source_of(text, tmp_path)
-    plans = list(find_plans(compile_domain(src.domains[0]), src.problems[0], which="all"))
+    plans = list(find_plans(compile_domain(src.domains[0]), src.problems[0], SearchOptions(which="all")))
     assert [p.steps[0][1] for p in plans] == ["B", "C", "A"]
 
 

@@ -17,7 +17,7 @@ from plev_cli.paths import DOMAINS, PROBLEMS
 from plev_cli.shop2.compiler import compile_domain
 from plev_cli.shop2.loader import load_domain
 from plev_cli.shop2.model import load_source
-from plev_cli.shop2.search import find_plans
+from plev_cli.shop2.search import SearchOptions, find_plans
 
 MINTED = re.compile(r"^(ROBOTAT|ON|HOLDING)-\d+$")
 BOOKKEEPING = ("!!INC_CNT", "!!NEW_CONSTANT")
@@ -43,7 +43,7 @@ def normalised(steps: tuple) -> tuple:
 def distinct_plans(domain: str, problem_file) -> list:
     (problem,) = load_source(problem_file).problems
     seen: list = []
-    for plan in find_plans(program(domain), problem, which="all"):
+    for plan in find_plans(program(domain), problem, SearchOptions(which="all")):
         steps = normalised(plan.steps)
         if steps not in seen:
             seen.append(steps)

@@ -10,7 +10,7 @@ import pytest
 from plev_cli.errors import DomainError
 from plev_cli.shop2.compiler import compile_domain
 from plev_cli.shop2.model import load_source
-from plev_cli.shop2.search import find_plans
+from plev_cli.shop2.search import SearchOptions, find_plans
 
 
 def plans(text: str, tmp_path, problem: str | None = None, which: str = "all"):
@@ -19,7 +19,7 @@ def plans(text: str, tmp_path, problem: str | None = None, which: str = "all"):
     src = load_source(path)
     program = compile_domain(src.domains[0])
     chosen = src.problems[0] if problem is None else next(p for p in src.problems if p.name == problem.upper())
-    return [[list(s) for s in p.steps] for p in find_plans(program, chosen, which=which)], program
+    return [[list(s) for s in p.steps] for p in find_plans(program, chosen, SearchOptions(which=which))], program
 
 
 def bound(expression: str, facts: str, tmp_path, extra_pre: str = ""):

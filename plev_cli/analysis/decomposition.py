@@ -4,7 +4,7 @@ Plans are numbered as ``plev plan`` numbers them: the position among the *distin
 step sequences merged) in the planner's order, from 1.  A distinct plan may come from several
 decompositions; the tree shown is the first one, the one whose plan the evaluator kept.
 
-The tree comes from the search's own recording (``search.find_plans(..., tree=True)`` and
+The tree comes from the search's own recording (``search.find_plans(…, SearchOptions(tree=True))`` and
 ``search.plan_tree``, what ``find-plans --tree`` prints), called in :func:`first_decomposition` only.
 """
 
@@ -79,7 +79,7 @@ def _distinct(plans: Iterator[Any]) -> Iterator[Any]:
 def first_decomposition(loaded: Any, number: int) -> tuple[TreeNode, ...] | None:
     """The decomposition tree (its roots, the problem's tasks) of distinct plan ``number`` (from 1) of a
     loaded problem (``evaluate.Loaded``); None when there are fewer plans.  The search stops at that plan."""
-    plans = search.find_plans(loaded.program, loaded.problem, which="all", tree=True)
+    plans = search.find_plans(loaded.program, loaded.problem, search.SearchOptions(which="all", tree=True))
     try:
         for k, plan in enumerate(_distinct(plans), start=1):
             if k == number:

@@ -15,8 +15,8 @@ from plev_cli.shop2.compiler import compile_domain
 from plev_cli.shop2.extensions import ExtensionError, load_extensions
 from plev_cli.errors import LimitReached, Loc
 from plev_cli.shop2.model import Domain, Problem
-from plev_cli.shop2.search import (DEFAULT_DEPTH_LIMIT, Plan, SearchStats, cost_json, find_plans as search, plan_tree,
-                                   step_json)
+from plev_cli.shop2.search import (DEFAULT_DEPTH_LIMIT, Plan, SearchOptions, SearchStats, cost_json, find_plans as search,
+                                   plan_tree, step_json)
 from plev_cli.shop2.loader import load_many
 from plev_cli.commands import common
 from plev_cli.commands.options import format_option
@@ -92,8 +92,8 @@ def find_plans(domain_file: str, problem_file: str, problem_name: str | None, wh
     for problem in problems:
         stats = SearchStats()
         start = time.perf_counter()
-        plans = list(search(program, problem, which=which, plan_limit=plan_limit, depth_limit=depth_limit,
-                            time_limit=time_limit, tree=tree, stats=stats))
+        plans = list(search(program, problem, SearchOptions(which=which, plan_limit=plan_limit, depth_limit=depth_limit,
+                                                            time_limit=time_limit, tree=tree, stats=stats)))
         elapsed = time.perf_counter() - start
         if fmt == "json":
             results.append(_result_json(domain, problem, plans, which, elapsed, stats, tree))
@@ -149,6 +149,12 @@ def _report_limits(stats: SearchStats, depth_limit: int, time_limit: float | Non
                    f"the list is incomplete", err=True)
     elif stats.stopped == "plan-limit" and plan_limit:
         click.echo(f"{loc}: note: stopped after --plan-limit {plan_limit} plan(s)", err=True)
+    if stats.loop_cutoffs:
+        msg = (f"the search cut {stats.loop_cutoffs} decomposition(s) that repeat an earlier state and task "
+               f"network (SHOP3 would search them forever)")
+        if not plans and not stats.depth_cutoffs:
+            raise LimitReached(msg + ": no plan found (does a method recurse forever?)", loc)
+        click.echo(f"{loc}: note: {msg}", err=True)
     if stats.depth_cutoffs:
         msg = (f"the search reached the depth limit of {depth_limit} {stats.depth_cutoffs} time(s); "
                f"deeper decompositions were not explored (--depth-limit)")

@@ -108,8 +108,8 @@ def _plans(loaded: Loaded, stats: search.SearchStats, extend=None, acc0=None, ef
     With ``effects`` (a dict), each plan's StepEffects, computed by the search as it applied the
     steps, are left there under its steps for ``effects_of`` to take (no replay).
     The one call of ``find_plans`` in the evaluator."""
-    for plan in search.find_plans(loaded.program, loaded.problem, which="all", stats=stats, extend=extend,
-                                  acc0=acc0, effects=effects is not None):
+    options = search.SearchOptions(which="all", stats=stats, extend=extend, acc0=acc0, effects=effects is not None)
+    for plan in search.find_plans(loaded.program, loaded.problem, options):
         if effects is not None:
             effects.setdefault(plan.steps, plan.effects)
         yield plan.steps

@@ -17,7 +17,7 @@ without enumerating the plans:
   siblings; the sequences are counted by reading the plan step by step over sets of graph nodes (a subset
   construction, memoised per set: the sets of nodes one step sequence reaches), so plans are never listed.
 
-Nodes are found depth-first by driving the planner's own expansion (``search.Planner``); its state is
+Nodes are found depth-first by driving the planner's own expansion (``search.Search``); its state is
 trail-based, so a node is expanded exactly when the planner's state is that node's.
 """
 
@@ -29,7 +29,7 @@ from typing import NamedTuple
 
 from plev_cli.shop2.compiler import INOP, Program
 from plev_cli.shop2.model import Problem
-from plev_cli.shop2.search import Node, Planner, StepEffects
+from plev_cli.shop2.search import Node, Search, SearchOptions, SearchStats, StepEffects
 from plev_cli.shop2.terms import Compound
 
 NODE_LIMIT = 100_000  # graph nodes before exploring gives up (SpaceError; the caller enumerates instead)
@@ -275,10 +275,10 @@ def explore(program: Program, problem: Problem, node_limit: int = NODE_LIMIT) ->
 # --------------------------------------------------------------------------- the planner's search, read here only
 
 
-def _planner(program: Program, problem: Problem) -> Planner:
+def _planner(program: Program, problem: Problem) -> Search:
     """The planner's search, recording each step's StepEffects (its ``root``, ``expand`` and ``state`` drive
     ``explore``)."""
-    return Planner(program, problem, record_effects=True)
+    return Search(program, problem, SearchOptions(effects=True), SearchStats())
 
 
 def _step(parent: Node, child: Node) -> tuple[tuple | None, StepEffects | None]:
@@ -289,13 +289,13 @@ def _step(parent: Node, child: Node) -> tuple[tuple | None, StepEffects | None]:
     return (None, None) if step[0] == INOP else (step, effects)
 
 
-def _key(planner: Planner, node: Node, fluents: frozenset[str] | None) -> tuple:
+def _key(planner: Search, node: Node, fluents: frozenset[str] | None) -> tuple:
     """What decides a node's subtree: the changeable facts in state order, the network, its top, protections.
     (The planner's search nodes, ``search.Node``, are read here and in ``_step`` only.)"""
     by_pred = planner.state.by_pred
     preds = sorted(fluents) if fluents is not None else sorted(p for p, facts in by_pred.items() if facts)
     facts = tuple(tuple(by_pred.get(p, ())) for p in preds)
-    return facts, network_key(node.net), tuple(node.top), node.prots
+    return facts, network_key(node.network), tuple(node.top), node.protections
 
 
 def network_key(network) -> object:
