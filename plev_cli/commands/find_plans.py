@@ -21,6 +21,8 @@ from plev_cli.shop2.loader import load_many
 from plev_cli.commands import common
 from plev_cli.commands.options import format_option
 
+DEFAULT_PLAN_LIMIT = 10_000  # --which all without --plan-limit: the output says when it cut the list
+
 
 def _fmt_step(step: tuple) -> str:
     return "(" + " ".join(lisp.fmt_readably(x) for x in step) + ")"
@@ -58,7 +60,9 @@ def _extensions(specs: tuple[str, ...]) -> dict:
               help="The first plan, or every plan in SHOP3's order.")
 @format_option
 @click.option("--tree", is_flag=True, help="Include each plan's decomposition tree (task, method, branch) in JSON.")
-@click.option("--plan-limit", type=click.IntRange(min=1), default=None, help="Stop after this many plans.")
+@click.option("--plan-limit", type=click.IntRange(min=1), default=None,
+              help=f"Stop after this many plans (with --which all the default is {10_000:,}: the output then says "
+                   f"the list is incomplete).")
 @click.option("--depth-limit", type=click.IntRange(min=1), default=DEFAULT_DEPTH_LIMIT, show_default=True,
               help="Cut decompositions deeper than this (a domain that recurses forever ends here).")
 @click.option("--time-limit", type=click.FloatRange(min=0, min_open=True), default=None, metavar="SECONDS",
@@ -89,20 +93,27 @@ def find_plans(domain_file: str, problem_file: str, problem_name: str | None, wh
     for warning in program.warnings:
         common.warn(warning)
     results = []
+    limit = plan_limit if plan_limit is not None else DEFAULT_PLAN_LIMIT if which == "all" else None
     for problem in problems:
         stats = SearchStats()
         start = time.perf_counter()
-        plans = list(search(program, problem, SearchOptions(which=which, plan_limit=plan_limit, depth_limit=depth_limit,
+        plans = list(search(program, problem, SearchOptions(which=which, plan_limit=limit, depth_limit=depth_limit,
                                                             time_limit=time_limit, tree=tree, stats=stats)))
         elapsed = time.perf_counter() - start
         if fmt == "json":
             results.append(_result_json(domain, problem, plans, which, elapsed, stats, tree))
         else:
             _print_text(domain.name, problem.name, plans, elapsed, which, stats)
-        _report_limits(stats, depth_limit, time_limit, plan_limit, problem_file, problem, plans)
+        _report_limits(stats, depth_limit, time_limit, limit, problem_file, problem, plans)
     if fmt == "json":
         out = results[0] if set_name is None else {"problem_set": set_name, "results": results}
         click.echo(json.dumps(out))
+
+
+def _limit_reached(message: str, plans: list, loc: Loc) -> None:
+    if not plans:
+        raise LimitReached(message + ": no plan found (does a method recurse forever?)", loc)
+    common.warn(f"{loc}: note: {message}")
 
 
 def _result_json(domain: Domain, problem: Problem, plans: list[Plan], which: str, elapsed: float,
@@ -115,6 +126,7 @@ def _result_json(domain: Domain, problem: Problem, plans: list[Plan], which: str
     }
     if stats.stopped or stats.depth_cutoffs:
         out["stopped"] = stats.stopped or "depth-limit"
+        out["limit"] = out["stopped"]   # the list is incomplete: the limit that ended it
     return out
 
 
@@ -143,22 +155,18 @@ def _print_text(domain: str, problem: str, plans: list[Plan], elapsed: float, wh
 
 def _report_limits(stats: SearchStats, depth_limit: int, time_limit: float | None, plan_limit: int | None,
                    problem_file: str, problem: Problem, plans: list[Plan]) -> None:
+    """Every limit ends the same way: with plans, exit 0 and a line saying the list is incomplete
+    (``limit`` in JSON); with no plan, one located error line and exit 2."""
     loc = problem.loc or Loc(str(problem_file))
     if stats.stopped == "time-limit":
-        click.echo(f"{loc}: note: stopped at the time limit of {time_limit} s after {len(plans)} plan(s); "
-                   f"the list is incomplete", err=True)
+        _limit_reached(f"stopped at the time limit of {time_limit} s after {len(plans)} plan(s); "
+                       f"the list is incomplete", plans, loc)
     elif stats.stopped == "plan-limit" and plan_limit:
-        click.echo(f"{loc}: note: stopped after --plan-limit {plan_limit} plan(s)", err=True)
+        common.warn(f"{loc}: note: stopped after {plan_limit} plan(s) (--plan-limit); the list may be incomplete")
     if stats.loop_cutoffs:
-        msg = (f"the search cut {stats.loop_cutoffs} decomposition(s) that repeat an earlier state and task "
-               f"network (SHOP3 would search them forever)")
-        if not plans and not stats.depth_cutoffs:
-            raise LimitReached(msg + ": no plan found (does a method recurse forever?)", loc)
-        click.echo(f"{loc}: note: {msg}", err=True)
+        _limit_reached(f"the search cut {stats.loop_cutoffs} decomposition(s) that repeat an earlier state and task "
+                       f"network (SHOP3 would search them forever)", plans if not stats.depth_cutoffs else [None], loc)
     if stats.depth_cutoffs:
-        msg = (f"the search reached the depth limit of {depth_limit} {stats.depth_cutoffs} time(s); "
-               f"deeper decompositions were not explored (--depth-limit)")
-        if not plans:
-            raise LimitReached(msg + ": no plan found (does a method recurse forever?)", loc)
-        click.echo(f"{loc}: note: {msg}", err=True)
+        _limit_reached(f"the search reached the depth limit of {depth_limit} {stats.depth_cutoffs} time(s); "
+                       f"deeper decompositions were not explored (--depth-limit)", plans, loc)
     sys.stdout.flush()

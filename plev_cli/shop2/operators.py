@@ -196,6 +196,9 @@ def _effects(prover: Prover, effects: Effects, env: list, op: COperator) -> list
                     prover.state.undo(mark)
     out: list = []
     for atom in items:
+        if not (type(atom) is tuple and atom):   # e.g. an effect ?x bound to NIL: SHOP3 has no atom to add
+            raise PlanningError(f"operator {op.name.lower()}: an effect is {lisp.fmt(_show(atom))}, not an atom",
+                                op.loc)
         if atom in out:
             out.remove(atom)
         out.insert(0, atom)
