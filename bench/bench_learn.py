@@ -33,7 +33,7 @@ def _run(workers: int, runs: int, dt: float, store: Path) -> tuple[float, list, 
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--runs", type=int, default=10)
+    ap.add_argument("--runs", type=int, default=20)
     ap.add_argument("--dt", type=float, default=0.05, help="physics step (default %(default)s s)")
     args = ap.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
