@@ -1,0 +1,164 @@
+"""The house's rules, read from the source with ``ast``: arrows run one way, no circles, no imports
+hidden inside functions (except the optional heavy ones, each with a comment why)."""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parent.parent
+PACKAGES = ("plev_cli", "sim")
+# the repository's sim/ is installed as plev_sim (pyproject.toml's package-dir): one room, two spellings
+ALIASES = {"plev_sim": "sim"}
+
+# room → the rooms it may import (its own always allowed).  Base modules come first.
+BASE = ("plev_cli.errors", "plev_cli.paths")
+ALLOWED: dict[str, tuple[str, ...]] = {
+    "plev_cli.errors": (),
+    "plev_cli.paths": ("plev_cli.errors",),
+    "plev_cli.shop2": ("plev_cli.errors",),
+    "plev_cli.evaluator": BASE + ("plev_cli.shop2",),
+    "sim": BASE + ("plev_cli.evaluator",),
+    "plev_cli.analysis": BASE + ("plev_cli.shop2", "plev_cli.evaluator"),
+    "plev_cli.render": BASE + ("plev_cli.shop2", "plev_cli.evaluator", "plev_cli.analysis"),
+    "plev_cli.api": BASE + ("plev_cli.shop2", "plev_cli.evaluator", "plev_cli.analysis", "plev_cli.render", "sim"),
+    "plev_cli.commands": BASE + ("plev_cli.shop2", "plev_cli.evaluator", "plev_cli.analysis", "plev_cli.render",
+                                 "plev_cli.api", "sim", "plev_cli"),
+    "plev_cli.cli": BASE + ("plev_cli.commands", "plev_cli"),
+    "plev_cli": (),
+}
+# imported inside a function only because they are heavy and optional for most commands
+LAZY_OK = ("pybullet", "matplotlib")
+
+
+def _modules() -> dict[str, Path]:
+    found = {}
+    for pkg in PACKAGES:
+        for path in sorted((REPO / pkg).rglob("*.py")):
+            parts = list(path.relative_to(REPO).with_suffix("").parts)
+            if parts[-1] == "__init__":
+                parts.pop()
+            found[".".join(parts)] = path
+    return found
+
+
+MODULES = _modules()
+
+
+def _room(module: str) -> str:
+    best = ""
+    for room in ALLOWED:
+        if (module == room or module.startswith(room + ".")) and len(room) > len(best):
+            best = room
+    return best
+
+
+def _imports(module: str, path: Path) -> list[tuple[str, int, bool]]:
+    """(imported module, line, inside a function?) for every plev/sim import of the file."""
+    tree = ast.parse(path.read_text(), filename=str(path))
+    package = module if path.name == "__init__.py" else module.rpartition(".")[0]
+    found: list[tuple[str, int, bool]] = []
+
+    def visit(node: ast.AST, in_function: bool) -> None:
+        for child in ast.iter_child_nodes(node):
+            inner = in_function or isinstance(child, (ast.FunctionDef, ast.AsyncFunctionDef, ast.Lambda))
+            if isinstance(child, ast.Import):
+                found.extend((_canonical(alias.name), child.lineno, in_function) for alias in child.names)
+            elif isinstance(child, ast.ImportFrom):
+                base = _canonical(child.module or "")
+                if child.level:
+                    anchor = package.split(".")[: len(package.split(".")) - child.level + 1]
+                    base = ".".join(anchor + ([base] if base else []))
+                names = [f"{base}.{a.name}" if f"{base}.{a.name}" in MODULES else base for a in child.names]
+                found.extend((n, child.lineno, in_function) for n in names)
+            visit(child, inner)
+
+    visit(tree, False)
+    return found
+
+
+def _canonical(name: str) -> str:
+    head, dot, rest = name.partition(".")
+    return ALIASES.get(head, head) + dot + rest
+
+
+def _ours(name: str) -> bool:
+    return name.split(".")[0] in PACKAGES
+
+
+@pytest.mark.parametrize("module", sorted(MODULES))
+def test_arrows_run_one_way(module):
+    room = _room(module)
+    assert room, f"{module} belongs to no room of the house"
+    allowed = (room,) + ALLOWED[room]
+    for name, line, _ in _imports(module, MODULES[module]):
+        if not _ours(name):
+            continue
+        target = _room(name)
+        ok = target in allowed or (target == "plev_cli" and name == "plev_cli")
+        assert ok, f"{MODULES[module].relative_to(REPO)}:{line}: {room} may not import {name}"
+
+
+@pytest.mark.parametrize("module", sorted(MODULES))
+def test_no_function_level_imports(module):
+    path = MODULES[module]
+    lines = path.read_text().splitlines()
+    for name, line, in_function in _imports(module, path):
+        if not in_function:
+            continue
+        assert name.split(".")[0] in LAZY_OK, f"{path.relative_to(REPO)}:{line}: import of {name} inside a function"
+        assert "#" in lines[line - 1], f"{path.relative_to(REPO)}:{line}: lazy import of {name} without a comment why"
+
+
+def test_no_circles():
+    graph = {m: {n for n, _, _ in _imports(m, p) if n in MODULES and n != m} for m, p in MODULES.items()}
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    on_stack: set[str] = set()
+    circles: list[list[str]] = []
+    counter = [0]
+
+    def strong(v: str) -> None:  # Tarjan, iterative enough for a few hundred modules
+        index[v] = low[v] = counter[0]
+        counter[0] += 1
+        stack.append(v)
+        on_stack.add(v)
+        for w in sorted(graph[v]):
+            if w not in index:
+                strong(w)
+                low[v] = min(low[v], low[w])
+            elif w in on_stack:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            component = []
+            while True:
+                w = stack.pop()
+                on_stack.discard(w)
+                component.append(w)
+                if w == v:
+                    break
+            if len(component) > 1:
+                circles.append(sorted(component))
+
+    for v in sorted(graph):
+        if v not in index:
+            strong(v)
+    assert not circles, f"import circles: {circles}"
+
+
+def test_the_rule_catches_a_wrong_arrow(tmp_path):
+    """The checker itself can fail: an evaluator module importing render is reported."""
+    fake = tmp_path / "bad.py"
+    fake.write_text("from plev_cli.render import tables\n")
+    imported = _imports("plev_cli.evaluator.bad", fake)
+    assert imported and _room(imported[0][0]) == "plev_cli.render"
+    assert "plev_cli.render" not in ALLOWED["plev_cli.evaluator"]
+
+
+@pytest.mark.parametrize("module", sorted(MODULES))
+def test_modules_stay_small(module):
+    n = len(MODULES[module].read_text().splitlines())
+    assert n <= 400, f"{MODULES[module].relative_to(REPO)} has {n} lines (the house keeps modules ≤ 400)"
