@@ -81,9 +81,10 @@ def test_the_sdist_carries_the_repository_layout(source, tmp_path):
     assert set(SHIPPED) | {"sim/world.json", "pyproject.toml", "README.md"} <= names
 
 
-def test_installed_plev_works_from_an_empty_directory(venv, tmp_path):
+def test_installed_plev_works_from_an_empty_directory(venv, tmp_path, tmp_path_factory):
     plev = str(venv / "bin" / "plev")
-    env = _clean_env()
+    data = tmp_path_factory.mktemp("user-data")   # the new user's data directory (platformdirs reads XDG)
+    env = _clean_env() | {"XDG_DATA_HOME": str(data)}
     where = _run([str(venv / "bin" / "python"), "-c", "import plev_cli, plev_sim; print(plev_cli.__file__)"],
                  tmp_path, env)
     assert where.returncode == 0 and where.stdout.startswith(str(venv)), where.stdout + where.stderr
@@ -102,6 +103,14 @@ def test_installed_plev_works_from_an_empty_directory(venv, tmp_path):
     assert executed.returncode == 0, executed.stderr
     doc = json.loads(executed.stdout)
     assert doc["problem"] == "door"
+
+    # the closed loop by default: learn writes the user's store, a plain evaluate then reads it
+    learned = _run([plev, "learn", "--problem", "door", "--runs", "5", "--format", "json"], tmp_path, env)
+    assert learned.returncode == 0, learned.stderr
+    assert (data / "plev" / "experience.sqlite").is_file()
+    again = json.loads(_run([plev, "evaluate", "--problem", "door", "--format", "json"], tmp_path, env).stdout)
+    chosen = next(p for p in again["plans"] if p["plan"] == again["best"]["parallel"])
+    assert {a["source"] for a in chosen["actions"]} == {"store"}  # every action of the chosen plan was executed
 
     listed = _run([plev, "problems", "--format", "json"], tmp_path, env)
     assert listed.returncode == 0, listed.stderr

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import click
 
-from plev_cli import paths
+from plev_cli import api, paths
 from plev_cli.analysis import metric as metric_mod
 from plev_cli.analysis.drives import world_geometry
 from plev_cli.analysis.metric import Choice, Metric
@@ -17,7 +17,6 @@ from plev_cli.commands.options import (deadline_option, domain_option, durations
                                        world_option)
 from plev_cli.errors import Loc
 from plev_cli.evaluator.evaluate import Evaluation, Settings
-from plev_cli.evaluator.pipeline import Sources, evaluate_problem
 from plev_cli.render import json as json_doc
 from plev_cli.render.listing import difference_note, listing, plan_label, sources_note
 from plev_cli.render.tables import choices_table, estimated_note, method_text, plans_table, scores_table, search_note
@@ -37,10 +36,11 @@ def _common(f):
 def _run(problem, domain, durations, store, unknown, resources, schedule, world, estimate_unknown,
          prune: tuple[str, ...] = ()) -> Evaluation:
     common.note_default_problem(problem)
-    sources = Sources(problem, str(paths.resolve_domain(domain)) if domain else None, durations, store, resources)
     with common.progress("planning and evaluating"):
-        return evaluate_problem(sources, Settings(unknown=unknown, schedule=schedule, prune=prune),
-                                world=world_geometry(world) if estimate_unknown else None)
+        return api.evaluate(problem, domain=str(paths.resolve_domain(domain)) if domain else None,
+                            durations=durations, store=store, resources=resources,
+                            settings=Settings(unknown=unknown, schedule=schedule, prune=prune),
+                            geometry=world_geometry(world) if estimate_unknown else None)
 
 
 def _print_plan(plan, ev) -> None:
