@@ -45,26 +45,24 @@ DEFAULT_WORLD = WORLD
 DEFAULT_PROBLEM = "door"
 
 
-def resolve_problem(name_or_path: str) -> Path:
-    """``door`` → the shipped ``problems/door.lisp``; an existing file is taken as it is."""
+def shipped(name_or_path: str | Path, folder: Path) -> Path:
+    """An existing file as it is; else a shipped name (``door``) → ``folder/door.lisp`` if it exists;
+    else the name unchanged (the caller reports it as missing, with its name)."""
     given = Path(name_or_path)
     if given.is_file():
         return given
-    candidate = PROBLEMS / f"{name_or_path}.lisp"
-    if candidate.exists():
-        return candidate
-    return given  # the caller reports it as missing, with its name
+    candidate = folder / f"{name_or_path}.lisp"
+    return candidate if candidate.exists() else given
+
+
+def resolve_problem(name_or_path: str) -> Path:
+    """``door`` → the shipped ``problems/door.lisp``; an existing file is taken as it is."""
+    return shipped(name_or_path, PROBLEMS)
 
 
 def resolve_domain(name_or_path: str) -> Path:
     """``race_restaurant`` → the shipped ``shop2_domains/race_restaurant.lisp``; an existing file as it is."""
-    given = Path(name_or_path)
-    if given.is_file():
-        return given
-    candidate = DOMAINS / f"{name_or_path}.lisp"
-    if candidate.exists():
-        return candidate
-    return given
+    return shipped(name_or_path, DOMAINS)
 
 
 def available_problems() -> list[str]:

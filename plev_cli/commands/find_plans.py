@@ -5,7 +5,6 @@ from __future__ import annotations
 import json
 import sys
 import time
-from pathlib import Path
 
 import click
 
@@ -30,17 +29,6 @@ def _fmt_step(step: tuple) -> str:
 
 def _fmt_cost(c: object) -> str:
     return lisp.fmt(c)
-
-
-def shipped(name_or_path: str, folder: Path) -> str:
-    """An existing file as given, else the shipped ``folder/NAME.lisp`` when there is one
-    (``race_restaurant`` → shop2_domains/race_restaurant.lisp); else the name as given (the
-    reader reports it missing, with its name)."""
-    given = Path(name_or_path)
-    if given.is_file():
-        return name_or_path
-    candidate = folder / f"{name_or_path}.lisp"
-    return str(candidate) if not given.suffix and candidate.is_file() else name_or_path
 
 
 def _extensions(specs: tuple[str, ...]) -> dict:
@@ -83,8 +71,8 @@ def find_plans(domain_file: str, problem_file: str, problem_name: str | None, wh
       plev find-plans shop2_domains/basic.lisp shop2_domains/basic.lisp --which all
       plev find-plans race_restaurant door --which all --format json
     """
-    domain_file = shipped(domain_file, paths.DOMAINS)
-    problem_file = shipped(problem_file, paths.PROBLEMS)
+    domain_file = str(paths.resolve_domain(domain_file))
+    problem_file = str(paths.resolve_problem(problem_file))
     extensions = _extensions(extension_specs)
     domain, problems, set_name, notes = load_many(domain_file, problem_file, problem_name)
     for note in notes:
