@@ -79,6 +79,11 @@ def single(x: float) -> float:
     """The float that SHOP3 would print for x (single precision, shortest form; a double stays)."""
     if isinstance(x, DoubleFloat):
         return float(x)
+    # Fast path: a double whose shortest repr has at most 6 significant digits (a repr of at most 7
+    # characters, in the normal single range) reads back from single precision as itself — every
+    # 6-digit decimal names a distinct single — so it is already the shortest form SHOP3 prints.
+    if (x == 0.0 or 1e-37 < abs(x) < 1e38) and len(repr(x)) <= 7:
+        return x
     return float(short_float(x))
 
 
