@@ -526,3 +526,20 @@ def test_fuzz_control_characters_in_an_error_are_escaped(tmp_path):
     run = find_plans(path)
     assert_error_at(run, path)
     assert not re.search(r"[\x00-\x08\x0b-\x1f\x7f\u2028\u2029]", run.err.rstrip("\n")), repr(run.err)
+
+
+@pytest.mark.parametrize("fmt", ["text", "json"])
+def test_fuzz_a_float_cost_plus_a_huge_integer_cost_is_an_error_at_the_operator(tmp_path, fmt):
+    """make fuzz, case 1412 of seed 0: 1.5 + 10**400 overflows a float; the plan's total cost is then an
+    error located at the operator whose cost made it overflow (line 3 of the file), not OverflowError."""
+    path = lisp_file(tmp_path, "(:operator (!a) () () () 1.5)\n(:operator (!b) () () () (expt 10 400))\n"
+                               "(:method (g) () ((!a) (!b)))")
+    assert_error_at(find_plans(path, "--format", fmt), path, line=3)
+
+
+def test_fuzz_a_variable_called_as_a_function_that_the_clause_never_binds(tmp_path):
+    """make fuzz, case 9741 of seed 0: a cost ``(?i (* 0.5 2))`` whose ?i occurs nowhere else is an
+    unbound variable when the cost is evaluated (SHOP3's substitution finds no value), not IndexError."""
+    path = lisp_file(tmp_path, "(:operator (!walk ?from ?to) () () () (?i (* 0.5 2)))\n(:method (g) () ((!walk a b)))")
+    match = assert_error_at(find_plans(path), path)
+    assert "?I is unbound" in match.string

@@ -146,10 +146,21 @@ class CallsMixin:
         """``(?f args...)``: the form with the clause variables' values put in, compiled and
         checked when it is evaluated (its function is known only then)."""
         ctx = self.ctx
+        slots: dict[str, int] = {}
+
+        def allocate(part: object) -> None:   # at compile time: every variable of the form gets its slot
+            if is_var(part):
+                slots[part] = ctx.slot(part).i
+            elif isinstance(part, SList):
+                for e in part:
+                    allocate(e)
+                if part.tail is not None:
+                    allocate(part.tail)
+        allocate(form)
 
         def substitute(part: object, env: list) -> object:
             if is_var(part):
-                value = resolve_value(env[ctx.slot(part).i])
+                value = resolve_value(env[slots[part]])
                 if value is None:
                     raise EvalError(f"variable {part} is unbound")
                 return to_form_value(value, loc)

@@ -217,6 +217,16 @@ def _effect_list(effects: object, op: COperator) -> list[tuple]:
     return list(effects)
 
 
+def add_cost(total: object, cost: object, op: COperator) -> object:
+    """The plan's cost so far plus a step's: an error at the operator, not an OverflowError, when an
+    integer cost too large for a float meets a float one."""
+    try:
+        return total + cost
+    except OverflowError:
+        raise PlanningError(f"the plan's total cost overflows the float range with the cost of "
+                            f"{op.name.lower()}", op.loc) from None
+
+
 def _cost(op: COperator, env: list) -> object:
     """The step's cost: 1.0 without a cost expression; a non-number counts 1."""
     if op.cost is None:

@@ -28,7 +28,7 @@ from dataclasses import dataclass, field
 from plev_cli.errors import PlanningError
 from plev_cli.shop2.compiler import CMethod, Ctx, Program, compile_domain, tasklist
 from plev_cli.shop2.model import Domain, Problem
-from plev_cli.shop2.operators import (StepEffects, apply_operator, effects_of, initial_state, mutable_predicates,
+from plev_cli.shop2.operators import (StepEffects, add_cost, apply_operator, effects_of, initial_state, mutable_predicates,
                                      step_effects, unify_head)
 from plev_cli.shop2.plans import Decomposed, Done, Link, Plan, cost_json, events, plan_tree, step_json, to_json, unlink
 from plev_cli.shop2.prover import Prover, TimeLimitReached
@@ -237,8 +237,8 @@ class Search:
         top = _without(node.top, task) + next_tasks(task, node.network)[0]
         network, _ = delete_task(node.network, task)
         history = (Done(task, applied.step), node.events) if self.options.tree else None
-        return Node(network, top, Link(applied.step, applied.cost, node.plan, effects), node.cost + applied.cost,
-                   node.depth + 1, applied.protections, history, acc)
+        return Node(network, top, Link(applied.step, applied.cost, node.plan, effects),
+                    add_cost(node.cost, applied.cost, op), node.depth + 1, applied.protections, history, acc)
 
     # -- compound tasks ------------------------------------------------------------------
     def expand_compound(self, node: Node, task: Task) -> Iterator[Node]:
