@@ -12,6 +12,15 @@ SHARED = Path(os.environ.get("PLEV_SHARED", REPO.parent / "shared"))  # ../share
 CONFORMANCE = Path(os.environ.get("PLEV_CONFORMANCE", SHARED / "conformance"))
 
 
+@pytest.fixture(scope="session", autouse=True)
+def session_store(tmp_path_factory: pytest.TempPathFactory):
+    """A default TXX store for what runs outside a test function (module-scoped fixtures evaluate
+    before ``private_store`` is set up): never the user's store, and no test writes to it."""
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setenv("PLEV_STORE", str(tmp_path_factory.mktemp("plev-session-store") / "experience.sqlite"))
+        yield
+
+
 @pytest.fixture(autouse=True)
 def private_store(tmp_path_factory: pytest.TempPathFactory, monkeypatch: pytest.MonkeyPatch) -> Path:
     """Every test (and every process it starts) gets its own default TXX store, never the user's."""
