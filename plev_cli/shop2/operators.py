@@ -14,7 +14,7 @@ from plev_cli.errors import PlanningError
 from plev_cli.shop2 import lisp
 from plev_cli.shop2.compiler import COperator, Effects, EvalError, Goal, Program, compile_domain, value
 from plev_cli.shop2.model import Domain, Problem
-from plev_cli.shop2.prover import Prover
+from plev_cli.shop2.prover import BUILD_STEPS, Prover
 from plev_cli.shop2.state import STATE_ENCODINGS, State
 from plev_cli.shop2.tasks import Task
 from plev_cli.shop2.terms import Compound, Var, has_var, instantiate, new_env, resolve, unify
@@ -101,9 +101,10 @@ def apply_operator(prover: Prover, op: COperator, task: Task, protections: Prote
     env: list = []
     if outcome is None:
         env = new_env(op.nvars)
+        start = prover.steps()
         outcome = _outcome(prover, op, task, env)
         if key is not None:
-            prover.remember(key, outcome)
+            prover.remember(key, outcome, prover.steps() - start + BUILD_STEPS)
             env = []
     if outcome is NOT_APPLICABLE:
         state.undo(mark)

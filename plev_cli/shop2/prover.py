@@ -8,9 +8,10 @@ count once.  ``and``/``or`` sub-queries are solved completely and then iterated 
 again when all answers are wanted); axioms commit to their first branch whose body holds.
 The solvers, one per kind of goal, are in :mod:`plev_cli.shop2.solvers`.
 
-Depth: a proof recurses in Python, a few frames per nested goal.  ``seek`` counts the nesting;
-every ``SEGMENT`` levels the proof goes on in a fresh thread (whose recursion count starts
-at zero; the caller waits), so proofs never need a raised recursion limit.  A proof nested
+Depth: a proof recurses in Python, a few frames per nested goal.  ``seek`` counts the nesting
+(down, in ``room``: the levels left in the running thread); every ``SEGMENT`` levels the proof
+goes on in a fresh thread (whose recursion count starts at zero; the caller waits), so proofs
+never need a raised recursion limit.  A proof nested
 deeper than ``PROOF_DEPTH_LIMIT`` levels stops with a positioned error.
 
 Memo: ``not`` conditions are answered once per (condition, bindings, state content) — the
@@ -44,10 +45,12 @@ SEGMENT = 125
 THREAD_STACK = 1 << 22
 # Memo entries kept per prover; the memo starts again empty when it is full.
 MEMO_LIMIT = 100_000
-# A condition stays in the memo while at least one lookup in MEMO_WORTH finds its answer
-# (judged after MEMO_PROBATION lookups).
-MEMO_PROBATION = 64
-MEMO_WORTH = 8
+# A condition stays in the memo when, over its first MEMO_PROBATION lookups, its hits saved at
+# least MEMO_WORTH solver steps per lookup (a key costs about that much to build and look up).
+MEMO_PROBATION = 16
+MEMO_WORTH = 4
+# The work of a reduction or an operator's application besides its proofs, in solver steps.
+BUILD_STEPS = 8
 # Solver steps between two looks at the clock.
 CLOCK_EVERY = 1024
 
@@ -67,11 +70,12 @@ class Prover:
         self.trail = state.trail
         self.deadline = deadline
         self.ticks = CLOCK_EVERY
-        self.depth = 0              # goals nested in the running proof
-        self.next_hop = SEGMENT     # the depth at which the proof moves to a fresh thread
+        self.steps_before = 0       # solver steps counted before the running countdown of ``ticks``
+        self.depth = 0              # goals nested in the running proof below the running thread's
+        self.room = SEGMENT         # goals that may still nest in the running thread before a fresh one
         self.memo: dict[tuple, object] = {}
         self.reads: dict[int, tuple[str, ...] | None] = {}
-        self.memo_counts: dict[int, list[int]] = {}   # condition → [lookups, hits]
+        self.memo_counts: dict[int, list[int]] = {}   # condition on probation → [lookups, hits, misses' steps]
         self.memoised: set[int] = set()
         self.unmemoised: set[int] = set()
         self.meta: dict[tuple, tuple[tuple, int]] = {}
@@ -86,13 +90,14 @@ class Prover:
             known = self.recall(key)
             if known is not None:
                 return known
+            start = self.steps()
         answers = self.seek(pre.goals, 0, env, Proj([env[i] for i in pre.qv]), just1)
         if pre.mode == "sort" and answers:
             answers = self._sort(pre, env, answers)
         if key is not None:
             kept = _kept(answers, pre.qv, env)
             if kept is not None:
-                self.remember(key, kept)
+                self.remember(key, kept, self.steps() - start)
                 return kept
         return answers
 
@@ -127,13 +132,14 @@ class Prover:
                 return [then.snap()]
             goals, i, env, then = then.goals, then.i, then.env, then.then
         goal = goals[i]
-        if self.depth >= self.next_hop:
+        room = self.room
+        if not room:
             return self._hop(goals, i, env, then, just1)
-        self.depth += 1
+        self.room = room - 1
         try:
             return SOLVERS[goal.kind](self, goal, goals, i, env, then, just1)
         finally:
-            self.depth -= 1
+            self.room += 1
 
     def incorporate(self, pairs: Iterable[tuple[tuple, tuple]], goals: tuple, i: int, env: list,
                     then: Cont | Proj, just1: bool) -> Answers:
@@ -154,7 +160,8 @@ class Prover:
 
     def _hop(self, goals: tuple, i: int, env: list, then: Cont | Proj, just1: bool) -> Answers:
         """Go on with the proof in a fresh thread (the caller waits: one thread runs at a time)."""
-        if self.depth + SEGMENT > PROOF_DEPTH_LIMIT:
+        nested = self.depth + SEGMENT   # the goals nested so far (this thread's are SEGMENT)
+        if nested + SEGMENT > PROOF_DEPTH_LIMIT:
             raise PlanningError(f"a proof nested deeper than {PROOF_DEPTH_LIMIT} goals (an axiom that never ends?)",
                                 goals[i].loc)
         outcome: list = []
@@ -165,20 +172,20 @@ class Prover:
             except BaseException as e:  # handed to the waiting caller, which raises it
                 outcome.append(e)
 
-        previous, self.next_hop = self.next_hop, self.depth + SEGMENT
+        self.depth, self.room = nested, SEGMENT
         stack = threading.stack_size(THREAD_STACK)  # for this thread only: restored before it runs
         try:
             thread = threading.Thread(target=run, name="plev-proof", daemon=True)
             try:
                 thread.start()
             except RuntimeError:  # no memory left for another thread's stack
-                raise PlanningError(f"a proof nested {self.depth} goals deep ran out of memory (an axiom that "
+                raise PlanningError(f"a proof nested {nested} goals deep ran out of memory (an axiom that "
                                     f"never ends?)", goals[i].loc) from None
             finally:
                 threading.stack_size(stack)
             thread.join()
         finally:
-            self.next_hop = previous
+            self.depth, self.room = nested - SEGMENT, 0
         if isinstance(outcome[0], BaseException):
             raise outcome[0]
         return outcome[0]
@@ -187,8 +194,13 @@ class Prover:
         """Look at the clock (solvers call this when ``ticks``, counted down per step, reaches
         zero): stop if the deadline has passed."""
         self.ticks = CLOCK_EVERY
+        self.steps_before += CLOCK_EVERY
         if self.deadline is not None and time.perf_counter() > self.deadline:
             raise TimeLimitReached()
+
+    def steps(self) -> int:
+        """Solver steps so far (the memo weighs what an answer cost with it)."""
+        return self.steps_before + CLOCK_EVERY - self.ticks
 
     # -- memo ------------------------------------------------------------------------------
     def memo_key(self, condition: object, env: list) -> tuple | None:
@@ -204,19 +216,23 @@ class Prover:
 
     def worth_keeping(self, cid: int) -> bool:
         """Is the memo worth asking for this condition?  After MEMO_PROBATION lookups (counted
-        here; hits are counted in ``recall``) it is kept if one lookup in MEMO_WORTH was a hit,
-        and that decision holds for the rest of the search."""
+        here; hits in ``recall``, the steps of the misses' proofs in ``remember``) it is kept if
+        its hits saved (at the misses' mean cost) MEMO_WORTH steps per lookup, and that decision
+        holds for the rest of the search."""
         if cid in self.memoised:
             return True
         if cid in self.unmemoised:
             return False
         counts = self.memo_counts.get(cid)
         if counts is None:
-            counts = self.memo_counts[cid] = [0, 0]
+            counts = self.memo_counts[cid] = [0, 0, 0]
         counts[0] += 1
         if counts[0] > MEMO_PROBATION:
             del self.memo_counts[cid]
-            if counts[1] * MEMO_WORTH < counts[0]:
+            lookups, hits, steps = counts
+            misses = lookups - 1 - hits
+            saved = hits * steps / misses if misses > 0 else hits * MEMO_WORTH
+            if saved < MEMO_WORTH * (lookups - 1):
                 self.unmemoised.add(cid)
                 return False
             self.memoised.add(cid)
@@ -267,7 +283,11 @@ class Prover:
                 counts[1] += 1
         return known
 
-    def remember(self, key: tuple, answer: object) -> None:
+    def remember(self, key: tuple, answer: object, steps: int) -> None:
+        """Keep an answer that took ``steps`` solver steps to find."""
+        counts = self.memo_counts.get(key[0])
+        if counts is not None:
+            counts[2] += steps
         if len(self.memo) >= MEMO_LIMIT:
             self.memo.clear()
         self.memo[key] = answer

@@ -31,7 +31,7 @@ from plev_cli.shop2.model import Domain, Problem
 from plev_cli.shop2.operators import (StepEffects, apply_operator, effects_of, initial_state, mutable_predicates,
                                      step_effects, unify_head)
 from plev_cli.shop2.plans import Decomposed, Done, Link, Plan, cost_json, events, plan_tree, step_json, to_json, unlink
-from plev_cli.shop2.prover import Prover, TimeLimitReached
+from plev_cli.shop2.prover import BUILD_STEPS, Prover, TimeLimitReached
 from plev_cli.shop2.state import State
 from plev_cli.shop2.tasks import (NESTING_LIMIT, NestingTooDeep, Network, Ordered, Task, build, delete_task,
                                   force_immediate, members, network_key, next_tasks, replace_task, same_network,
@@ -285,9 +285,10 @@ class Search:
                 known = self.prover.recall(key)
                 if known is not None:
                     return known
+        start = self.prover.steps()
         out = self._reductions(method, new_env(method.nvars) if env is None else env, task, ground)
         if key is not None:
-            self.prover.remember(key, out)
+            self.prover.remember(key, out, self.prover.steps() - start + BUILD_STEPS)
         return out
 
     def _reductions(self, method: CMethod, env: list, task: Task, ground: bool) -> list[tuple[str, Network]]:

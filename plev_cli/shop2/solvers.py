@@ -28,6 +28,7 @@ class Proving(Protocol):
     trail: list
     axioms: dict
     ticks: int
+    unmemoised: set[int]
 
     def seek(self, goals: tuple, i: int, env: list, then: object, just1: bool) -> Answers: ...
     def sub(self, goals: tuple, env: list, qv: tuple, just1: bool) -> Answers: ...
@@ -38,7 +39,8 @@ class Proving(Protocol):
     def bind_answer(self, qv: tuple, env: list, answer: tuple) -> None: ...
     def memo_key(self, condition: object, env: list) -> tuple | None: ...
     def recall(self, key: tuple) -> object: ...
-    def remember(self, key: tuple, answer: object) -> None: ...
+    def remember(self, key: tuple, answer: object, steps: int) -> None: ...
+    def steps(self) -> int: ...
     def compiled_condition(self, value: tuple, loc: Loc | None) -> tuple[tuple, int]: ...
 
 
@@ -197,12 +199,17 @@ def _solve_or(prover: Proving, goal: Goal, goals: tuple, i: int, env: list, then
 
 def _solve_not(prover: Proving, goal: Goal, goals: tuple, i: int, env: list, then: object, just1: bool) -> Answers:
     """Negation as failure, memoised per (condition, bindings, state content)."""
+    if id(goal) in prover.unmemoised:   # the memo was not worth it for this condition
+        return [] if prover.holds(goal.sub[0], env) else prover.seek(goals, i + 1, env, then, just1)
     key = prover.memo_key(goal, env)
     held = prover.recall(key) if key is not None else None
     if held is None:
-        held = prover.holds(goal.sub[0], env)
-        if key is not None:
-            prover.remember(key, held)
+        if key is None:
+            held = prover.holds(goal.sub[0], env)
+        else:
+            start = prover.steps()
+            held = prover.holds(goal.sub[0], env)
+            prover.remember(key, held, prover.steps() - start)
     if held:
         return []
     return prover.seek(goals, i + 1, env, then, just1)
