@@ -12,31 +12,21 @@ checked against the exhaustive one (plan, number and value).
 from __future__ import annotations
 
 import argparse
-import statistics
 import sys
 import tempfile
-import time
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(REPO))
 
-from plev_cli.commands.plev_cmds import world_geometry  # noqa: E402
+from bench_bnb import timed  # noqa: E402  (the same median-of-runs timer)
+from plev_cli.analysis.drives import world_geometry  # noqa: E402
 from plev_cli.evaluator.evaluate import METRIC_NAMES, Settings  # noqa: E402
 from plev_cli.evaluator.pipeline import Sources, evaluate_problem  # noqa: E402
 from plev_cli.evaluator.scenario import Tour, tour_problem  # noqa: E402
 
 LEGS = (5, 8, 12, 24, 48)
 GOALS = {24: 1.0, 48: 5.0}  # issue 12: the optimal M3 plan of 24 legs in under 1 s, 48 legs in under 5 s
-
-
-def timed(runs: int, fn):
-    times, result = [], None
-    for _ in range(runs):
-        t0 = time.perf_counter()
-        result = fn()
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times), result
 
 
 def main() -> int:

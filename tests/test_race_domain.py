@@ -2,7 +2,7 @@
 
 Expected plans are transcribed from the thesis's listings (Appendix B, Listings 6.1-6.4, 7.1, 7.2)
 and its text (chapter 6.2 categories, chapter 7.3); the operator arguments are as the listings print
-them.  Nothing here is read from /work/shared.
+them.  Nothing here is read from ../shared.
 """
 
 from __future__ import annotations
