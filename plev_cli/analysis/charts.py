@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 from plev_cli.analysis import gantt as gantt_mod
-from plev_cli.analysis.plans import plan_label, plan_number
+from plev_cli.analysis.plans import plan_label, plan_number, plan_starts
 from plev_cli.errors import DataError, Loc
 from plev_cli.evaluator.evaluate import Evaluation
-from plev_cli.evaluator.parallel import ResourceModel, structure_starts
+from plev_cli.evaluator.parallel import ResourceModel
 
 
 def parse_plan_numbers(text: str, ev: Evaluation) -> list[int]:
@@ -29,19 +29,11 @@ def parse_plan_numbers(text: str, ev: Evaluation) -> list[int]:
 
 
 def plan_chart(ev: Evaluation, index: int, model: ResourceModel, log_rows=None) -> gantt_mod.Chart:
-    """The chart of plan ``ev.plans[index]``: one lane per resource, its predicted bars under the
-    evaluation's schedule mode, and the measured ones from ``log_rows`` when given."""
-    plan = ev.plans[index]
-    acts = [(a.op, a.args, a.duration) for a in plan.actions]
-    durations = [a.duration for a in plan.actions]
-    if ev.settings.schedule == "earliest":
-        starts = list(plan.earliest.starts)
-    else:
-        nested = structure_starts(plan.schedule, durations)
-        starts = [nested[i] for i in range(len(durations))]
-    measured = gantt_mod.measured_from_log(log_rows, acts, starts, f"plan {plan_label(plan)}") if log_rows else None
-    title = (f"{ev.problem} plan {plan_label(plan)}: {len(acts)} steps, {plan.parallel(ev.settings.schedule):.1f} s "
-             f"parallel ({plan.sequential:.1f} s sequential)")
-    notes = ["unknown, costed 0" if not a.known else "estimated" if a.source in ("estimated", "estimate") else ""
-             for a in plan.actions]
-    return gantt_mod.build_chart(title, acts, starts, model.holds, model.resources, measured, notes)
+    """The chart of plan ``ev.plans[index]`` (``gantt.plan_chart`` under the evaluation's schedule mode), with
+    the measured bars from ``log_rows`` when given."""
+    plan, mode = ev.plans[index], ev.settings.schedule
+    measured = None
+    if log_rows:
+        acts = [(a.op, a.args, a.duration) for a in plan.actions]
+        measured = gantt_mod.measured_from_log(log_rows, acts, plan_starts(plan, mode), f"plan {plan_label(plan)}")
+    return gantt_mod.plan_chart(ev.problem, plan, mode, model.holds, model.resources, measured)

@@ -22,13 +22,13 @@ from rich.text import Text
 from plev_cli.analysis.figure import DPI, FORMATS, output_format, pyplot, write_figure
 from plev_cli.analysis.plans import action_text, plan_label, plan_starts
 from plev_cli.errors import DataError, Loc
+from plev_cli.evaluator.table import ESTIMATE
 
 __all__ = ["DPI", "FORMATS", "output_format", "write_figure", "Bar", "Chart", "short_label", "build_chart",
            "plan_chart", "measured_from_log", "measured_from_records", "palette", "render_text", "legend_rows",
            "save", "record_drawer"]
 
 NO_LANE = "none"  # lane of an action that holds no resource
-ESTIMATED = ("estimated", "estimate")  # the source of a duration estimated from the world (old and new name)
 FIG_WIDTH_IN = 10.0
 LANE_HEIGHT_IN = 0.55
 EXTRA_HEIGHT_IN = 1.3
@@ -131,7 +131,7 @@ def plan_chart(problem: str, plan: Any, mode: str, holds: Callable[[tuple], froz
              f"({plan.sequential:.1f} s sequential)")
     notes = []
     for i, a in enumerate(plan.actions):
-        flags = ["unknown, costed 0" if not a.known else "estimated" if a.source in ESTIMATED else ""]
+        flags = ["unknown, costed 0" if not a.known else "estimated" if a.source == ESTIMATE else ""]
         flags.append(outcomes[i] if outcomes and outcomes[i] not in ("", "success") else "")
         notes.append(", ".join(f for f in flags if f))
     return build_chart(title, acts, plan_starts(plan, mode), holds, resources, measured, notes)

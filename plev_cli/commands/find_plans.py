@@ -152,8 +152,12 @@ def _report_limits(stats: SearchStats, depth_limit: int, time_limit: float | Non
     elif stats.stopped == "plan-limit" and plan_limit:
         common.warn(f"{loc}: note: stopped after {plan_limit} plan(s) (--plan-limit); the list may be incomplete")
     if stats.loop_cutoffs:
-        _limit_reached(f"the search cut {stats.loop_cutoffs} decomposition(s) that repeat an earlier state and task "
-                       f"network (SHOP3 would search them forever)", plans if not stats.depth_cutoffs else [None], loc)
+        message = (f"the search cut {stats.loop_cutoffs} decomposition(s) that repeat an earlier state and task "
+                   f"network (SHOP3 would search them forever)")
+        if stats.depth_cutoffs:   # the depth limit's report below decides the outcome
+            common.warn(f"{loc}: note: {message}")
+        else:
+            _limit_reached(message, plans, loc)
     if stats.depth_cutoffs:
         _limit_reached(f"the search reached the depth limit of {depth_limit} {stats.depth_cutoffs} time(s); "
                        f"deeper decompositions were not explored (--depth-limit)", plans, loc)

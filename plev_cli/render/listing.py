@@ -28,10 +28,11 @@ from __future__ import annotations
 from plev_cli.analysis.plans import plan_label
 from plev_cli.evaluator.evaluate import Action, PlanResult
 from plev_cli.evaluator.schedule import Node, Seq
+from plev_cli.evaluator.table import ESTIMATE
 
 INDENT = "  "
 # Action.source → the compact mark after a duration in text; the CSV prior is the unmarked default
-SOURCE_MARKS = {"store": "store", "estimated": "estimated", "estimate": "estimated", "unknown": "unknown"}
+SOURCE_MARKS = {"store": "store", "estimate": "estimated", "unknown": "unknown"}
 
 
 def seconds(x: float) -> str:
@@ -44,7 +45,7 @@ def one_decimal(x: float) -> str:
 
 
 def is_estimated(a: Action) -> bool:
-    return a.source in ("estimated", "estimate")
+    return a.source == ESTIMATE
 
 
 def source_mark(a: Action) -> str:

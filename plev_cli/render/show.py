@@ -23,7 +23,7 @@ from plev_cli.evaluator.schedule import to_json
 
 NO_OP = "(!!INOP)"
 SOURCES = {"csv": "from the durations CSV", "store": "from the TXX experience store",
-           "estimate": "estimated from the world", "estimated": "estimated from the world",
+           "estimate": "estimated from the world",
            "unknown": "unknown (costed 0)"}
 
 
