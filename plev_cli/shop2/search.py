@@ -30,12 +30,12 @@ from plev_cli.shop2.compiler import CMethod, Ctx, Program, compile_domain, taskl
 from plev_cli.shop2.model import Domain, Problem
 from plev_cli.shop2.operators import (StepEffects, add_cost, apply_operator, effects_of, initial_state, mutable_predicates,
                                      step_effects, unify_head)
+from plev_cli.shop2 import reuse
 from plev_cli.shop2.plans import Decomposed, Done, Link, Plan, cost_json, events, plan_tree, step_json, to_json, unlink
 from plev_cli.shop2.prover import BUILD_STEPS, Prover, TimeLimitReached
 from plev_cli.shop2.state import State
 from plev_cli.shop2.tasks import (NESTING_LIMIT, NestingTooDeep, Network, Ordered, Task, build, delete_task,
-                                  force_immediate, members, network_key, next_tasks, replace_task, same_network,
-                                  top_tasks)
+                                  force_immediate, members, next_tasks, replace_task, top_tasks)
 from plev_cli.shop2.terms import has_var, new_env
 
 __all__ = ["DEFAULT_DEPTH_LIMIT", "Plan", "SearchOptions", "SearchStats", "StepEffects", "cost_json", "find_plans",
@@ -59,6 +59,7 @@ class SearchStats:
     plans: int = 0
     pruned: int = 0
     loop_cutoffs: int = 0
+    reused: int = 0       # nodes whose plans were replayed from an equal node's finished subtree
     elapsed: float = 0.0
     stopped: str = ""     # "", "plan-limit", "time-limit", "depth-limit", "loop-check"
 
@@ -77,7 +78,8 @@ class SearchOptions:
     accumulator, or None to prune the partial plan and everything below it.  Plans are yielded
     as usual, so a caller can tighten its bound between plans.
 
-    ``loop_check``: cut a node equal to one of its ancestors (see LoopCheck).
+    ``loop_check``: cut a node equal to one of its ancestors (see LoopCheck).  ``reuse``: replay
+    the plans of a finished subtree when an equal node comes back (see :mod:`reuse`).
 
     ``stats``: a SearchStats the search fills in (read it after the generator ends)."""
 
@@ -91,6 +93,7 @@ class SearchOptions:
     extend: Callable[[object, tuple], object] | None = None
     acc0: object = None
     loop_check: bool = True
+    reuse: bool = True
     stats: SearchStats | None = field(default=None, compare=False)
 
 
@@ -106,34 +109,6 @@ class Node:
     protections: tuple
     events: tuple | None   # linked list (event, earlier) with ``tree``
     acc: object = None     # the caller's bound accumulator (see SearchOptions.extend)
-
-
-class LoopCheck:
-    """The nodes on the current search path, by (state, task network, protections).
-
-    A node equal to one of its ancestors has the same futures, so its subtree holds the
-    ancestor's again, without end: SHOP3's depth-first search would never leave it.  Cutting it
-    changes nothing where SHOP3 terminates, and ends domains that loop without changing the
-    state (two methods that recurse into each other, a task that undoes itself)."""
-
-    def __init__(self, state: State) -> None:
-        self.state = state
-        self.on_path: dict[tuple, Node] = {}
-
-    def enter(self, node: Node) -> tuple | None:
-        """Put a node on the path and return its key; None when an ancestor is the same node
-        again (cut it); () when an unequal node holds its key (search it, off the path)."""
-        key = (self.state.digest(), network_key(node.network), node.protections)
-        ancestor = self.on_path.get(key)
-        if ancestor is None:
-            self.on_path[key] = node
-            return key
-        return None if same_network(ancestor.network, node.network) else ()
-
-    def leave(self, key: tuple) -> None:
-        """Take a node off the path (its search is over)."""
-        if key:
-            del self.on_path[key]
 
 
 class Search:
@@ -152,55 +127,103 @@ class Search:
         ctx = Ctx(problem.name)
         network = build(tasklist(problem.tasks, ctx, problem.loc, program.task_locs), new_env(ctx.nvars))
         self.root = Node(network, top_tasks(network), None, 0, 0, (), None, options.acc0)
+        # finished subtrees are replayed unless plans carry their trees (which tell tasks apart by
+        # identity) or a caller prunes partial plans as they grow
+        self.subtrees = None if options.tree or options.extend is not None or not options.reuse else \
+            reuse.Subtrees(self.state, self.prover.mutable)
 
     # -- the loop ------------------------------------------------------------------------
     def plans(self, plan_limit: int | None) -> Iterator[Plan]:
-        """Depth first over the choice points, yielding each plan as it is found."""
+        """Depth first over the choice points, yielding each plan as it is found; a node equal to
+        one whose subtree finished has its plans replayed (see :mod:`reuse`)."""
         stats, trail, undo = self.stats, self.trail, self.state.undo
-        depth_limit = self.options.depth_limit
+        depth_limit, subtrees = self.options.depth_limit, self.subtrees
         try:
             if not self.root.top:
                 stats.plans += 1
                 yield self._plan(self.root)
                 return
-            path = LoopCheck(self.state) if self.options.loop_check else None
-            stack = [(self.expand(self.root), len(trail), path.enter(self.root) if path is not None else ())]
+            path = reuse.LoopCheck(self.state) if self.options.loop_check else None
+            stack = [(self.expand(self.root), len(trail), path.enter(self.root) if path is not None else (),
+                      self.root, None, None)]
             while stack:
-                alternatives, mark, entered = stack[-1]
+                alternatives, mark, entered, node, key, entry = stack[-1]
                 undo(mark)
                 child = next(alternatives, None)
                 if child is None:
                     stack.pop()
                     if entered:
                         path.leave(entered)
+                    if entry is not None:
+                        self._finished(key, entry, stack[-1][5] if stack else None)
                     continue
                 stats.expansions += 1
                 if self.deadline is not None and stats.expansions % CLOCK_EVERY == 0 \
                         and time.perf_counter() > self.deadline:
                     raise TimeLimitReached()
                 if not child.top:
+                    if entry is not None:
+                        entry.edges.append(reuse.edge(node.plan, child.plan, None))
                     stats.plans += 1
                     stats.elapsed = time.perf_counter() - self.start
                     yield self._plan(child)
                     if plan_limit is not None and stats.plans >= plan_limit:
                         stats.stopped = "plan-limit"
                         return
-                elif child.depth >= depth_limit:
+                    continue
+                if child.depth >= depth_limit:
                     stats.depth_cutoffs += 1
-                else:
-                    entered = path.enter(child) if path is not None else ()
-                    if entered is None:
-                        stats.loop_cutoffs += 1
+                    continue
+                child_key = child_entry = None
+                if subtrees is not None and subtrees.on:
+                    child_key = subtrees.key(child.network, child.top, child.protections)
+                    known = subtrees.find(child_key, child.network)
+                    if known is not None and child.depth + known.deepest < depth_limit:
+                        stats.reused += 1
+                        if entry is not None:
+                            entry.edges.append(reuse.edge(node.plan, child.plan, known))
+                            entry.deepest = max(entry.deepest, known.deepest + 1)
+                        for end in reuse.replay(known, child.plan, child.cost, self._add_cost):
+                            stats.plans += 1
+                            stats.elapsed = time.perf_counter() - self.start
+                            yield unlink(end, (), self.options.effects)
+                            if plan_limit is not None and stats.plans >= plan_limit:
+                                stats.stopped = "plan-limit"
+                                return
                         continue
-                    if child.depth > stats.max_depth:
-                        stats.max_depth = child.depth
-                    stack.append((self.expand(child), len(trail), entered))
+                    if subtrees.on:
+                        child_entry = reuse.Entry(child.network, stats.loop_cutoffs + stats.depth_cutoffs)
+                        if entry is not None:
+                            entry.edges.append(reuse.edge(node.plan, child.plan, child_entry))
+                entered = path.enter(child) if path is not None else ()
+                if entered is None:
+                    stats.loop_cutoffs += 1
+                    continue
+                if child.depth > stats.max_depth:
+                    stats.max_depth = child.depth
+                stack.append((self.expand(child), len(trail), entered, child, child_key, child_entry))
             stats.stopped = "depth-limit" if stats.depth_cutoffs else "loop-check" if stats.loop_cutoffs else ""
         except TimeLimitReached:
             stats.stopped = "time-limit"
         finally:
             stats.elapsed = time.perf_counter() - self.start
             undo(0)
+
+    def _finished(self, key: tuple, entry: reuse.Entry, parent: reuse.Entry | None) -> None:
+        """A node's subtree is done: keep it when nothing was cut below it; a subtree without
+        plans leaves no edge in its parent."""
+        stats = self.stats
+        if entry.cuts != stats.loop_cutoffs + stats.depth_cutoffs:
+            return
+        self.subtrees.keep(key, entry)
+        if parent is not None:
+            if entry.edges:
+                parent.deepest = max(parent.deepest, entry.deepest + 1)
+            elif parent.edges and parent.edges[-1][3] is entry:
+                parent.edges.pop()
+
+    def _add_cost(self, total: object, cost: object, step: tuple) -> object:
+        return add_cost(total, cost, self.program.operators[step[0]])
 
     def _plan(self, node: Node) -> Plan:
         return unlink(node.plan, events(node.events) if self.options.tree else (), self.options.effects)

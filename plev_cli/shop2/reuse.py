@@ -1,0 +1,151 @@
+"""Equal search nodes: the loop check on the search path, and finished subtrees kept and
+replayed, which make the depth-first search one over a DAG.
+
+Two search nodes with the same state — the same facts, each predicate's in the same order —
+the same task network, the same top tasks and the same protections have the same futures:
+the prover answers the same (its answers depend on nothing else; the Lisp of a domain file
+is pure), so the subtree below them yields the same plan suffixes in the same order.  The
+search keeps each finished subtree as an ``Entry`` — its children in order, each with the
+step that leads to it — and when an equal node comes back, on any path, ``replay`` yields the
+plans the search would find there again, without proving anything.  On the RACE domain the
+alternatives of one leg meet again in a handful of states (``tour_tables``: 39,351 search
+nodes, 219 of them different).
+
+An entry is kept only when nothing was cut below it.  A loop cut below a node N means some
+node below N equals an ancestor on that path; with no cut, no node below N equals N or any
+node N's subtree leads to, so replaying N's entry below other ancestors cuts nothing either.
+A depth cut depends on where the subtree starts, so an entry carries its depth
+(``deepest``: how far below it the deepest node it expanded lies), and it is replayed only
+where that stays within the depth limit.
+
+Kept on probation: after ``PROBATION`` lookups, the search stops keeping subtrees unless one
+lookup in ``WORTH`` found one (most planning problems never meet a state twice, and a key costs
+the ids of the changing predicates' facts).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from typing import Protocol
+
+from plev_cli.shop2.plans import Link
+from plev_cli.shop2.state import State
+from plev_cli.shop2.tasks import network_key, same_network
+
+
+class Node(Protocol):
+    """What the loop check reads of a search node."""
+
+    network: object
+    protections: tuple
+
+
+PROBATION = 128
+WORTH = 16
+LIMIT = 100_000   # entries kept per search; the memo starts again empty when it is full
+
+
+class LoopCheck:
+    """The nodes on the current search path, by (state, task network, protections).
+
+    A node equal to one of its ancestors has the same futures, so its subtree holds the
+    ancestor's again, without end: SHOP3's depth-first search would never leave it.  Cutting it
+    changes nothing where SHOP3 terminates, and ends domains that loop without changing the
+    state (two methods that recurse into each other, a task that undoes itself)."""
+
+    def __init__(self, state: State) -> None:
+        self.state = state
+        self.on_path: dict[tuple, Node] = {}
+
+    def enter(self, node: Node) -> tuple | None:
+        """Put a node on the path and return its key; None when an ancestor is the same node
+        again (cut it); () when an unequal node holds its key (search it, off the path)."""
+        key = (self.state.digest(), network_key(node.network), node.protections)
+        ancestor = self.on_path.get(key)
+        if ancestor is None:
+            self.on_path[key] = node
+            return key
+        return None if same_network(ancestor.network, node.network) else ()
+
+    def leave(self, key: tuple) -> None:
+        """Take a node off the path (its search is over)."""
+        if key:
+            del self.on_path[key]
+
+
+class Entry:
+    """A finished subtree: ``edges`` (step or None, cost, effects, child Entry or None for a
+    plan's end) in the search's order, and ``deepest``, its depth below its node."""
+
+    __slots__ = ("network", "edges", "deepest", "cuts")
+
+    def __init__(self, network: object, cuts: int) -> None:
+        self.network = network
+        self.edges: list[tuple] = []
+        self.deepest = 0
+        self.cuts = cuts       # the search's cut count when the node was entered
+
+
+class Subtrees:
+    """The entries of one search, by node."""
+
+    def __init__(self, state: State, mutable: frozenset[str] | None) -> None:
+        self.state = state
+        self.preds = None if mutable is None else tuple(sorted(mutable))
+        self.entries: dict[tuple, Entry] = {}
+        self.lookups = self.hits = 0
+        self.on = True
+
+    def key(self, network: object, top: list, protections: tuple) -> tuple:
+        """The node's identity: its state with the facts' order, its network, top tasks and protections."""
+        state = self.state
+        preds = self.preds if self.preds is not None else tuple(sorted(state.by_pred))
+        facts_id = state.facts_id
+        return (tuple([facts_id(p) for p in preds]), network_key(network), tuple(top), protections)
+
+    def find(self, key: tuple, network: object) -> Entry | None:
+        """The entry of an equal node, if one finished; counts the lookup for the probation."""
+        self.lookups += 1
+        entry = self.entries.get(key)
+        if entry is not None and same_network(entry.network, network):
+            self.hits += 1
+            return entry
+        if self.lookups == PROBATION and self.hits * WORTH < PROBATION:
+            self.on = False
+            self.entries.clear()
+        return None
+
+    def keep(self, key: tuple, entry: Entry) -> None:
+        if self.on:
+            if len(self.entries) >= LIMIT:
+                self.entries.clear()
+            self.entries[key] = entry
+
+
+def edge(parent_plan: Link | None, plan: Link | None, child: Entry | None) -> tuple:
+    """The edge to a child whose partial plan is ``plan`` (its parent's is ``parent_plan``)."""
+    if plan is parent_plan:
+        return (None, None, None, child)
+    return (plan.step, plan.cost, plan.effects, child)
+
+
+def replay(entry: Entry, plan: Link | None, cost: object, add) -> Iterator[Link | None]:
+    """The partial plans at the ends of an entry's subtree, below ``plan`` (whose cost is
+    ``cost``), in the search's order; ``add(total, cost, step)`` adds a step's cost (an error
+    where the search would raise one)."""
+    stack = [(iter(entry.edges), plan, cost)]
+    while stack:
+        edges, plan, cost = stack[-1]
+        found = next(edges, None)
+        if found is None:
+            stack.pop()
+            continue
+        step, step_cost, effects, child = found
+        if step is None:
+            below, below_cost = plan, cost
+        else:
+            below, below_cost = Link(step, step_cost, plan, effects), add(cost, step_cost, step)
+        if child is None:
+            yield below
+        else:
+            stack.append((iter(child.edges), below, below_cost))

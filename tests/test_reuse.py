@@ -1,0 +1,163 @@
+"""Finished subtrees replayed (plev_cli/shop2/reuse.py): the search over a DAG finds exactly the
+plans of the search over the tree — the same steps, costs and order, under every limit.
+
+The reference is the same search with ``reuse=False`` (every node searched again), which the
+conformance suites pin to SHOP3's recorded outputs; the plan counts of the RACE problems are
+the thesis's arithmetic (54 decompositions of the door, three drives per further leg)."""
+
+from __future__ import annotations
+
+import os
+import tempfile
+
+import pytest
+from hypothesis import HealthCheck, given, settings, strategies as st
+
+from plev_cli import paths
+from plev_cli.evaluator.scenario import Tour, tour_problem
+from plev_cli.shop2.compiler import compile_domain
+from plev_cli.shop2.loader import load
+from plev_cli.shop2.model import load_source
+from plev_cli.shop2.search import SearchOptions, SearchStats, find_plans
+
+DOMAIN = paths.DEFAULT_DOMAIN
+
+
+def _plans(program, problem, **options):
+    stats = SearchStats()
+    plans = [(p.steps, p.costs, p.total_cost) for p in find_plans(program, problem,
+                                                                  SearchOptions(stats=stats, **options))]
+    return plans, stats
+
+
+def _both(program, problem, **options):
+    (with_reuse, stats), (without, plain) = (_plans(program, problem, reuse=True, **options),
+                                             _plans(program, problem, reuse=False, **options))
+    assert with_reuse == without
+    assert stats.stopped == plain.stopped
+    assert plain.reused == 0
+    return with_reuse, stats
+
+
+def _text(text: str):
+    fd, name = tempfile.mkstemp(suffix=".lisp")
+    try:
+        with os.fdopen(fd, "w") as f:
+            f.write(text)
+        src = load_source(name)
+    finally:
+        os.unlink(name)
+    return compile_domain(src.domains[0]), src.problems[0]
+
+
+@pytest.mark.parametrize("name", paths.available_problems())
+def test_every_shipped_problem_has_the_same_plans_with_and_without_reuse(name):
+    domain, problem = load(DOMAIN, paths.resolve_problem(name))
+    _both(compile_domain(domain), problem)
+
+
+@pytest.mark.parametrize("legs", [1, 2, 3, 5])
+def test_tours_have_the_same_plans_and_their_count_is_54_times_3_per_further_leg(tmp_path, legs):
+    path = tmp_path / "tour.lisp"
+    path.write_text(tour_problem(Tour(legs)))
+    domain, problem = load(DOMAIN, path)
+    plans, stats = _both(compile_domain(domain), problem)
+    assert len(plans) == 54 * 3 ** (legs - 1)
+    if legs > 1:   # the legs after the first start from states that earlier alternatives reached
+        assert stats.reused > 0
+
+
+def test_replay_stops_at_the_plan_limit_exactly():
+    domain, problem = load(DOMAIN, paths.resolve_problem("tour_tables"))
+    program = compile_domain(domain)
+    full, _ = _plans(program, problem, reuse=False)
+    for limit in (1, 7, 55, 1000):
+        plans, stats = _both(program, problem, plan_limit=limit)
+        assert plans == full[:limit] and stats.stopped == "plan-limit"
+
+
+def test_depth_limits_cut_the_same_plans_with_and_without_reuse():
+    domain, problem = load(DOMAIN, paths.resolve_problem("door"))
+    program = compile_domain(domain)
+    counts = set()
+    for limit in range(1, 40):   # the door's deepest decomposition is within 40 levels
+        plans, _ = _both(program, problem, depth_limit=limit)
+        counts.add(len(plans))
+    assert 0 in counts and 54 in counts and len(counts) > 2   # the limits cut at several depths
+
+
+LOOPING = """
+(defdomain loops (
+  (:operator (!on ?x) ((off ?x)) ((off ?x)) ((on ?x)))
+  (:operator (!off ?x) ((on ?x)) ((on ?x)) ((off ?x)))
+  (:operator (!done ?x) ((on ?x)) () ((done ?x)))
+  (:method (flip ?x) ((off ?x)) ((!on ?x) (flip ?x)) ((on ?x)) ((!off ?x) (flip ?x)))
+  (:method (flip ?x) ((on ?x)) ((!done ?x)))
+  (:method (both) () (:unordered (flip a) (flip b)))))
+(defproblem p loops ((off a) (off b)) ((both)))
+"""
+
+
+def test_a_domain_that_loops_gives_the_same_plans_and_cuts_with_and_without_reuse():
+    # flip toggles forever; the loop check cuts a node that repeats its ancestor, and a subtree
+    # with a cut below it is never kept, so reuse replays only what holds on every path
+    program, problem = _text(LOOPING)
+    plans, stats = _both(program, problem)
+    assert plans and stats.stopped == "loop-check"
+
+
+# --------------------------------------------------------------------------- random domains
+
+CONSTANTS = ("a", "b")
+PREDICATES = ("p", "q", "r")
+
+
+@st.composite
+def _domains(draw) -> str:
+    """Small domains whose task hierarchy is acyclic (task k calls only tasks above k), so every
+    search ends; unordered networks and reorderings of toggles make equal nodes on many paths."""
+    atom = st.tuples(st.sampled_from(PREDICATES), st.sampled_from(CONSTANTS + ("?x",)))
+    literal = st.tuples(st.booleans(), atom)
+
+    def cond(lits):
+        return " ".join(f"({p} {x})" if pos else f"(not ({p} {x}))" for pos, (p, x) in lits)
+
+    ops = []
+    for k in range(3):
+        pre = draw(st.lists(literal, max_size=2))
+        dels = draw(st.lists(atom, max_size=2))
+        adds = draw(st.lists(atom, max_size=2))
+        cost = draw(st.sampled_from(["", " 1", " 2.5", " 3"]))
+        ops.append(f"(:operator (!o{k} ?x) ({cond(pre)}) ({' '.join(f'({p} {x})' for p, x in dels)}) "
+                   f"({' '.join(f'({p} {x})' for p, x in adds)}){cost})")
+    methods = []
+    for k in range(3):
+        for _ in range(draw(st.integers(1, 2))):
+            branches = []
+            for _ in range(draw(st.integers(1, 2))):
+                pre = cond(draw(st.lists(literal, max_size=2)))
+                subtasks = [f"(!o{draw(st.integers(0, 2))} {draw(st.sampled_from(CONSTANTS + ('?x',)))})"
+                            for _ in range(draw(st.integers(0, 2)))]
+                subtasks += [f"(t{j} {draw(st.sampled_from(CONSTANTS + ('?x',)))})"
+                             for j in draw(st.lists(st.integers(k + 1, 3), max_size=2)) if j < 3]
+                order = draw(st.sampled_from(["", ":unordered "]))
+                branches.append(f"({pre}) ({order}{' '.join(subtasks)})")
+            methods.append(f"(:method (t{k} ?x) {' '.join(branches)})")
+    facts = draw(st.lists(st.tuples(st.sampled_from(PREDICATES), st.sampled_from(CONSTANTS)), max_size=4))
+    tasks = " ".join(f"(t{draw(st.integers(0, 2))} {draw(st.sampled_from(CONSTANTS))})"
+                     for _ in range(draw(st.integers(1, 3))))
+    return (f"(defdomain rnd ({' '.join(ops + methods)}))\n"
+            f"(defproblem pr rnd ({' '.join(f'({p} {x})' for p, x in facts)}) (:unordered {tasks}))\n")
+
+
+@settings(max_examples=150, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
+@given(_domains())
+def test_random_domains_have_the_same_plans_with_and_without_reuse(text):
+    program, problem = _text(text)
+    plans, _ = _both(program, problem)
+    for limit in (1, 3):
+        _both(program, problem, plan_limit=limit)
+    for depth in (2, 4):
+        _both(program, problem, depth_limit=depth)
+    _both(program, problem, which="first")
+    _both(program, problem, encoding="plain")
