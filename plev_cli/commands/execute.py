@@ -19,8 +19,9 @@ from plev_cli.analysis.plans import plan_label
 from plev_cli.commands import common
 from plev_cli.commands.options import (domain_option, durations_option, format_option, metric_option, problem_option,
                                        schedule_option, seed_option, store_option, unknown_option, world_option)
-from plev_cli.evaluator.evaluate import METRIC_NAMES, METRICS, Settings
+from plev_cli.evaluator.evaluate import LARGE_SPACE, METRIC_NAMES, METRICS, Evaluation, Settings
 from plev_cli.evaluator.loop import Learning
+from plev_cli.render.tables import distinct_count, search_note
 
 dt_option = click.option("--dt", "dt", type=click.FloatRange(0.001, 0.2), default=0.02, show_default=True,
                          help="Physics step in simulated seconds.")
@@ -28,11 +29,16 @@ noise_option = click.option("--noise/--no-noise", "noise", default=True, show_de
                             help="Seeded noise (planning time, speed jitter) so runs differ like real ones.")
 log_option = click.option("--log", "log", default=None, type=click.Path(dir_okay=False), metavar="RUN.csv",
                           help="Write the execution log (the CSV `plev txx import` reads).")
+prune_option = click.option(
+    "--prune", "prune", is_flag=True,
+    help="Choose with the exact optimiser for --metric instead of enumerating every plan (what a plan space "
+    f"of more than {LARGE_SPACE:,} decompositions gets anyway): the same choice; only it is known, so no "
+    "--plan N or --explore all.")
 
 
 def _shared(f):
     for option in (noise_option, dt_option, seed_option, world_option, log_option, format_option, schedule_option,
-                   unknown_option, store_option, durations_option, domain_option):
+                   unknown_option, store_option, durations_option, domain_option, prune_option):
         f = option(f)
     return f
 
@@ -65,12 +71,15 @@ def _progress() -> Progress:
 @problem_option
 @_shared
 def execute_command(use_sim, plan_no, gui, record, metric, problem, domain, durations, store, unknown, schedule,
-                    fmt, log, world, seed, dt, noise):
+                    fmt, log, world, seed, dt, noise, prune):
     """Execute the chosen plan (or plan N) in simulation; print predicted against measured durations.
 
     The measured durations go straight into the TXX store (the user's store, or --store; one
     transaction), so the next evaluate uses them; with --log the same rows are also written as a CSV
     that `plev txx import` reads.
+
+    A plan space of more than 10,000 decompositions (or --prune) is not enumerated: the exact
+    optimiser chooses, as in `plev evaluate`, and only the metrics' choices can be executed.
 
     \b
     Examples:
@@ -84,7 +93,7 @@ def execute_command(use_sim, plan_no, gui, record, metric, problem, domain, dura
     with _progress() as progress:
         task = progress.add_task("executing", total=None)
         done = api.execute(problem, plan=plan_no, metric=metric, domain=domain, durations=durations, store=store,
-                           settings=Settings(unknown=unknown, schedule=schedule), world=world, dt=dt, seed=seed,
+                           settings=_settings(unknown, schedule, metric, prune), world=world, dt=dt, seed=seed,
                            noise=noise, gui=gui, log=log, record=record,
                            on_tick=lambda t, total: progress.update(task, completed=t, total=max(total, 1.0)))
     if done.pictures and common.verbosity() > common.QUIET:
@@ -92,6 +101,22 @@ def execute_command(use_sim, plan_no, gui, record, metric, problem, domain, dura
     _report_execution(done, metric, schedule, fmt)
     if not done.executed.succeeded:
         sys.exit(1)
+
+
+def _settings(unknown: str, schedule: str, metric: str, prune: bool) -> Settings:
+    return Settings(unknown=unknown, schedule=schedule, prune=(metric,) if prune else ())
+
+
+def _search_json(ev: Evaluation) -> dict | None:
+    """How the plans were found, as ``plev evaluate --format json`` says it (its ``search``)."""
+    return None if ev.search is None else ev.search.to_json()
+
+
+def _print_search_note(console: Console, ev: Evaluation) -> None:
+    """The note ``plev evaluate`` prints when the plans were optimised, not enumerated."""
+    note = search_note(ev)
+    if note:
+        console.print(note)
 
 
 def _report_execution(done: api.Execution, metric: str, mode: str, fmt: str) -> None:
@@ -106,12 +131,13 @@ def _report_execution(done: api.Execution, metric: str, mode: str, fmt: str) -> 
                             "known": a.known,
                             **({"start": by_index[i].start, "end": by_index[i].end, "measured": by_index[i].duration,
                                 "outcome": by_index[i].outcome} if i in by_index else {"outcome": "not started"})}
-                           for i, a in enumerate(plan.actions)]}
+                           for i, a in enumerate(plan.actions)],
+               "search": _search_json(ev)}
         click.echo(json.dumps(out, indent=2))
         return
     width = Console().width
     console = Console(highlight=False, soft_wrap=True, width=max(width, 150))
-    console.print(f"Plan {plan_label(plan)} of {len(ev.plans)} ({METRIC_NAMES[metric]} {metric}), "
+    console.print(f"Plan {plan_label(plan)} of {distinct_count(ev)} ({METRIC_NAMES[metric]} {metric}), "
                   f"{mode} schedule, run {done.executed.episode.run_id}")
     table = Table(show_edge=False)
     for col in ("#", "action", "predicted", "start", "end", "measured", "outcome"):
@@ -133,6 +159,7 @@ def _report_execution(done: api.Execution, metric: str, mode: str, fmt: str) -> 
                   f"{res.sim_time / max(res.wall_time, 1e-9):.0f}x real time")
     if res.failure:
         console.print(f"FAILED: {res.failure}")
+    _print_search_note(console, ev)
 
 
 # --------------------------------------------------------------------------- plev learn
@@ -155,11 +182,14 @@ def _report_execution(done: api.Execution, metric: str, mode: str, fmt: str) -> 
 @metric_option
 @_shared
 def learn_command(runs, explore, seeds, workers, problems, metric, domain, durations, store, unknown, schedule, fmt, log,
-                  world, seed, dt, noise):
+                  world, seed, dt, noise, prune):
     """Repeat plan → execute → import and show how the choice and the predicted totals evolve.
 
     Starts from the store as it is (a missing store is an empty one: every action costs 0 until the
     robot has done it).  Default store: $PLEV_STORE or durations/experience.sqlite.
+
+    A plan space of more than 10,000 decompositions (or --prune) is not enumerated: each round the
+    exact optimiser chooses with the round's durations, as `plev evaluate` would (no --explore all).
 
     \b
     Examples:
@@ -171,7 +201,7 @@ def learn_command(runs, explore, seeds, workers, problems, metric, domain, durat
     with _progress() as progress:
         task = progress.add_task("learning", total=None)
         learned = api.learn(problems or (None,), runs=runs, explore=explore, metric=metric, store=store,
-                            durations=durations, domain=domain, settings=Settings(unknown=unknown, schedule=schedule),
+                            durations=durations, domain=domain, settings=_settings(unknown, schedule, metric, prune),
                             world=world, dt=dt, seed=seed, seeds=seeds, noise=noise, workers=workers, log=log,
                             done=lambda k: progress.advance(task, k))
     _report_learning(learned, metric, fmt)
@@ -184,18 +214,26 @@ def _report_learning(learned: Learning, metric: str, fmt: str) -> None:
                               indent=2))
         return
     console = Console(highlight=False, soft_wrap=True)
-    for doc in docs:
+    for doc, final in zip(docs, learned.final):
         table = Table(title=f"learning {doc['problem']} ({METRIC_NAMES[metric]} {metric}, store {learned.store})",
                       show_edge=False)
         for col in ("run", "chosen", "predicted", "measured", "unknown actions", "outcome"):
             table.add_column(col, justify="left" if col == "outcome" else "right")
         for r in doc["rounds"]:
-            table.add_row(str(r["run"]), f"#{r['plan']}", f"{r['predicted']:.1f}", f"{r['measured']:.1f}",
+            label = "#?" if r["plan"] is None else f"#{r['plan']}"
+            table.add_row(str(r["run"]), label, f"{r['predicted']:.1f}", f"{r['measured']:.1f}",
                           str(r["unknown_actions"]), r["outcome"])
         console.print(table)
-        choices = doc["final_choices"]
-        console.print("Choices now: " + ", ".join(
-            f"{METRIC_NAMES[m]} #{choices[m]}" if choices[m] else f"{METRIC_NAMES[m]} none" for m in METRICS))
+        console.print("Choices now: " + ", ".join(f"{METRIC_NAMES[m]} {_final_choice(final, m)}" for m in METRICS))
+        _print_search_note(console, final)
+
+
+def _final_choice(final: Evaluation, metric: str) -> str:
+    """``#8``; ``none`` (no plan eligible); ``not computed`` (--prune optimised another metric)."""
+    if not final.settings.computed(metric):
+        return "not computed"
+    chosen = final.chosen(metric)
+    return "none" if chosen is None else plan_label(chosen)
 
 
 def _learning_json(learned: Learning, k: int, metric: str) -> dict:
@@ -206,4 +244,4 @@ def _learning_json(learned: Learning, k: int, metric: str) -> dict:
             "rounds": [{"run": r.run, "plan": r.plan, "predicted": r.predicted, "measured": r.measured,
                         "unknown_actions": r.unknown, "outcome": r.outcome, "executed": r.executed}
                        for r in learned.rounds[k]],
-            "final_choices": choices}
+            "final_choices": choices, "search": _search_json(final)}

@@ -19,7 +19,8 @@ from plev_cli.errors import Loc
 from plev_cli.evaluator.evaluate import Evaluation, Settings
 from plev_cli.render import json as json_doc
 from plev_cli.render.listing import difference_note, listing, plan_label, sources_note
-from plev_cli.render.tables import choices_table, estimated_note, method_text, plans_table, scores_table, search_note
+from plev_cli.render.tables import (choices_table, distinct_count, estimated_note, method_text, plans_table,
+                                   scores_table, search_note)
 from plev_cli.render.explain import explain_json, explain_text
 
 PARALLEL = Metric(deterministic="parallel")
@@ -140,6 +141,5 @@ def _print_choice(ev: Evaluation, choice: Choice) -> None:
         return
     plan = ev.plans[choice.index]
     how = "" if choice.scores is None else f" ({method_text(choice, choice.index)})"
-    of = len(ev.plans) if ev.search is None or ev.search.method == "exhaustive" else ev.search.distinct or "?"
-    click.echo(f"{choice.metric.label} chooses plan {plan_label(plan)} of {of}{how}:")
+    click.echo(f"{choice.metric.label} chooses plan {plan_label(plan)} of {distinct_count(ev)}{how}:")
     _print_plan(plan, ev)

@@ -2,7 +2,11 @@
 
 A problem is planned once (:class:`Problem`); every round its plans are evaluated with the durations the
 experience store holds now, the metric's choice (or, exploring, every plan) is executed, and what was
-measured goes into the store before the next round.  Unknown actions cost 0 under ``--unknown zero``, so
+measured goes into the store before the next round.  Planned once follows ``evaluate``'s rule
+(``pipeline.prepare``): a small space is enumerated once and every plan costed again each round; a space
+of more than ``Settings.large`` decompositions, or ``--prune``, is explored once and each round the
+optimiser chooses over it with the round's durations — the same choice, never enumerating the plans
+(then only the choices are known: no ``--plan N``, no ``--explore all``).  Unknown actions cost 0 under ``--unknown zero``, so
 the robot tries them first (the thesis's rule).
 
 The executor is passed in (:class:`Executor`): this module never imports the simulator.  An executor takes
@@ -14,14 +18,14 @@ into the store in the batch's order, in one transaction.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Callable, Protocol, Sequence
 
 from plev_cli.errors import Loc, PlanningError
 from plev_cli.evaluator import durations as durations_mod
 from plev_cli.evaluator.evaluate import METRIC_NAMES, METRICS, Evaluation, PlanResult, Settings
-from plev_cli.evaluator.pipeline import Planned, Sources, evaluate_problem, plan_problem
+from plev_cli.evaluator.pipeline import Explored, Planned, Sources, evaluate_problem, prepare
 from plev_cli.evaluator.schedule import predecessors
 
 EXPLORE = ("chosen", "all")
@@ -72,29 +76,39 @@ class Executor(Protocol):
 
 @dataclass(frozen=True, slots=True)
 class Problem:
-    """A problem's plans, found once; evaluated again whenever the durations change."""
+    """A problem's plans found once (or its space explored once); evaluated again whenever the durations
+    change."""
 
     sources: Sources
-    planned: Planned
+    prepared: Planned | Explored
     settings: Settings
 
     @classmethod
     def load(cls, sources: Sources, settings: Settings) -> "Problem":
-        return cls(sources, plan_problem(sources), settings)
+        prepared = prepare(sources, settings)
+        if isinstance(prepared, Planned) and settings.prune:  # a domain the optimiser cannot treat
+            settings = replace(settings, prune=())
+        return cls(sources, prepared, settings)
 
     @property
     def path(self) -> Path:
-        return self.planned.loaded.problem_path
+        return self.prepared.loaded.problem_path
 
     @property
-    def n_plans(self) -> int:
-        return len(self.planned.effects)
+    def enumerated(self) -> bool:
+        """Whether every plan is listed (and numbered): False when the optimiser chooses."""
+        return isinstance(self.prepared, Planned)
+
+    @property
+    def n_plans(self) -> int | None:
+        """Distinct plans (None: an explored space too large to count them over)."""
+        return len(self.prepared.effects) if isinstance(self.prepared, Planned) else self.prepared.distinct
 
     def evaluate(self, table: durations_mod.DurationTable) -> Evaluation:
-        return evaluate_problem(self.sources, self.settings, table=table, planned=self.planned)
+        return evaluate_problem(self.sources, self.settings, table=table, planned=self.prepared)
 
     def facts(self) -> tuple[tuple[str, ...], ...]:
-        return tuple(tuple(str(x) for x in fact) for fact in self.planned.loaded.problem.state)
+        return tuple(tuple(str(x) for x in fact) for fact in self.prepared.loaded.problem.state)
 
     def episode(self, plan: PlanResult, seed: int, run: int, noise: bool) -> Episode:
         """The execution of ``plan`` in round ``run``, scheduled as ``settings.schedule`` says."""
@@ -108,18 +122,31 @@ class Problem:
 
 
 def choose_plan(ev: Evaluation, metric: str, number: int | None = None) -> PlanResult:
-    """Plan ``number`` (1-based, as ``plev plan`` numbers them), or the metric's choice."""
+    """Plan ``number`` (1-based, as ``plev plan`` numbers them), or the metric's choice.  A number needs
+    the enumerated plans: an optimised evaluation lists only the choices."""
     if number is not None:
+        if ev.search is not None and ev.search.method != "exhaustive":
+            why = _optimised_because(ev.decompositions, ev.settings)
+            raise PlanningError(f"plan numbers need the enumerated plan space, and {ev.problem}'s was optimised "
+                                f"({why}): only the metrics' choices are known; execute one with --metric",
+                                Loc("--plan", 1, 1))
         plan = next((p for p in ev.plans if p.number == number), None)
         if plan is None:
             raise PlanningError(f"there is no plan #{number}: the problem has {len(ev.plans)} distinct plans "
                                 f"of {ev.problem}", Loc("--plan", 1, 1))
         return plan
+    if not ev.settings.computed(metric):
+        raise ValueError(f"the evaluation optimised {', '.join(ev.settings.prune)}, not {metric}")
     chosen = ev.chosen(metric)
     if chosen is None:
         raise PlanningError(f"no plan is eligible for {METRIC_NAMES[metric]} (every plan has an action without a "
                             f"duration; use --unknown zero)", Loc(ev.problem))
     return chosen
+
+
+def _optimised_because(decompositions: int, settings: Settings) -> str:
+    """Why a problem's plans were optimised, not enumerated: ``--prune``, or a large space."""
+    return "--prune" if settings.prune else f"{decompositions:,} decompositions, more than {settings.large:,}"
 
 
 # --------------------------------------------------------------------------- the experience
@@ -192,6 +219,12 @@ def learn(problems: Sequence[Problem], executor: Executor, experience: Experienc
           done: Callable[[int], None] | None = None) -> Learning:
     """Run ``options.runs`` rounds of plan → execute → learn over ``problems`` (the episodes of a round are
     independent: all are chosen from the store as it was when the round began)."""
+    if options.explore == "all":
+        for problem in problems:
+            if not problem.enumerated:
+                why = _optimised_because(problem.prepared.decompositions, problem.settings)
+                raise PlanningError(f"--explore all executes every plan, and {problem.path.name}'s are not "
+                                    f"enumerated (optimised: {why}); use --explore chosen", Loc("--explore", 1, 1))
     rounds: list[list[Round]] = [[] for _ in problems]
     outcomes: list[Outcome] = []
     for run in range(options.runs):

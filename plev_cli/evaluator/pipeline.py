@@ -1,8 +1,9 @@
 """The pipeline every command uses: a problem → its plans → their evaluation (thesis Algorithm 2).
 
 ``load_problem`` reads and compiles a domain and a problem; ``plan_problem`` finds every plan once (to be
-costed again with other durations); ``evaluate_problem`` plans, costs, parallelizes and chooses.  How the
-plans are found:
+costed again with other durations); ``prepare`` makes a problem ready to be evaluated again and again (the
+closed loop: every plan found once, or, where evaluating optimises, the merged space explored once);
+``evaluate_problem`` plans, costs, parallelizes and chooses.  How the plans are found:
 
 - exhaustively (the default for a plan space of at most ``Settings.large`` decompositions): every plan in
   the planner's order, each evaluated as it arrives (``evaluate.py``);
@@ -90,9 +91,33 @@ class Planned:
     search: Search
 
 
+@dataclass(frozen=True, slots=True)
+class Explored:
+    """A problem's merged search space, explored once, to be optimised again with other durations (what
+    ``evaluate_problem`` optimises: a space above ``Settings.large``, or ``Settings.prune``)."""
+
+    loaded: Loaded
+    space: SpaceGraph
+    decompositions: int  # root-to-leaf paths: the plans an exhaustive search would return
+    distinct: int | None  # distinct plans (None: too many sets of nodes to count over)
+
+
 def plan_problem(sources: Sources) -> Planned:
     """Every plan of the problem, in the planner's order, with its StepEffects (no durations yet)."""
+    return _plan_loaded(load_problem(sources))
+
+
+def prepare(sources: Sources, settings: Settings = Settings()) -> Planned | Explored:
+    """The problem ready to be evaluated again with other durations, by the rule ``evaluate_problem``
+    follows: explored once when it would be optimised (a space of more than ``settings.large``
+    decompositions, or ``settings.prune``), else every plan found once.  A domain the merged space cannot
+    hold is enumerated (without ``--prune``'s branch and bound: the choices are the same)."""
     loaded = load_problem(sources)
+    explored = _explore(loaded, settings)
+    return explored if explored is not None else _plan_loaded(loaded)
+
+
+def _plan_loaded(loaded: Loaded) -> Planned:
     stats = search.SearchStats()
     found: dict = {}
     raw = tuple(_plans(loaded, stats, effects=found))
@@ -127,18 +152,21 @@ def _search(stats: search.SearchStats, prune: tuple[str, ...]) -> Search:
 
 
 def evaluate_problem(sources: Sources, settings: Settings = Settings(), *, table=None, world=None,
-                     planned: Planned | None = None) -> Evaluation:
+                     planned: Planned | Explored | None = None) -> Evaluation:
     """Plan, cost, parallelize and choose, for a problem name or path — the pipeline every command uses.
 
     ``table``: a prepared duration table (default: ``sources.durations`` / ``sources.store``);
     ``world``: an ``estimate.Geometry``; unknown drives get durations estimated from it
-    (``--estimate-unknown``); ``planned``: plans ``plan_problem`` found earlier (no planning again).
+    (``--estimate-unknown``); ``planned``: what ``plan_problem`` or ``prepare`` found earlier (no planning
+    again: plans are costed again, an explored space is optimised again).
     ``settings.prune``: optimise those metrics exactly (``optimise.py``): the choices equal the exhaustive
     ones, only the chosen plans are listed, with their numbers.  Without it, a plan space of more than
     ``settings.large`` decompositions is optimised for every metric (``Search.automatic``)."""
     base = table if table is not None else durations_mod.load_table(sources.durations, sources.store)
     lookup = est_mod.Estimator.build(base, world) if world is not None else base
     model = load_resources(sources.resources)
+    if isinstance(planned, Explored):
+        return _optimised(planned, lookup, model, settings, base)
     if planned is not None:
         if settings.prune:
             raise ValueError("plans found earlier cannot be pruned")
@@ -146,10 +174,9 @@ def evaluate_problem(sources: Sources, settings: Settings = Settings(), *, table
                                                    None)
         return _finish(planned.loaded, results, decompositions, settings, planned.search, base, lookup)
     loaded = load_problem(sources)
-    optimised = _optimised(loaded, lookup, model, settings)
-    if optimised is not None:
-        results, decompositions, found, chosen = optimised
-        return _finish(loaded, results, decompositions, settings, found, base, lookup, chosen)
+    explored = _explore(loaded, settings)
+    if explored is not None:
+        return _optimised(explored, lookup, model, settings, base)
     stats = search.SearchStats()
     incumbent = Incumbent(settings) if settings.prune else None
     extend = bound_extender(lookup, model, incumbent) if incumbent is not None else None
@@ -165,11 +192,10 @@ def evaluate_problem(sources: Sources, settings: Settings = Settings(), *, table
                    base, lookup)
 
 
-def _optimised(loaded: Loaded, lookup, model: ResourceModel, settings: Settings
-               ) -> tuple[tuple[PlanResult, ...], int, Search, Mapping[str, int | None]] | None:
-    """The optimiser's results, or None when the plans are to be enumerated (a small space without
-    ``--prune``), or when the optimiser cannot treat the domain (then ``--prune`` falls back to the
-    planner's branch and bound)."""
+def _explore(loaded: Loaded, settings: Settings) -> Explored | None:
+    """The merged space, or None when the plans are to be enumerated (a small space without ``--prune``),
+    or when the optimiser cannot treat the domain (then ``--prune`` falls back to the planner's branch
+    and bound)."""
     if not settings.prune and settings.large is None:
         return None
     try:
@@ -179,11 +205,18 @@ def _optimised(loaded: Loaded, lookup, model: ResourceModel, settings: Settings
     decompositions = space.decompositions()
     if decompositions == 0 or not settings.prune and decompositions <= settings.large:
         return None
+    return Explored(loaded, space, decompositions, _distinct(space))
+
+
+def _optimised(explored: Explored, lookup, model: ResourceModel, settings: Settings, base) -> Evaluation:
+    """The optimiser's choices over an explored space: only the chosen plans, with their numbers."""
+    space = explored.space
     metrics = settings.prune or METRICS
     result = optimise(space, lookup, model, settings, metrics)
     found = Search(result.leaves, result.pruned, space.expanded, tuple(metrics), "optimise",
-                   space.merged + result.merged, not settings.prune, _distinct(space))
-    return result.plans, decompositions, found, result.choices
+                   space.merged + result.merged, not settings.prune, explored.distinct)
+    return _finish(explored.loaded, result.plans, explored.decompositions, settings, found, base, lookup,
+                   result.choices)
 
 
 def _distinct(space: SpaceGraph) -> int | None:

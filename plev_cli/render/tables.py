@@ -55,7 +55,16 @@ def plans_phrase(ev: Evaluation) -> str:
     s = ev.search
     if s is None or s.method == "exhaustive":
         return f"{len(ev.plans)} distinct plans"
-    return f"{len(ev.plans)} chosen of {s.distinct if s.distinct is not None else '?'} distinct plans"
+    return f"{len(ev.plans)} chosen of {distinct_count(ev)} distinct plans"
+
+
+def distinct_count(ev: Evaluation) -> int | str:
+    """How many distinct plans the problem has: all listed, or counted by the optimiser (``?``: too many
+    sets of nodes to count over)."""
+    s = ev.search
+    if s is None or s.method == "exhaustive":
+        return len(ev.plans)
+    return s.distinct if s.distinct is not None else "?"
 
 
 def _known(plan: PlanResult) -> str:
