@@ -136,10 +136,9 @@ class Prover:
         if not room:
             return self._hop(goals, i, env, then, just1)
         self.room = room - 1
-        try:
-            return SOLVERS[goal.kind](self, goal, goals, i, env, then, just1)
-        finally:
-            self.room += 1
+        answers = SOLVERS[goal.kind](self, goal, goals, i, env, then, just1)
+        self.room = room   # (an exception ends the search: no proof goes on after one)
+        return answers
 
     def incorporate(self, pairs: Iterable[tuple[tuple, tuple]], goals: tuple, i: int, env: list,
                     then: Cont | Proj, just1: bool) -> Answers:

@@ -103,9 +103,16 @@ def _solve_atom(prover: Proving, goal: Goal, goals: tuple, i: int, env: list, th
     for arg in args:
         ta = type(arg)
         if ta is Slot:
-            x = deref(env[arg.i])
-            if type(x) is Var or (type(x) is tuple and has_var(x)):
-                ground = False
+            x = env[arg.i]
+            while type(x) is Var:
+                bound = x.val
+                if bound is UNB:
+                    ground = False
+                    break
+                x = bound
+            else:
+                if type(x) is tuple and ground and has_var(x):
+                    ground = False
             vals.append(x)
         elif ta is Compound:
             ground = False
@@ -114,12 +121,13 @@ def _solve_atom(prover: Proving, goal: Goal, goals: tuple, i: int, env: list, th
             vals.append(arg)
     if ground:
         atom = (pred, *vals)
-        candidates: Iterable[tuple] = (atom,) if state.contains(atom) else ()
+        facts = state.by_pred.get(pred)
+        candidates: Iterable[tuple] = (atom,) if facts is not None and atom in facts else ()
     else:
         candidates = state.candidates(pred, goal_keys(pred, vals, env))
     chunks = []
+    mark = len(trail)
     for fact in candidates:
-        mark = len(trail)
         if match_pattern(args, fact, env, trail):
             new = prover.seek(goals, i + 1, env, then, just1)
             undo(mark)
@@ -127,7 +135,7 @@ def _solve_atom(prover: Proving, goal: Goal, goals: tuple, i: int, env: list, th
                 if just1:
                     return new
                 chunks.append(new)
-        else:
+        elif len(trail) > mark:
             undo(mark)
     answers = dedup_rev(chunks) if chunks else []
     axioms = prover.axioms.get(pred)

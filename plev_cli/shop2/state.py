@@ -15,6 +15,7 @@ from collections.abc import Iterable, Iterator
 from plev_cli.shop2.terms import UNB, Compound, Dotted, Slot, Var, deref, unify
 
 INDEXED_POSITIONS = 3
+POSITIONS = tuple(range(1, INDEXED_POSITIONS + 1))
 INTERNED_LIMIT = 20_000
 
 
@@ -158,8 +159,7 @@ STATE_ENCODINGS: dict[str, type[State]] = {"indexed": State, "plain": PlainState
 
 def _arg_keys(atom: tuple) -> Iterator[tuple]:
     pred = atom[0]
-    for pos in range(1, min(len(atom), INDEXED_POSITIONS + 1)):
-        arg = atom[pos]
+    for pos, arg in zip(POSITIONS, atom[1:]):
         if type(arg) is not tuple:
             yield (pred, pos, arg)
         elif arg and type(arg[0]) is str:
@@ -172,8 +172,7 @@ def _arg_keys(atom: tuple) -> Iterator[tuple]:
 def goal_keys(pred: str, vals: list, env: list) -> list[tuple]:
     """Index keys that every fact matching the (partially bound) goal arguments must have."""
     keys = []
-    for pos in range(1, min(len(vals), INDEXED_POSITIONS) + 1):
-        val = vals[pos - 1]
+    for pos, val in zip(POSITIONS, vals):
         tv = type(val)
         if tv is Compound or tv is tuple:
             items = val.items if tv is Compound else val
@@ -196,14 +195,32 @@ def goal_keys(pred: str, vals: list, env: list) -> list[tuple]:
 
 
 def match_pattern(args: tuple, fact: tuple, env: list, trail: list) -> bool:
-    """Match compiled argument patterns against a ground fact's arguments."""
+    """Match compiled argument patterns against a ground fact's arguments (a variable's chain
+    and a constant are matched here, a list pattern by ``match_term``)."""
     if len(args) != len(fact) - 1:
         return False
-    i = 1
+    i = 0
     for pattern in args:
-        if not match_term(pattern, fact[i], env, trail):
-            return False
         i += 1
+        val = fact[i]
+        tp = type(pattern)
+        if tp is Slot:
+            x = env[pattern.i]
+            while type(x) is Var:
+                bound = x.val
+                if bound is UNB:
+                    x.val = val
+                    trail.append(x)
+                    break
+                x = bound
+            else:
+                if x != val and not (type(x) in (tuple, Dotted) and unify(x, val, trail)):
+                    return False
+        elif tp is Compound:
+            if not match_term(pattern, val, env, trail):
+                return False
+        elif pattern != val:
+            return False
     return True
 
 
