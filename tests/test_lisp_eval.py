@@ -11,6 +11,7 @@ from fractions import Fraction
 import pytest
 
 from plev_cli.errors import DomainError, PlanningError
+from plev_cli.shop2 import lisp
 from plev_cli.shop2.compiler import compile_domain
 from plev_cli.shop2.lispcompile import LispCompiler
 from plev_cli.shop2.lispdefs import build_library
@@ -232,3 +233,13 @@ def test_ecase_without_a_matching_clause_fails_when_evaluated():
     from plev_cli.shop2.lispruntime import EvalError
     with pytest.raises(EvalError, match="ecase: 3 matches no clause"):
         direct("", "(ecase 3 (1 'one) (2 'two))")
+
+
+@pytest.mark.parametrize("value, printed", [
+    (10.0, "10.0"), (100.0, "100.0"), (123456.0, "123456.0"), (0.001, "0.001"), (-30.0, "-30.0"),
+    (1e7, "1.0e7"), (2.5e12, "2.5e12"), (0.0001, "1.0e-4"), (1.5e-5, "1.5e-5"), (0.1 + 0.2, "0.3"),
+])
+def test_floats_print_as_lisp_prints_them(value, printed):
+    # CLHS 22.1.3.1.3: fixed-point from 10^-3 up to 10^7, else exponential (never Python's 1e+01);
+    # SHOP3's single floats print as the shortest decimal that reads back (0.1 + 0.2 → 0.3)
+    assert lisp.fmt(value) == printed

@@ -88,6 +88,8 @@ def find_plans(domain_file: str, problem_file: str, problem_name: str | None, wh
         plans = list(search(program, problem, SearchOptions(which=which, plan_limit=limit, depth_limit=depth_limit,
                                                             time_limit=time_limit, tree=tree, stats=stats)))
         elapsed = time.perf_counter() - start
+        common.note(f"{problem.name}: {stats.expansions} search nodes expanded, {stats.reused} replayed from an "
+                    f"equal node's finished subtree")
         if fmt == "json":
             results.append(_result_json(domain, problem, plans, which, elapsed, stats, tree))
         else:
