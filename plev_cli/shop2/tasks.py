@@ -155,6 +155,12 @@ def replace_task(node: Network, task: Task, reduction: Network, depth: int = 0) 
     if kind is Unordered:
         children = node.children
         for j, child in enumerate(children):
+            kind = type(child)   # a member that cannot hold the task on its frontier costs no call
+            if kind is Task:
+                if child != task:
+                    continue
+            elif kind is Ordered and type(child.first) is Task and child.first != task:
+                continue
             new, found = replace_task(child, task, reduction, depth + 1)
             if found:
                 key = node.key - network_key(child) + network_key(new)
@@ -188,6 +194,11 @@ def delete_task(node: Network, task: Task, deleted: bool = False) -> tuple[Netwo
     if kind is Unordered:
         children, key = [], node.key
         for child in node.children:
+            kind = type(child)   # a task, or an ordered list starting with one, that stays as it is
+            if (kind is Task and (deleted or child != task)) or \
+                    (kind is Ordered and type(child.first) is Task and (deleted or child.first != task)):
+                children.append(child)
+                continue
             new, deleted = delete_task(child, task, deleted)
             if new is child:
                 children.append(child)
@@ -218,6 +229,9 @@ def next_tasks(task: Task, node: Network) -> tuple[list[Task], bool, bool]:
         for child in node.children:
             if child == task:
                 return [], True, last
+            kind = type(child)
+            if kind is Task or (kind is Ordered and type(child.first) is Task and child.first != task):
+                continue
             tasks, found, go_next = next_tasks(task, child)
             if found:
                 return tasks, True, go_next and last
