@@ -55,6 +55,10 @@ BUILD_STEPS = 8
 CLOCK_EVERY = 1024
 
 
+# The end of a query that asks only whether it holds (Proj is never changed once made).
+NO_VALUES = Proj([])
+
+
 class TimeLimitReached(Exception):
     """The search's deadline passed during a proof."""
 
@@ -107,9 +111,11 @@ class Prover:
 
     def holds(self, goals: tuple, env: list) -> bool:
         """Does the goal list have an answer?  (Bindings are left as they were.)"""
-        mark = len(self.trail)
-        answers = self.seek(goals, 0, env, Proj([]), True)
-        self.state.undo(mark)
+        trail = self.trail
+        mark = len(trail)
+        answers = self.seek(goals, 0, env, NO_VALUES, True)
+        if len(trail) > mark:
+            self.state.undo(mark)
         return bool(answers)
 
     def bind_answer(self, qv: tuple, env: list, answer: tuple) -> None:
