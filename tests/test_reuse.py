@@ -86,6 +86,34 @@ def test_depth_limits_cut_the_same_plans_with_and_without_reuse():
     assert 0 in counts and 54 in counts and len(counts) > 2   # the limits cut at several depths
 
 
+DEEP_DEAD_END = """
+(defdomain dd (
+  (:operator (!a) () () ())
+  (:operator (!never) ((impossible)) () ())
+  (:method (top) () ((!a) (x)))
+  (:method (top) () ((pad) (x)))
+  (:method (pad) () ((!a) (!a)))
+  (:method (x) () ((!a)))
+  (:method (x) () ((d1)))
+  (:method (d1) () ((d2)))
+  (:method (d2) () ((d3)))
+  (:method (d3) () ((!never)))))
+(defproblem p dd () ((top)))
+"""
+
+
+def test_a_dead_end_deeper_than_the_plans_keeps_its_depth_for_the_replay():
+    # the node [x] is reached at depth 2 (after one !a) and again at depth 4 (pad's two !a); below
+    # it the plan branch ends one level down, the dead end d1 → d2 → d3 → (!never) four levels
+    # down.  At depth limit 8 the second [x] would reach level 8: the plain search cuts there, so
+    # the replay must not skip that cut (both find (!a !a) and (!a !a !a), and report the limit)
+    program, problem = _text(DEEP_DEAD_END)
+    plans, stats = _both(program, problem, depth_limit=8)
+    assert [len(steps) for steps, _, _ in plans] == [2, 3] and stats.stopped == "depth-limit"
+    plans, stats = _both(program, problem, depth_limit=9)
+    assert [len(steps) for steps, _, _ in plans] == [2, 3] and stats.stopped == "" and stats.reused == 1
+
+
 LOOPING = """
 (defdomain loops (
   (:operator (!on ?x) ((off ?x)) ((off ?x)) ((on ?x)))

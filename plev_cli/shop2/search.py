@@ -35,7 +35,7 @@ from plev_cli.shop2.plans import Decomposed, Done, Link, Plan, cost_json, events
 from plev_cli.shop2.prover import BUILD_STEPS, Prover, TimeLimitReached
 from plev_cli.shop2.state import State
 from plev_cli.shop2.tasks import (NESTING_LIMIT, NestingTooDeep, Network, Ordered, Task, build, delete_task,
-                                  force_immediate, members, next_tasks, replace_task, top_tasks)
+                                  candidates, force_immediate, members, next_tasks, replace_task, top_tasks, without)
 from plev_cli.shop2.terms import has_var, new_env
 
 __all__ = ["DEFAULT_DEPTH_LIMIT", "Plan", "SearchOptions", "SearchStats", "StepEffects", "cost_json", "find_plans",
@@ -179,17 +179,9 @@ class Search:
                     child_key = subtrees.key(child.network, child.top, child.protections)
                     known = subtrees.find(child_key, child.network)
                     if known is not None and child.depth + known.deepest < depth_limit:
-                        stats.reused += 1
-                        if entry is not None:
-                            entry.edges.append(reuse.edge(node.plan, child.plan, known))
-                            entry.deepest = max(entry.deepest, known.deepest + 1)
-                        for end in reuse.replay(known, child.plan, child.cost, self._add_cost):
-                            stats.plans += 1
-                            stats.elapsed = time.perf_counter() - self.start
-                            yield unlink(end, (), self.options.effects)
-                            if plan_limit is not None and stats.plans >= plan_limit:
-                                stats.stopped = "plan-limit"
-                                return
+                        yield from self._replay(node, entry, child, known, plan_limit)
+                        if stats.stopped:
+                            return
                         continue
                     if subtrees.on:
                         child_entry = reuse.Entry(child.network, stats.loop_cutoffs + stats.depth_cutoffs)
@@ -209,17 +201,33 @@ class Search:
             stats.elapsed = time.perf_counter() - self.start
             undo(0)
 
+    def _replay(self, node: Node, entry: reuse.Entry | None, child: Node, known: reuse.Entry,
+                plan_limit: int | None) -> Iterator[Plan]:
+        """The plans below ``child`` (a child of ``node``), replayed from an equal node's
+        finished subtree ``known``; ``stats.stopped`` is "plan-limit" when the limit ends it."""
+        stats = self.stats
+        stats.reused += 1
+        if entry is not None:
+            entry.edges.append(reuse.edge(node.plan, child.plan, known))
+            entry.deepest = max(entry.deepest, known.deepest + 1)
+        for end in reuse.replay(known, child.plan, child.cost, self._add_cost):
+            stats.plans += 1
+            stats.elapsed = time.perf_counter() - self.start
+            yield unlink(end, (), self.options.effects)
+            if plan_limit is not None and stats.plans >= plan_limit:
+                stats.stopped = "plan-limit"
+                return
+
     def _finished(self, key: tuple, entry: reuse.Entry, parent: reuse.Entry | None) -> None:
-        """A node's subtree is done: keep it when nothing was cut below it; a subtree without
-        plans leaves no edge in its parent."""
+        """A node's subtree is done: keep it when nothing was cut below it (its depth counts in
+        its parent's, plans or none); a subtree without plans leaves no edge in its parent."""
         stats = self.stats
         if entry.cuts != stats.loop_cutoffs + stats.depth_cutoffs:
             return
         self.subtrees.keep(key, entry)
         if parent is not None:
-            if entry.edges:
-                parent.deepest = max(parent.deepest, entry.deepest + 1)
-            elif parent.edges and parent.edges[-1][3] is entry:
+            parent.deepest = max(parent.deepest, entry.deepest + 1)
+            if not entry.edges and parent.edges and parent.edges[-1][3] is entry:
                 parent.edges.pop()
 
     def _add_cost(self, total: object, cost: object, step: tuple) -> object:
@@ -257,7 +265,7 @@ class Search:
             if acc is None:   # the caller's bound says no completion of this plan can be better
                 self.stats.pruned += 1
                 return None
-        top = _without(node.top, task) + next_tasks(task, node.network)[0]
+        top = without(node.top, task) + next_tasks(task, node.network)[0]
         network, _ = delete_task(node.network, task)
         history = (Done(task, applied.step), node.events) if self.options.tree else None
         return Node(network, top, Link(applied.step, applied.cost, node.plan, effects),
@@ -291,7 +299,7 @@ class Search:
         except NestingTooDeep:
             raise PlanningError(f"method {method.name.lower()} nests the task network deeper than the limit of "
                                 f"{NESTING_LIMIT} levels", method.loc) from None
-        top = _without(node.top, task) + top_tasks(reduction)
+        top = without(node.top, task) + top_tasks(reduction)
         history = (Decomposed(task, label, reduction, index), node.events) if self.options.tree else None
         return Node(network, top, node.plan, node.cost, node.depth + 1, node.protections, history, node.acc)
 
@@ -345,23 +353,6 @@ class Search:
     def _missing(self, name: str, kind: str) -> None:
         loc = self.program.task_locs.get(name) or self.problem.loc
         raise PlanningError(f"task ({name.lower()} ...) has no {kind}", loc)
-
-
-def candidates(top: list[Task]) -> list[Task]:
-    """The tasks to try next: the first :immediate top task alone (the immediate case), else
-    every top task, in network order (the unordered case)."""
-    for task in top:
-        if task.immediate:
-            return [task]
-    return top
-
-
-def _without(tasks: list[Task], task: Task) -> list[Task]:
-    """The list without the first task equal to ``task``."""
-    for j, other in enumerate(tasks):
-        if other == task:
-            return tasks[:j] + tasks[j + 1:]
-    return list(tasks)
 
 
 def _shape(network: Network) -> tuple:

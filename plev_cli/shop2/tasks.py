@@ -249,6 +249,23 @@ def next_tasks(task: Task, node: Network) -> tuple[list[Task], bool, bool]:
     return top_tasks(node.rest.first), True, False
 
 
+def candidates(top: list[Task]) -> list[Task]:
+    """The tasks to try next: the first :immediate top task alone (the immediate case), else
+    every top task, in network order (the unordered case)."""
+    for task in top:
+        if task.immediate:
+            return [task]
+    return top
+
+
+def without(tasks: list[Task], task: Task) -> list[Task]:
+    """The list without the first task equal to ``task``."""
+    for j, other in enumerate(tasks):
+        if other == task:
+            return tasks[:j] + tasks[j + 1:]
+    return list(tasks)
+
+
 def is_immediate(reduction: Network) -> bool:
     """Does the reduction already start with an :immediate task?"""
     kind = type(reduction)
