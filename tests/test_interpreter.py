@@ -8,21 +8,8 @@ import pytest
 from plev_cli.shop2.compiler import compile_domain
 from plev_cli.errors import DomainError, PlanningError
 from plev_cli.shop2.search import SearchOptions, find_plans, plan_tree, step_effects
-from plev_cli.shop2.model import load_source
 from plev_cli.shop2.reader import read_string
-
-
-def source_of(text: str):
-    """Read domain and problems from text (through a real file, as users give them)."""
-    import os
-    import tempfile
-    fd, name = tempfile.mkstemp(suffix=".lisp")
-    try:
-        with os.fdopen(fd, "w") as f:
-            f.write(text)
-        return load_source(name)
-    finally:
-        os.unlink(name)
+from shop2_text import source_of
 
 
 def plans_of(text: str, name: str | None = None, which: str = "all", **kw):

@@ -7,9 +7,6 @@ the thesis's arithmetic (54 decompositions of the door, three drives per further
 
 from __future__ import annotations
 
-import os
-import tempfile
-
 import pytest
 from hypothesis import HealthCheck, given, settings, strategies as st
 
@@ -17,8 +14,8 @@ from plev_cli import paths
 from plev_cli.evaluator.scenario import Tour, tour_problem
 from plev_cli.shop2.compiler import compile_domain
 from plev_cli.shop2.loader import load
-from plev_cli.shop2.model import load_source
 from plev_cli.shop2.search import SearchOptions, SearchStats, find_plans
+from shop2_text import program_and_problem
 
 DOMAIN = paths.DEFAULT_DOMAIN
 
@@ -37,17 +34,6 @@ def _both(program, problem, **options):
     assert stats.stopped == plain.stopped
     assert plain.reused == 0
     return with_reuse, stats
-
-
-def _text(text: str):
-    fd, name = tempfile.mkstemp(suffix=".lisp")
-    try:
-        with os.fdopen(fd, "w") as f:
-            f.write(text)
-        src = load_source(name)
-    finally:
-        os.unlink(name)
-    return compile_domain(src.domains[0]), src.problems[0]
 
 
 @pytest.mark.parametrize("name", paths.available_problems())
@@ -107,7 +93,7 @@ def test_a_dead_end_deeper_than_the_plans_keeps_its_depth_for_the_replay():
     # it the plan branch ends one level down, the dead end d1 → d2 → d3 → (!never) four levels
     # down.  At depth limit 8 the second [x] would reach level 8: the plain search cuts there, so
     # the replay must not skip that cut (both find (!a !a) and (!a !a !a), and report the limit)
-    program, problem = _text(DEEP_DEAD_END)
+    program, problem = program_and_problem(DEEP_DEAD_END)
     plans, stats = _both(program, problem, depth_limit=8)
     assert [len(steps) for steps, _, _ in plans] == [2, 3] and stats.stopped == "depth-limit"
     plans, stats = _both(program, problem, depth_limit=9)
@@ -129,7 +115,7 @@ LOOPING = """
 def test_a_domain_that_loops_gives_the_same_plans_and_cuts_with_and_without_reuse():
     # flip toggles forever; the loop check cuts a node that repeats its ancestor, and a subtree
     # with a cut below it is never kept, so reuse replays only what holds on every path
-    program, problem = _text(LOOPING)
+    program, problem = program_and_problem(LOOPING)
     plans, stats = _both(program, problem)
     assert plans and stats.stopped == "loop-check"
 
@@ -181,7 +167,7 @@ def _domains(draw) -> str:
 @settings(max_examples=150, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
 @given(_domains())
 def test_random_domains_have_the_same_plans_with_and_without_reuse(text):
-    program, problem = _text(text)
+    program, problem = program_and_problem(text)
     plans, _ = _both(program, problem)
     for limit in (1, 3):
         _both(program, problem, plan_limit=limit)

@@ -5,32 +5,22 @@ comment); limits are the documented constants of plev_cli.shop2.search/prover.""
 
 from __future__ import annotations
 
-import os
 import sys
-import tempfile
 import time
 import tracemalloc
 
 import pytest
 
 from plev_cli.errors import PlanningError
-from plev_cli.shop2.compiler import compile_domain
-from plev_cli.shop2.model import load_source
 from plev_cli.shop2.prover import PROOF_DEPTH_LIMIT
 from plev_cli.shop2.search import SearchOptions, SearchStats, find_plans
 from plev_cli.shop2.tasks import NESTING_LIMIT
+from shop2_text import program_and_problem, source_of
 
 
 def load(text: str):
     """The compiled domain and first problem of a SHOP2 text (read through a real file)."""
-    fd, name = tempfile.mkstemp(suffix=".lisp")
-    try:
-        with os.fdopen(fd, "w") as f:
-            f.write(text)
-        src = load_source(name)
-    finally:
-        os.unlink(name)
-    return compile_domain(src.domains[0]), src.problems[0]
+    return program_and_problem(text)
 
 
 def run(text: str, **options):
@@ -202,13 +192,7 @@ def test_memoised_not_is_answered_again_when_the_state_changes():
 
 
 def load_source_text(text: str):
-    fd, name = tempfile.mkstemp(suffix=".lisp")
-    try:
-        with os.fdopen(fd, "w") as f:
-            f.write(text)
-        return load_source(name).problems
-    finally:
-        os.unlink(name)
+    return source_of(text).problems
 
 
 def test_a_network_nested_past_the_limit_stops_with_the_methods_position():

@@ -33,7 +33,6 @@ from plev_cli.shop2.operators import (StepEffects, add_cost, apply_operator, eff
 from plev_cli.shop2 import reuse
 from plev_cli.shop2.plans import Decomposed, Done, Link, Plan, cost_json, events, plan_tree, step_json, to_json, unlink
 from plev_cli.shop2.prover import BUILD_STEPS, Prover, TimeLimitReached
-from plev_cli.shop2.state import State
 from plev_cli.shop2.tasks import (NESTING_LIMIT, NestingTooDeep, Network, Ordered, Task, build, delete_task,
                                   candidates, force_immediate, members, next_tasks, replace_task, top_tasks, without)
 from plev_cli.shop2.terms import has_var, new_env
