@@ -175,3 +175,18 @@ def test_random_domains_have_the_same_plans_with_and_without_reuse(text):
         _both(program, problem, depth_limit=depth)
     _both(program, problem, which="first")
     _both(program, problem, encoding="plain")
+
+
+def test_the_time_limit_stops_a_long_replay():
+    # 2^12 plans, all but the first few replayed: the four (a-or-b) choices of each later level
+    # lead to equal nodes, so the search expands a few dozen nodes and replays the rest; the clock
+    # must still be read while plans are replayed
+    levels = 12
+    text = ("(defdomain two ((:operator (!a) () () ()) (:operator (!b) () () ())"
+            " (:method (c) () ((!a))) (:method (c) () ((!b)))))\n"
+            f"(defproblem p two () ({' '.join(['(c)'] * levels)}))\n")
+    program, problem = program_and_problem(text)
+    plans, stats = _plans(program, problem, time_limit=1e-9)
+    assert stats.stopped == "time-limit" and len(plans) < 2 ** levels
+    plans, stats = _plans(program, problem)
+    assert len(plans) == 2 ** levels and stats.reused > 0 and stats.expansions < 100

@@ -210,6 +210,8 @@ class Search:
             entry.edges.append(reuse.edge(node.plan, child.plan, known))
             entry.deepest = max(entry.deepest, known.deepest + 1)
         for end in reuse.replay(known, child.plan, child.cost, self._add_cost):
+            if self.deadline is not None and stats.plans % CLOCK_EVERY == 0 and time.perf_counter() > self.deadline:
+                raise TimeLimitReached()
             stats.plans += 1
             stats.elapsed = time.perf_counter() - self.start
             yield unlink(end, (), self.options.effects)
