@@ -140,7 +140,7 @@ def _outcome(prover: Prover, op: COperator, task: Task, env: list) -> tuple:
         prover.bind_answer(op.pre.qv, env, answers[0])
     deletions = _effects(prover, op.dels, env, op)
     additions = _effects(prover, op.adds, env, op)
-    step = (op.name,) + tuple(resolve(instantiate(a, env)) for a in op.head)
+    step = (op.name,) + tuple([resolve(instantiate(a, env)) for a in op.head])
     return step, _cost(op, env), deletions, additions
 
 

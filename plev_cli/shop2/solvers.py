@@ -53,7 +53,7 @@ class Proj:
         self.cells = cells
 
     def snap(self) -> tuple:
-        return tuple(resolve(c) for c in self.cells)
+        return tuple([resolve(c) for c in self.cells])
 
 
 class Cont:

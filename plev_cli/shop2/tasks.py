@@ -41,7 +41,7 @@ class Ordered:
 
     def __init__(self, first: Network, rest: Ordered | None) -> None:
         self.first, self.rest = first, rest
-        self.key = hash((network_key(first), 0 if rest is None else rest.key))
+        self.key = hash((hash(first) if type(first) is Task else first.key, 0 if rest is None else rest.key))
 
 
 class Unordered:
@@ -122,7 +122,7 @@ def is_empty(node: Network) -> bool:
 def build(template: object, env: list) -> Network:
     """Instantiate a compiled task-list template (TaskT or (kind, template...)) into a network."""
     if type(template) is TaskT:
-        return Task(template.imm, template.name, tuple(resolve(instantiate(a, env)) for a in template.args))
+        return Task(template.imm, template.name, tuple([resolve(instantiate(a, env)) for a in template.args]))
     children = [build(c, env) for c in template[1:]]
     if template[0] is ORDERED:
         return ordered(children)

@@ -103,7 +103,7 @@ def instantiate(t: object, env: list) -> object:
     if tt is Slot:
         return env[t.i]
     if tt is Compound:
-        items = tuple(instantiate(e, env) for e in t.items)
+        items = tuple([instantiate(e, env) for e in t.items])
         if t.tail is None:
             return items
         tail = deref(instantiate(t.tail, env))
