@@ -18,8 +18,9 @@ from plev_cli.analysis.metric import Metric
 from plev_cli.analysis.plans import plan_label
 from plev_cli.commands import common
 from plev_cli.commands.options import (domain_option, durations_option, format_option, metric_option, problem_option,
-                                       schedule_option, seed_option, store_option, unknown_option, world_option)
-from plev_cli.evaluator.evaluate import LARGE_SPACE, METRIC_NAMES, METRICS, Evaluation, Settings
+                                       prune_option, schedule_option, seed_option, store_option, unknown_option,
+                                       world_option)
+from plev_cli.evaluator.evaluate import METRIC_NAMES, METRICS, Evaluation, Settings
 from plev_cli.evaluator.loop import Learning
 from plev_cli.render.tables import distinct_count, search_note
 
@@ -29,11 +30,6 @@ noise_option = click.option("--noise/--no-noise", "noise", default=True, show_de
                             help="Seeded noise (planning time, speed jitter) so runs differ like real ones.")
 log_option = click.option("--log", "log", default=None, type=click.Path(dir_okay=False), metavar="RUN.csv",
                           help="Write the execution log (the CSV `plev txx import` reads).")
-prune_option = click.option(
-    "--prune", "prune", is_flag=True,
-    help="Choose with the exact optimiser for --metric instead of enumerating every plan (what a plan space "
-    f"of more than {LARGE_SPACE:,} decompositions gets anyway): the same choice; only it is known, so no "
-    "--plan N or --explore all.")
 
 
 def _shared(f):

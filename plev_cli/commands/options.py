@@ -13,6 +13,7 @@ from plev_cli import paths
 from plev_cli.analysis import metric as metric_mod
 from plev_cli.analysis.stochastic import DEFAULT_SAMPLES
 from plev_cli.errors import PlevError
+from plev_cli.evaluator.evaluate import LARGE_SPACE
 
 
 class MetricType(click.ParamType):
@@ -101,10 +102,10 @@ samples_option = click.option(
 )
 prune_option = click.option(
     "--prune", "prune", is_flag=True,
-    help="Branch and bound for --metric (steps, sequential or parallel): cut every partial plan whose lower "
-    "bound cannot beat the best plan found so far. Same choice as the exhaustive search, fewer plans "
-    "explored; only the plans the search kept are listed (with their numbers), and the other metrics' "
-    "choices are not computed.",
+    help="Optimise --metric (steps, sequential or parallel) exactly instead of enumerating every plan, as a "
+    f"plan space of more than {LARGE_SPACE:,} decompositions is anyway: the exhaustive search's choice, "
+    "number and value; only the chosen plans are known (the other metrics' choices are not computed, and "
+    "execute/learn take no --plan N or --explore all).",
 )
 
 
