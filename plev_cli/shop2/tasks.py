@@ -35,13 +35,20 @@ class Task(NamedTuple):
 
 class Ordered:
     """A non-empty ordered list: its first member and the rest of the list (None at the end).
-    ``key`` is a hash of its value, computed once from its parts'."""
+    ``key`` is a hash of its value, computed once from its parts'; ``head`` is the first member
+    when it is a task (None otherwise): the operations on an unordered list compare a member
+    that is a task, or an ordered list with a head, in place instead of recursing into it."""
 
-    __slots__ = ("first", "rest", "key")
+    __slots__ = ("first", "rest", "key", "head")
 
     def __init__(self, first: Network, rest: Ordered | None) -> None:
         self.first, self.rest = first, rest
-        self.key = hash((hash(first) if type(first) is Task else first.key, 0 if rest is None else rest.key))
+        if type(first) is Task:
+            self.head = first   # the one task on the frontier (see replace_task)
+            self.key = hash((hash(first), 0 if rest is None else rest.key))
+        else:
+            self.head = None
+            self.key = hash((first.key, 0 if rest is None else rest.key))
 
 
 class Unordered:
@@ -50,6 +57,7 @@ class Unordered:
     have equal keys, and ``same_network`` tells the rest apart)."""
 
     __slots__ = ("children", "key")
+    head = None   # no single task on the frontier
 
     def __init__(self, children: tuple[Network, ...], key: int | None = None) -> None:
         self.children = children
@@ -155,11 +163,8 @@ def replace_task(node: Network, task: Task, reduction: Network, depth: int = 0) 
     if kind is Unordered:
         children = node.children
         for j, child in enumerate(children):
-            kind = type(child)   # a member that cannot hold the task on its frontier costs no call
-            if kind is Task:
-                if child != task:
-                    continue
-            elif kind is Ordered and type(child.first) is Task and child.first != task:
+            front = child if type(child) is Task else child.head
+            if front is not None and front != task:
                 continue
             new, found = replace_task(child, task, reduction, depth + 1)
             if found:
@@ -194,9 +199,8 @@ def delete_task(node: Network, task: Task, deleted: bool = False) -> tuple[Netwo
     if kind is Unordered:
         children, key = [], node.key
         for child in node.children:
-            kind = type(child)   # a task, or an ordered list starting with one, that stays as it is
-            if (kind is Task and (deleted or child != task)) or \
-                    (kind is Ordered and type(child.first) is Task and (deleted or child.first != task)):
+            front = child if type(child) is Task else child.head
+            if front is not None and (deleted or front != task):
                 children.append(child)
                 continue
             new, deleted = delete_task(child, task, deleted)
@@ -229,8 +233,8 @@ def next_tasks(task: Task, node: Network) -> tuple[list[Task], bool, bool]:
         for child in node.children:
             if child == task:
                 return [], True, last
-            kind = type(child)
-            if kind is Task or (kind is Ordered and type(child.first) is Task and child.first != task):
+            front = child if type(child) is Task else child.head
+            if front is not None and front != task:
                 continue
             tasks, found, go_next = next_tasks(task, child)
             if found:
