@@ -69,24 +69,20 @@ def short_float(x: float) -> str:
     for digits in range(1, 10):
         text = f"{target:.{digits}g}"
         if struct.unpack("f", struct.pack("f", float(text)))[0] == target:
-            return _lisp_float_text(text, target)
+            return _lisp_float_text(text, digits)
     return repr(target)
 
 
-def _lisp_float_text(text: str, x: float) -> str:
-    """A shortest decimal in Lisp's print form: fixed point from 10^-3 to 10^7 (``10.0``, not
-    Python's ``1e+01``), else ``1.0e7`` / ``1.5e-5``."""
-    if x and abs(x) < 1e-3 and "e" not in text:   # Python's 0.0001
-        text = f"{float(text):e}"
-        text = text[:text.index("e")].rstrip("0") + text[text.index("e"):]
-    mantissa, _, exponent = text.partition("e")
-    if exponent and 1e-3 <= abs(x) < 1e7:
-        mantissa, exponent = f"{float(text):.9f}".rstrip("0"), ""
+def _lisp_float_text(text: str, digits: int) -> str:
+    """A shortest decimal (``digits`` significant) in Lisp's print form: fixed point from 10^-3
+    to 10^7 (``10.0``, not Python's ``1e+01``), else ``1.0e7`` / ``1.5e-5``."""
+    value = float(text)
+    if value == 0 or 1e-3 <= abs(value) < 1e7:
+        return repr(value)   # the same digits: a shorter repr would have been found first
+    mantissa, exponent = f"{value:.{digits - 1}e}".split("e")
     if "." not in mantissa:
         mantissa += ".0"
-    elif mantissa.endswith("."):
-        mantissa += "0"
-    return f"{mantissa}e{int(exponent)}" if exponent else mantissa
+    return f"{mantissa}e{int(exponent)}"
 
 
 def single(x: float) -> float:
