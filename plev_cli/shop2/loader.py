@@ -6,6 +6,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from plev_cli.errors import DomainError, Loc
+from plev_cli.shop2 import hddl
 from plev_cli.shop2.compiler import Program, compile_domain
 from plev_cli.shop2.model import Domain, Problem, SourceFile, load_source
 
@@ -13,7 +14,8 @@ from plev_cli.shop2.model import Domain, Problem, SourceFile, load_source
 def load_domain(path: str | Path, name: str | None = None) -> tuple[Domain, SourceFile]:
     src = load_source(path)
     if not src.domains:
-        raise DomainError("no defdomain form in this file", Loc(str(path), 1, 1))
+        raise DomainError("no (define (domain ...)) form in this file" if src.language == "hddl" else
+                          "no defdomain form in this file", Loc(str(path), 1, 1))
     if name is None:
         return src.domains[-1], src
     for d in src.domains:
@@ -26,6 +28,8 @@ def select_problem(src: SourceFile, path: str | Path, name: str | None, domain: 
     """The problem ``name`` of the file (the only one when ``name`` is None), with the facts of
     ``domain``'s PDDL constants before its own."""
     problem = _named_problem(src, path, name)
+    if src.language == "hddl":
+        return problem   # its domain's constants come with hddl.prepare
     if domain is not None and domain.constants:
         problem = replace(problem, state=domain.constants + problem.state)
     return problem
@@ -60,7 +64,8 @@ def load_many(domain_path: str | Path, problem_path: str | Path,
     if name is not None and name.upper() in psrc.problem_sets:
         members = psrc.problem_sets[name.upper()]
         return domain, [select_problem(psrc, problem_path, m, domain) for m in members], name.upper(), notes
-    return domain, [select_problem(psrc, problem_path, name, domain)], None, notes
+    problem, domain = hddl.prepare(select_problem(psrc, problem_path, name, domain), domain)
+    return domain, [problem], None, notes
 
 
 def load(domain_path: str | Path, problem_path: str | Path, problem_name: str | None = None) -> tuple[Domain, Problem]:
@@ -69,7 +74,8 @@ def load(domain_path: str | Path, problem_path: str | Path, problem_name: str | 
     same = Path(problem_path).resolve() == Path(domain_path).resolve()
     psrc = dsrc if same else load_source(problem_path)
     domain = with_definitions(domain, psrc, same)
-    return domain, select_problem(psrc, problem_path, problem_name, domain)
+    problem, domain = hddl.prepare(select_problem(psrc, problem_path, problem_name, domain), domain)
+    return domain, problem
 
 
 def with_definitions(domain: Domain, problem_source: SourceFile, same: bool) -> Domain:

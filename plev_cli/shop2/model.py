@@ -12,6 +12,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from plev_cli.errors import DomainError, Loc
+from plev_cli.shop2 import hddl
 from plev_cli.shop2.items import (
     parse_axiom,
     parse_domain,
@@ -60,6 +61,7 @@ class SourceFile:
     problem_sets: dict[str, tuple[str, ...]] = field(default_factory=dict)   # def-problem-set name → problem names
     notes: list[str] = field(default_factory=list)
     definitions: list[SList] = field(default_factory=list)    # top-level Lisp definitions, in file order
+    language: str = "shop2"   # or "hddl" (recognised by content: hddl.is_hddl)
 
 
 # ---------------------------------------------------------------------------------------
@@ -69,6 +71,10 @@ def load_source(path: str | Path) -> SourceFile:
     """Read a file and collect every domain and problem in it, in file order."""
     forms = read_file(path)
     src = SourceFile(str(path))
+    if hddl.is_hddl(forms):
+        src.language = "hddl"
+        src.domains, src.problems = hddl.source_items(forms, path)
+        return src
     for i, form in enumerate(forms):
         _walk(form, forms.item_loc(i), src, top=True)
     definitions = tuple(src.definitions)

@@ -27,7 +27,7 @@ axiom forms (one model: what plans a PDDL action is the operator it stands for):
 from __future__ import annotations
 
 import sys
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 
 from plev_cli.errors import DomainError, Loc
 from plev_cli.shop2.reader import NIL, LispString, SList
@@ -48,8 +48,10 @@ def _is_var(x: object) -> bool:
     return type(x) is str and x.startswith("?")
 
 
-def typed_list(form: object, loc: Loc, what: str) -> list[tuple[object, str]]:
-    """PDDL's typed list ``a b - t c`` as (name, type) pairs; names without a type are objects."""
+def typed_list(form: object, loc: Loc, what: str,
+               either: Callable[[SList, Loc], str] | None = None) -> list[tuple[object, str]]:
+    """PDDL's typed list ``a b - t c`` as (name, type) pairs; names without a type are objects.
+    ``either``: what an ``(either t ...)`` type stands for (one type name); refused without it."""
     if is_empty(form):
         return []
     if not isinstance(form, SList):
@@ -63,7 +65,9 @@ def typed_list(form: object, loc: Loc, what: str) -> list[tuple[object, str]]:
             if i + 1 >= len(form):
                 raise DomainError(f"{what}: '-' needs a type after it", form.item_loc(i))
             kind = form[i + 1]
-            if isinstance(kind, SList) and kind and kind[0] == "EITHER":
+            if isinstance(kind, SList) and kind and kind[0] == "EITHER" and either is not None:
+                kind = either(kind, form.item_loc(i + 1))
+            elif isinstance(kind, SList) and kind and kind[0] == "EITHER":
                 raise DomainError(f"{what}: (either ...) types are not supported (SHOP3 4.3.1 refuses them too)",
                                   form.item_loc(i + 1))
             if not isinstance(kind, str) or isinstance(kind, LispString):
@@ -87,6 +91,8 @@ class PddlTypes:
     def __init__(self) -> None:
         self.names: set[str] = {OBJECT}
         self.axioms: list[SList] = []
+
+    either: Callable[[SList, Loc], str] | None = None   # (either ...) types are refused (SHOP3 4.3.1's)
 
     def declare(self, item: SList, loc: Loc) -> None:
         for j, x in enumerate(item[1:]):
@@ -118,24 +124,28 @@ def constant_facts(item: SList, loc: Loc) -> list[SList]:
 # actions
 
 
-def action_parts(item: SList, types: PddlTypes) -> tuple[str, SList, object, SList, SList, object]:
+def action_parts(item: SList, types: PddlTypes, enforce: bool = True
+                 ) -> tuple[str, SList, object, SList, SList, object]:
     """``(:action name :parameters ... :precondition ... :effect ... [:cost c])`` as the parts of
-    a SHOP operator: (name, head, precondition, delete list, add list, cost or None)."""
+    a SHOP operator: (name, head, precondition, delete list, add list, cost or None).  ``enforce``:
+    a parameter not of its type is an error (SHOP3's pddl-domain); without it the action does not
+    apply (HDDL's meaning, where the type facts are the state's)."""
     loc = item.loc or Loc("<pddl>")
     if len(item) < 2 or not isinstance(item[1], str) or isinstance(item[1], LispString):
         raise DomainError(":action needs a name", loc)
     base = item[1]
     name = sys.intern(base if base.startswith("!") else "!" + base)
     keys = _action_keys(item, base.lower())
-    params = typed_list(keys.get(":PARAMETERS", NIL), loc, f"action {base.lower()}: :parameters")
+    params = typed_list(keys.get(":PARAMETERS", NIL), loc, f"action {base.lower()}: :parameters", types.either)
     for var, kind in params:
         if not _is_var(var):
             raise DomainError(f"action {base.lower()}: parameter {var!r} is not a variable", loc)
         types.check(kind, loc, f"action {base.lower()}")
     head = _sl([name] + [v for v, _ in params], loc)
-    checks = [_sl(["ENFORCE", _sl([kind, var], loc),
-                   LispString(f"action {base.lower()}: parameter {str(var).lower()} is unbound or not of type "
-                              f"{kind.lower()}")], loc) for var, kind in params]
+    checks: list[object] = [_sl(["ENFORCE", _sl([kind, var], loc),
+                                 LispString(f"action {base.lower()}: parameter {str(var).lower()} is unbound or not "
+                                            f"of type {kind.lower()}")], loc) if enforce else _sl([kind, var], loc)
+                            for var, kind in params if enforce or kind != OBJECT]
     conditions: list[object] = [_sl(["AND"] + checks, loc)]
     precondition = keys.get(":PRECONDITION", NIL)
     if not is_empty(precondition):
@@ -177,7 +187,7 @@ def _quantifiers(x: object, kinds: tuple[str, ...], types: PddlTypes, loc: Loc) 
 
 def _typed_vars(form: object, types: PddlTypes, loc: Loc, what: str) -> tuple[list[object], SList]:
     """The variables of a quantifier's typed list and the condition that they have their types."""
-    pairs = typed_list(form, loc, what)
+    pairs = typed_list(form, loc, what, types.either)
     for var, kind in pairs:
         if not _is_var(var):
             raise DomainError(f"{what}: {var!r} is not a variable", loc)

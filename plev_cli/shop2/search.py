@@ -24,7 +24,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable, Generator, Iterator
 from dataclasses import dataclass, field
-from typing import NoReturn
+from typing import NamedTuple, NoReturn
 
 from plev_cli.errors import PlanningError
 from plev_cli.shop2 import reuse
@@ -71,6 +71,7 @@ from plev_cli.shop2.tasks import (
     force_immediate,
     next_tasks,
     replace_task,
+    task_leaves,
     top_tasks,
     without,
 )
@@ -120,6 +121,9 @@ class SearchOptions:
 
     ``loop_check``: cut a node equal to one of its ancestors (see LoopCheck).  ``reuse``: replay
     the plans of a finished subtree when an equal node comes back (see :mod:`reuse`).
+    ``task_loops`` (totally ordered networks; always on for HDDL domains): a compound task met again
+    in the same state below its own decomposition is a dead end (see Frame), counted in
+    ``loop_cutoffs``.
 
     ``stats``: a SearchStats the search fills in (read it after the generator ends)."""
 
@@ -134,7 +138,28 @@ class SearchOptions:
     acc0: object = None
     loop_check: bool = True
     reuse: bool = True
+    task_loops: bool = False
     stats: SearchStats | None = field(default=None, compare=False)
+
+
+class Frame(NamedTuple):
+    """A decomposition in progress (``task_loops``): its task, the state's digest when it was
+    reduced, how many of its subtasks are left, and the decomposition it is part of."""
+
+    task: tuple[str, tuple[object, ...]]   # (name, args)
+    digest: tuple[int, int]
+    left: int
+    up: Frame | None
+
+
+def _finish(frame: Frame | None) -> Frame | None:
+    """The frames after the first task of the network is done: one subtask fewer left in the
+    innermost decomposition, which ends (and counts as done in its own) at none."""
+    while frame is not None:
+        if frame.left > 1:
+            return Frame(frame.task, frame.digest, frame.left - 1, frame.up)
+        frame = frame.up
+    return None
 
 
 @dataclass(slots=True)
@@ -149,6 +174,7 @@ class Node:
     protections: Protections
     events: Events         # linked list (event, earlier) with ``tree``
     acc: object = None     # the caller's bound accumulator (see SearchOptions.extend)
+    frames: Frame | None = None   # the decompositions in progress (with SearchOptions.task_loops)
 
 
 class Search:
@@ -159,6 +185,7 @@ class Search:
         self.problem = problem
         self.options = options
         self.stats = stats
+        self.task_loops = options.task_loops or bool(program.domain.types)   # on for HDDL's total order
         self.state = initial_state(problem, options.encoding)
         self.trail = self.state.trail
         self.start = time.perf_counter()
@@ -323,7 +350,8 @@ class Search:
         network, _ = delete_task(node.network, task)
         history = (Done(task, applied.step), node.events) if self.options.tree else None
         return Node(EMPTY if network is None else network, top, Link(applied.step, applied.cost, node.plan, effects),
-                    add_cost(node.cost, applied.cost, op), node.depth + 1, applied.protections, history, acc)
+                    add_cost(node.cost, applied.cost, op), node.depth + 1, applied.protections, history, acc,
+                    _finish(node.frames) if self.task_loops else None)
 
     # -- compound tasks ------------------------------------------------------------------
     def expand_compound(self, node: Node, task: Task) -> Iterator[Node]:
@@ -334,6 +362,9 @@ class Search:
             if task.name in self.program.operators:
                 return
             self._missing(task.name, "method or operator")
+        if self.task_loops and self._repeats(node.frames, task):
+            self.stats.loop_cutoffs += 1
+            return
         ground = not has_var(task.args)
         for index, method in enumerate(methods):
             if len(method.head) != len(task.args):
@@ -355,7 +386,23 @@ class Search:
                                 f"{NESTING_LIMIT} levels", method.loc) from None
         top = without(node.top, task) + top_tasks(reduction)
         history = (Decomposed(task, label, reduction, index), node.events) if self.options.tree else None
-        return Node(network, top, node.plan, node.cost, node.depth + 1, node.protections, history, node.acc)
+        frames = None
+        if self.task_loops:
+            n = len(task_leaves(reduction))
+            frames = Frame((task.name, task.args), self.state.digest(), n, node.frames) if n else _finish(node.frames)
+        return Node(network, top, node.plan, node.cost, node.depth + 1, node.protections, history, node.acc, frames)
+
+    def _repeats(self, frame: Frame | None, task: Task) -> bool:
+        """Is ``task`` being decomposed already, in this state, on its own path?"""
+        digest = None
+        key = (task.name, task.args)
+        while frame is not None:
+            if frame.task == key:
+                digest = self.state.digest() if digest is None else digest
+                if frame.digest == digest:
+                    return True
+            frame = frame.up
+        return False
 
     def reductions(self, method: CMethod, env: Env | None, task: Task, ground: bool) -> Reductions:
         """SHOP3's apply-method: the first branch whose precondition holds gives one reduction

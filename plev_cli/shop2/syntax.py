@@ -73,6 +73,7 @@ class Domain:
     definitions: tuple[SList, ...] = ()    # defun/defparameter/defvar/defconstant forms of the file
     warnings: tuple[str, ...] = ()          # "file:line:col: warning: ..." lines (SHOP3 accepts it, plev warns)
     constants: tuple[SList, ...] = ()       # facts a PDDL domain's :constants put before every initial state
+    types: tuple[tuple[str, tuple[str, ...]], ...] = ()   # an HDDL domain's types, each with its parents
 
 
 @dataclass(frozen=True, slots=True)
