@@ -86,6 +86,7 @@ if TYPE_CHECKING:
         find_plans,
         read_problems,
         search,
+        spelling,
     )
     from plev_cli.api.running import DEFAULT_DT, Executed, Execution, Learning, execute, learn
     from plev_cli.api.store import (
@@ -109,7 +110,7 @@ if TYPE_CHECKING:
 _MODULES: dict[str, tuple[str, ...]] = {
     "planning": ("DEFAULT_DEPTH_LIMIT", "DEFAULT_PLAN_LIMIT", "Domain", "ExtensionError", "Found", "Plan",
                  "Problem", "ProblemFiles", "Program", "SearchStats", "compile_domain", "extensions", "find_plans",
-                 "read_problems", "search"),
+                 "read_problems", "search", "spelling"),
     "choosing": ("Choice", "DEFAULT_SAMPLES", "Evaluation", "Geometry", "LARGE_SPACE", "METRICS", "METRIC_NAMES",
                  "Metric", "MetricError", "PlanResult", "ResourceModel", "Settings", "Shown", "StochasticChoice",
                  "ThesisMetric", "TreeNode", "VOCABULARY", "choose", "deterministic_name", "evaluate", "parse_metric", "plan",
@@ -134,7 +135,7 @@ __all__ = ["ActionStats", "Analysis", "Bound", "Chart", "Choice", "DEFAULT_DEPTH
            "deterministic_name", "evaluate", "execute", "extensions", "find_plans", "gantt", "learn",
            "output_format", "parse_metric", "parse_range", "parse_vary", "plan", "plan_numbers", "problems",
            "read_log", "read_problems", "resource_model", "save_gantt", "search", "sensitivity", "sensitivity_plot",
-           "show", "store_path", "tour", "txx_export", "txx_import", "txx_remove", "txx_show", "with_deadline",
+           "show", "spelling", "store_path", "tour", "txx_export", "txx_import", "txx_remove", "txx_show", "with_deadline",
            "world_geometry"]
 
 

@@ -11,6 +11,7 @@ from pathlib import Path
 
 from plev_cli import paths
 from plev_cli.api.vocabulary import Which
+from plev_cli.shop2 import hddl
 from plev_cli.shop2.compiler import Program
 from plev_cli.shop2.compiler import compile_domain as _compile
 from plev_cli.shop2.extensions import ExtensionError, load_extensions
@@ -23,7 +24,7 @@ DEFAULT_PLAN_LIMIT = 10_000  # plev find-plans --which all without --plan-limit 
 
 __all__ = ["DEFAULT_DEPTH_LIMIT", "DEFAULT_PLAN_LIMIT", "Domain", "ExtensionError", "Found", "Plan", "Problem",
            "ProblemFiles", "Program", "SearchStats", "compile_domain", "extensions", "find_plans",
-           "read_problems", "search"]
+           "read_problems", "search", "spelling"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -61,6 +62,11 @@ def read_problems(domain_file: str | Path, problem_file: str | Path, problem: st
     domain_path, problem_path = paths.resolve_domain(str(domain_file)), paths.resolve_problem(str(problem_file))
     domain, problems, set_name, notes = load_many(domain_path, problem_path, problem)
     return ProblemFiles(domain_path, problem_path, domain, tuple(problems), set_name, tuple(notes))
+
+
+def spelling(files: ProblemFiles) -> Callable[[str, bool], str]:
+    """How the files spell a name the reader folded to upper case (the IPC plan format prints it so)."""
+    return hddl.spelling(files.domain_path, files.problem_path)
 
 
 def compile_domain(domain: Domain, functions: Mapping[str, Callable[..., object]] | None = None) -> Program:

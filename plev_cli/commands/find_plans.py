@@ -10,8 +10,8 @@ import click
 
 from plev_cli import api
 from plev_cli.commands import common
-from plev_cli.commands.options import format_option
 from plev_cli.errors import LimitReached, Loc
+from plev_cli.render import ipc
 from plev_cli.render import plans as plans_doc
 
 
@@ -30,7 +30,9 @@ def _extensions(specs: tuple[str, ...]) -> dict[str, Callable[..., object]]:
                    "def-problem-set to run each of its problems.")
 @click.option("--which", type=click.Choice(["first", "all"]), default="first", show_default=True,
               help="The first plan, or every plan in SHOP3's order.")
-@format_option
+@click.option("--format", "fmt", type=click.Choice(["text", "json", "ipc"]), default="text", show_default=True,
+              help="text for people, json for scripts, ipc: the IPC 2020 HTN plan format with the decomposition "
+                   "(the plans one after another).")
 @click.option("--tree", is_flag=True, help="Include each plan's decomposition tree (task, method, branch) in JSON.")
 @click.option("--plan-limit", type=click.IntRange(min=1), default=None,
               help=f"Stop after this many plans (with --which all the default is {10_000:,}: the output then says "
@@ -45,7 +47,7 @@ def _extensions(specs: tuple[str, ...]) -> dict[str, Callable[..., object]]:
 def find_plans(domain_file: str, problem_file: str, problem_name: str | None, which: str, fmt: str, tree: bool,
                plan_limit: int | None, depth_limit: int, time_limit: float | None,
                extension_specs: tuple[str, ...]) -> None:
-    """Find plans for a SHOP2 problem with SHOP3's semantics and plan order.
+    """Find plans for a SHOP2 or HDDL problem with SHOP3's semantics and plan order.
 
     DOMAIN_FILE and PROBLEM_FILE are files, or the names of shipped ones (race_restaurant,
     door, ...).
@@ -54,6 +56,7 @@ def find_plans(domain_file: str, problem_file: str, problem_name: str | None, wh
     Examples:
       plev find-plans shop2_domains/basic.lisp shop2_domains/basic.lisp --which all
       plev find-plans race_restaurant door --which all --format json
+      plev find-plans transport/domain.hddl transport/pfile01.hddl --format ipc
     """
     extensions = _extensions(extension_specs)
     files = api.read_problems(domain_file, problem_file, problem_name)
@@ -67,7 +70,7 @@ def find_plans(domain_file: str, problem_file: str, problem_name: str | None, wh
     limit = plan_limit if plan_limit is not None else api.DEFAULT_PLAN_LIMIT if which == "all" else None
     for problem in files.problems:
         found = api.search(program, problem, which="all" if which == "all" else "first", plan_limit=limit,
-                           depth_limit=depth_limit, time_limit=time_limit, tree=tree)
+                           depth_limit=depth_limit, time_limit=time_limit, tree=tree or fmt == "ipc")
         stats = found.stats
         common.note(f"{problem.name}: {stats.expansions} search nodes expanded, {stats.reused} replayed from an "
                     f"equal node's finished subtree")
@@ -75,6 +78,10 @@ def find_plans(domain_file: str, problem_file: str, problem_name: str | None, wh
             stopped = stats.stopped or ("depth-limit" if stats.depth_cutoffs else None)
             results.append(plans_doc.result_json(files.domain, problem.name, found.plans, which, found.elapsed,
                                                  stopped, tree))
+        elif fmt == "ipc":
+            spell = api.spelling(files)
+            for plan in found.plans:
+                click.echo("\n".join(ipc.ipc_lines(plan, spell)))
         else:
             for line in plans_doc.report_lines(files.domain.name, problem.name, found.plans, found.elapsed, which,
                                                stats.expansions):

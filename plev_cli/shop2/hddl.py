@@ -27,8 +27,9 @@ problem to its domain (the type facts, which tasks are actions); the loader call
 
 from __future__ import annotations
 
+import re
 import sys
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -478,3 +479,29 @@ def source_items(forms: SList, path: str | Path) -> tuple[list[Domain], list[Pro
         else:
             problems.append(read_problem(form))
     return domains, problems
+
+
+_TOKEN = re.compile(r"[^\s()]+")
+_OBJECTS = re.compile(r"\(\s*:(?:objects|constants)\b([^()]*)\)", re.IGNORECASE)
+
+
+def spelling(*paths: str | Path) -> Callable[[str, bool], str]:
+    """``spell(name, is_object)``: a name (folded to upper case by the reader) as the files first
+    spell it, objects as their :objects and :constants do (a type may share an object's name in
+    another case); lower case for a name they do not hold.  The IPC's plan verifier compares
+    names as written."""
+    names: dict[str, str] = {}
+    objects: dict[str, str] = {}
+    for path in paths:
+        try:
+            text = re.sub(r";[^\n]*", "", Path(path).read_text(encoding="utf-8"))
+        except (OSError, UnicodeDecodeError):
+            continue
+        for token in _TOKEN.findall(text):
+            names.setdefault(token.upper(), token)
+        for section in _OBJECTS.findall(text):
+            tokens = _TOKEN.findall(section)
+            for j, token in enumerate(tokens):
+                if token != "-" and (j == 0 or tokens[j - 1] != "-"):
+                    objects.setdefault(token.upper(), token)
+    return lambda name, is_object: (objects if is_object else names).get(name) or names.get(name, name.lower())
