@@ -3,7 +3,7 @@ PYTHON ?= python3
 VENV   ?= .venv
 BIN    := $(VENV)/bin
 
-.PHONY: install demo lint test bench dist fuzz constraints clean
+.PHONY: install demo lint test bench bench-ipc dist fuzz constraints clean
 
 install: $(VENV)/.installed
 
@@ -40,6 +40,11 @@ bench: install
 	$(BIN)/python bench/bench_bnb.py
 	$(BIN)/python bench/bench_optimise.py
 	$(BIN)/python bench/bench_learn.py
+
+# the IPC 2020 HTN total-order set beside HyperTensioN (HYPERTENSION=DIR: a git copy of it); the whole set
+# at the 60 s cap takes hours, so it is not part of `make bench`: SAMPLE=K runs K problems per domain
+bench-ipc: install
+	$(BIN)/python bench/bench_ipc.py $(if $(SAMPLE),--sample $(SAMPLE)) $(if $(CAP),--cap $(CAP))
 
 fuzz: install  # the long fuzz run, 10,000 cases by default (docs/fuzz.md); e.g. make fuzz FUZZ_ARGS='--cases 50000 --jobs 2'
 	PYTHONPATH=tests $(BIN)/python -m fuzz.run $(FUZZ_ARGS)
