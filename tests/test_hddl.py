@@ -5,6 +5,7 @@ planned, printed in the IPC plan format and checked by the IPC's own verifier (p
 
 from __future__ import annotations
 
+import json
 import re
 import subprocess
 from pathlib import Path
@@ -215,3 +216,38 @@ def test_a_shop2_plan_prints_in_the_ipc_format_too():
     ids = {line.split()[0] for line in actions + methods}
     for line in methods:
         assert set(line.split(" -> ")[1].split()[1:]) <= ids
+
+
+# ---------------------------------------------------------------------------------------
+# PlEv on an HDDL problem: the thesis's choice among the decompositions
+
+DATA = Path(__file__).resolve().parent / "data" / "hddl"
+TRANSPORT = IPC / "total-order" / "Transport" / "domain.hddl"
+
+
+@pytest.mark.skipif(not TRANSPORT.exists(), reason="the IPC 2020 Transport domain (../shared/ipc2020) is absent")
+def test_evaluate_an_hddl_problem_m3_uses_both_trucks_where_m1_uses_one():
+    # transport-two-trucks: a package in city_loc_0 and one in city_loc_2, both for city_loc_1 where
+    # both trucks wait; every drive 10 s, every pick_up and drop 2 s (transport-durations.csv), a truck
+    # the one resource its actions hold (transport-resources.json).  Fetching one package is 10+2+10+2
+    # = 24 s; every plan has 8 steps and 48 s in sequence; with one truck the fetches run one after the
+    # other (48 s), with two at once (24 s).
+    args = ["evaluate", "--domain", str(TRANSPORT), "--problem", str(DATA / "transport-two-trucks.hddl"),
+            "--durations", str(DATA / "transport-durations.csv"), "--resources",
+            str(DATA / "transport-resources.json"), "--schedule", "earliest"]
+    result = CliRunner().invoke(main, [*args, "--format", "json"])
+    assert result.exit_code == 0, result.output
+    doc = json.loads(result.output)
+    plans = {p["plan"]: p for p in doc["plans"]}
+    m1, m3 = plans[doc["best"]["steps"]], plans[doc["best"]["parallel"]]
+
+    def trucks(plan):
+        return {a["args"][0] for a in plan["actions"] if a["op"] != "!NOOP"}
+
+    assert m1["steps"] == m3["steps"] == 8 and m1["sequential"] == m3["sequential"] == 48.0
+    assert len(trucks(m1)) == 1 and m1["parallel"] == 48.0
+    assert trucks(m3) == {"TRUCK_A", "TRUCK_B"} and m3["parallel"] == 24.0
+    text = CliRunner().invoke(main, args)
+    assert text.exit_code == 0, text.output
+    assert re.search(rf"M1 steps\s+#{m1['plan']}\s", text.output)
+    assert re.search(rf"M3 parallel\s+#{m3['plan']}\s", text.output)
