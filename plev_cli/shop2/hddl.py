@@ -147,6 +147,7 @@ class _DomainParts:
     types: HddlTypes = field(default_factory=HddlTypes)
     actions: set[str] = field(default_factory=set)
     tasks: dict[str, int] = field(default_factory=dict)
+    action_items: dict[str, SList] = field(default_factory=dict)
 
 
 def read_domain(form: SList) -> Domain:
@@ -163,6 +164,7 @@ def read_domain(form: SList) -> Domain:
     for item, loc in items:
         if item[0] == ":ACTION" and len(item) > 1:
             parts.actions.add(_name(item[1], item.item_loc(1), ":action"))
+            parts.action_items[item[1]] = item
         elif item[0] == ":TASK":
             _declare_task(item, loc, parts)
     operators: dict[str, Operator] = {}
@@ -247,13 +249,43 @@ def _method(item: SList, loc: Loc, parts: _DomainParts) -> Method:
     for v in _vars_of(head):
         if v not in declared:
             raise DomainError(f"{what}: variable {v.lower()} of :task is not a parameter", hloc)
-    conditions = [pddl._quantifiers(c, ("FORALL", "EXISTS"), types, loc)
-                  for key in (":PRECONDITION", ":CONSTRAINTS") for c in _conjuncts(keys.get(key, (NIL, loc))[0])]
-    pre = _ordered_precondition(params, set(_vars_of(head)), conditions, types, loc)
     subtasks = _subtasks(keys, loc, what)
+    own = [c for key in (":PRECONDITION", ":CONSTRAINTS") for c in _conjuncts(keys.get(key, (NIL, loc))[0])]
+    conditions = [pddl._quantifiers(c, ("FORALL", "EXISTS"), types, loc) for c in own + _pulled_up(subtasks, parts)]
+    pre = _ordered_precondition(params, set(_vars_of(head)), conditions, types, loc)
     tail = _task_list(subtasks, parts, declared, what)
     head_sl = SList(list(head), head.loc or hloc, head.locs)
     return Method(sys.intern(task), head_sl, (Branch(sys.intern(label), pre, tail, item.loc or loc),), item.loc or loc)
+
+
+def _pulled_up(subtasks: list[tuple[object, Loc]], parts: _DomainParts) -> list[object]:
+    """The precondition of a method's first subtask when it is an action, in the method's variables
+    (HyperTensioN's pullup): the action runs in the state the method's precondition is proved in
+    (nothing comes between them in a total order), so a reduction whose first action cannot apply
+    is cut before it is made, and the method's free parameters are bound by the action's literals
+    instead of by their types.  The action's own variables are renamed apart."""
+    if not subtasks:
+        return []
+    task, _ = subtasks[0]
+    if not isinstance(task, SList) or not task or task[0] not in parts.action_items:
+        return []
+    item = parts.action_items[task[0]]
+    keys = {str(item[i]): item[i + 1] for i in range(2, len(item) - 1, 2)}
+    params = pddl.typed_list(keys.get(":PARAMETERS", NIL), item.loc, "action", parts.types.either)
+    if len(params) != len(task) - 1:
+        return []   # the arity error is reported where the subtask is read
+    rename: dict[str, object] = {str(v): arg for (v, _), arg in zip(params, task[1:])}
+    checks: list[object] = [_sl([kind, arg], task.loc) for (_, kind), arg in zip(params, task[1:])
+                            if kind != pddl.OBJECT]
+    return checks + _conjuncts(_renamed(keys.get(":PRECONDITION", NIL), rename, f"?__{task[0]}-"))
+
+
+def _renamed(x: object, rename: dict[str, object], prefix: str) -> object:
+    if isinstance(x, str) and x.startswith("?"):
+        return rename.get(x, sys.intern(prefix + x[1:]))
+    if isinstance(x, SList):
+        return SList([_renamed(e, rename, prefix) for e in x], x.loc, x.locs, x.tail)
+    return x
 
 
 def _ordered_precondition(params: list[tuple[object, str]], bound: set[str], conditions: list[object],
