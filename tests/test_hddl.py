@@ -251,3 +251,15 @@ def test_evaluate_an_hddl_problem_m3_uses_both_trucks_where_m1_uses_one():
     assert text.exit_code == 0, text.output
     assert re.search(rf"M1 steps\s+#{m1['plan']}\s", text.output)
     assert re.search(rf"M3 parallel\s+#{m3['plan']}\s", text.output)
+
+
+def test_a_methods_first_action_has_its_precondition_pulled_up(tmp_path):
+    # M-Step's subtasks sorted: (move ?a ?from ?via) first, so move's precondition (at ?a ?p)
+    # (link ?p ?q) in M-Step's variables, and its parameter types, join M-Step's own precondition
+    domain, _ = load(*_files(tmp_path))
+    step = next(m for m in domain.methods["GO"] if m.branches[0].label == "M-STEP")
+    pre = [list(c) if isinstance(c, list) else c for c in step.branches[0].pre]
+    assert ["AT", "?A", "?FROM"] in pre and ["LINK", "?FROM", "?VIA"] in pre
+    assert ["(EITHER AGENT ROBOT)", "?A"] in pre
+    # the method's own conditions come first
+    assert pre.index(["LINK", "?FROM", "?VIA"]) > pre.index(["NOT", ["=", "?VIA", "?FROM"]])
