@@ -40,6 +40,7 @@ bench: install
 	$(BIN)/python bench/bench_bnb.py
 	$(BIN)/python bench/bench_optimise.py
 	$(BIN)/python bench/bench_learn.py
+	$(BIN)/python bench/bench_tidyup.py
 
 fuzz: install  # the long fuzz run, 10,000 cases by default (docs/fuzz.md); e.g. make fuzz FUZZ_ARGS='--cases 50000 --jobs 2'
 	PYTHONPATH=tests $(BIN)/python -m fuzz.run $(FUZZ_ARGS)

@@ -7,6 +7,9 @@ the thesis's arithmetic (54 decompositions of the door, three drives per further
 
 from __future__ import annotations
 
+import importlib.util
+from pathlib import Path
+
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -191,3 +194,45 @@ def test_the_time_limit_stops_a_long_replay():
     assert stats.stopped == "time-limit" and len(plans) < 2 ** levels
     plans, stats = _plans(program, problem)
     assert len(plans) == 2 ** levels and stats.reused > 0 and stats.expansions < 100
+
+
+# --------------------------------------------------------------------------- facts in another order
+
+def _tidyup(n: int) -> str:
+    """bench/tidyup.py's domain and problem with ``n`` objects."""
+    spec = importlib.util.spec_from_file_location("tidyup", Path(__file__).resolve().parent.parent / "bench" / "tidyup.py")
+    assert spec is not None and spec.loader is not None
+    tidyup = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(tidyup)
+    return tidyup.DOMAIN + tidyup.problem(n)
+
+
+def test_the_same_facts_in_another_order_replay_where_no_query_reads_their_order():
+    # putting o1 then o2 away, or o2 then o1, leaves the same facts in another order; below, every
+    # query meets at most one fact of a changing predicate (the robot's place, an object's place),
+    # so the subtree found once is replayed: n! plans of 6n steps, as without reuse
+    program, problem = program_and_problem(_tidyup(5))
+    plans, stats = _both(program, problem)
+    assert len(plans) == 120 and {len(steps) for steps, _, _ in plans} == {30}
+    assert stats.reused > 0
+
+
+ORDER_READ = """
+(defdomain order-read (
+  (:operator (!put ?o) ((loose ?o)) ((loose ?o)) ((put ?o)))
+  (:operator (!say ?o) () () ())
+  (:method (put-all) ((loose ?o)) (:ordered (!put ?o) (put-all)) () ())
+  (:method (report) ((put ?o)) ((!say ?o)))
+  (:method (top) () (:ordered (put-all) (report)))))
+(defproblem p order-read ((loose a) (loose b) (loose c)) ((top)))
+"""
+
+
+def test_a_subtree_that_reads_the_facts_order_is_replayed_only_for_the_same_order():
+    # report has one reduction per put fact, in the facts' order, which depends on the order the
+    # objects were put: nodes with the same facts in another order have different plans below
+    program, problem = program_and_problem(ORDER_READ)
+    plans, _ = _both(program, problem)
+    assert len(plans) == 6 * 3
+    assert len({tuple(steps[3:]) for steps, _, _ in plans}) == 3
+    _both(program, problem, encoding="plain")

@@ -113,10 +113,10 @@ def apply_operator(prover: Prover, op: COperator, task: Task, protections: Prote
     env: Env = []
     if outcome is None:
         env = new_env(op.nvars)
-        start = prover.steps()
+        start, reads = prover.steps(), state.order_reads
         outcome = _outcome(prover, op, task, env)
         if key is not None:
-            prover.remember(key, outcome, prover.steps() - start + BUILD_STEPS)
+            prover.remember(key, outcome, prover.steps() - start + BUILD_STEPS, state.order_reads != reads)
             env = []
     if not outcome:
         state.undo(mark)

@@ -79,6 +79,7 @@ class Prover:
         self.depth = 0              # goals nested in the running proof below the running thread's
         self.room = SEGMENT         # goals that may still nest in the running thread before a fresh one
         self.memo: dict[MemoKey, object] = {}
+        self.ordered: set[MemoKey] = set()   # memo keys whose answers followed the facts' order (reuse.py)
         self.reads: dict[int, tuple[str, ...] | None] = {}
         self.memo_counts: dict[int, list[int]] = {}   # condition on probation → [lookups, hits, misses' steps]
         self.memoised: set[int] = set()
@@ -95,14 +96,14 @@ class Prover:
             known = self.recall(key)
             if isinstance(known, list):   # the answers _kept made
                 return known
-            start = self.steps()
+            start, reads = self.steps(), self.state.order_reads
         answers = self.seek(pre.goals, 0, env, Proj([env[i] for i in pre.qv]), just1)
         if pre.mode == "sort" and answers:
             answers = self._sort(pre, env, answers)
         if key is not None:
             kept = _kept(answers, pre.qv, env)
             if kept is not None:
-                self.remember(key, kept, self.steps() - start)
+                self.remember(key, kept, self.steps() - start, self.state.order_reads != reads)
                 return kept
         return answers
 
@@ -282,22 +283,29 @@ class Prover:
         return None if values is None else (cid, just1, facts, "env", values)
 
     def recall(self, key: MemoKey) -> object:
-        """The memo's answer for a key (None when there is none), counted as a hit."""
+        """The memo's answer for a key (None when there is none), counted as a hit (and as a read
+        of the facts' order when finding it was one)."""
         known = self.memo.get(key)
         if known is not None:
+            if key in self.ordered:
+                self.state.order_reads += 1
             counts = self.memo_counts.get(key[0])
             if counts is not None:
                 counts[1] += 1
         return known
 
-    def remember(self, key: MemoKey, answer: object, steps: int) -> None:
-        """Keep an answer that took ``steps`` solver steps to find."""
+    def remember(self, key: MemoKey, answer: object, steps: int, ordered: bool = True) -> None:
+        """Keep an answer that took ``steps`` solver steps to find; ``ordered``: finding it read
+        the facts' order (State.order_reads changed meanwhile; the default assumes so)."""
         counts = self.memo_counts.get(key[0])
         if counts is not None:
             counts[2] += steps
         if len(self.memo) >= MEMO_LIMIT:
             self.memo.clear()
+            self.ordered.clear()
         self.memo[key] = answer
+        if ordered:
+            self.ordered.add(key)
 
     def compiled_condition(self, value: object, loc: Loc | None) -> tuple[Goals, int]:
         """A condition held in a variable, compiled once per value: (goals, slots)."""

@@ -18,9 +18,19 @@ A depth cut depends on where the subtree starts, so an entry carries its depth
 (``deepest``: how far below it the deepest node it expanded lies), and it is replayed only
 where that stays within the depth limit.
 
+Equal facts in another order: an entry is also kept by the state's content alone (its digest)
+when its subtree never read the facts' order — no enumeration in it met two or more facts of a
+predicate that can change (``State.order_reads``; a memo hit counts when the miss did, a ``not``
+never does, a replayed entry when its own subtree did).  Every query below such a node then
+answers alike whatever order its facts are in, so a node with the same facts in another order
+expands alike and has the same subtree.  (The tidy-up bench: the same objects put away in
+another order, the robot at the same cupboard, the facts in another order.)
+
 Kept on probation: after ``PROBATION`` lookups, the search stops keeping subtrees unless one
 lookup in ``WORTH`` found one (most planning problems never meet a state twice, and a key costs
-the ids of the changing predicates' facts).
+the ids of the changing predicates' facts).  Where some lookups found one but fewer, the probation
+doubles, up to ``PROBATION_MAX`` lookups (equal nodes often come back only once the first
+subtrees have finished: the tidy-up bench's first finds one in 16 at 1,024 lookups).
 """
 
 from __future__ import annotations
@@ -35,6 +45,9 @@ from plev_cli.shop2.tasks import Network, NetworkKey, Task
 # A search node's identity: its state (each changeable predicate's facts in their order, by
 # ``State.facts_id``), its network, its top tasks and its protections (see ``node_key``).
 NodeKey = tuple[tuple[int, ...], NetworkKey, tuple[Task, ...], tuple[object, ...]]
+# The same with the state's content (``State.digest``) for its facts in their order.
+LooseKey = tuple[tuple[int, int], NetworkKey, tuple[Task, ...], tuple[object, ...]]
+Keys = tuple[NodeKey, LooseKey]
 # What the loop check compares: the state's content, the network, the protections.
 LoopKey = tuple[tuple[int, int], NetworkKey, tuple[object, ...]]
 # An edge of a finished subtree: the step (None for a reduction), its cost, its effects, and the
@@ -54,6 +67,7 @@ class Node(Protocol):
 
 
 PROBATION = 128
+PROBATION_MAX = 1 << 14
 WORTH = 16
 LIMIT = 100_000   # entries kept per search; the memo starts again empty when it is full
 
@@ -65,13 +79,21 @@ def changing(mutable: frozenset[str] | None) -> tuple[object, ...] | None:
 
 
 def node_key(state: State, preds: tuple[object, ...] | None, node: Node) -> NodeKey:
+    """A search node's identity, with its facts in their order (see ``node_keys``)."""
+    return node_keys(state, preds, node)[0]
+
+
+def node_keys(state: State, preds: tuple[object, ...] | None, node: Node) -> Keys:
     """A search node's identity: what decides its subtree.  Two nodes with equal keys are expanded
     alike (the same children, in the same order), so their subtrees hold the same plans in the
-    same order.  ``preds``: the predicates that can change (``changing``)."""
+    same order.  ``preds``: the predicates that can change (``changing``).  Beside it the loose
+    key, with the facts' content for their order (for the subtrees that never read the order)."""
     if preds is None:
         preds = tuple(sorted(p for p, facts in state.by_pred.items() if facts and isinstance(p, str)))
     facts_id = state.facts_id
-    return (tuple([facts_id(p) for p in preds]), NetworkKey(node.network), tuple(node.top), node.protections)
+    network, top = NetworkKey(node.network), tuple(node.top)
+    return ((tuple([facts_id(p) for p in preds]), network, top, node.protections),
+            (state.digest(), network, top, node.protections))
 
 
 class LoopCheck:
@@ -104,12 +126,14 @@ class Entry:
     """A finished subtree: ``edges`` (step or None, cost, effects, child Entry or None for a
     plan's end) in the search's order, and ``deepest``, its depth below its node."""
 
-    __slots__ = ("edges", "deepest", "cuts")
+    __slots__ = ("edges", "deepest", "cuts", "reads", "ordered")
 
-    def __init__(self, cuts: int) -> None:
+    def __init__(self, cuts: int, reads: int) -> None:
         self.edges: list[SubtreeEdge] = []
         self.deepest = 0
         self.cuts = cuts       # the search's cut count when the node was entered
+        self.reads = reads     # State.order_reads when the node was entered
+        self.ordered = True    # did its subtree read the facts' order (known when it is kept)
 
 
 class Subtrees:
@@ -119,29 +143,43 @@ class Subtrees:
         self.state = state
         self.preds = changing(mutable)
         self.entries: dict[NodeKey, Entry] = {}
+        self.loose: dict[LooseKey, Entry] = {}   # the entries whose subtrees never read the facts' order
         self.lookups = self.hits = 0
+        self.checkpoint = PROBATION   # the next lookup count at which the probation is judged (0: passed)
         self.on = True
 
-    def key(self, node: Node) -> NodeKey:
-        return node_key(self.state, self.preds, node)
+    def key(self, node: Node) -> Keys:
+        return node_keys(self.state, self.preds, node)
 
-    def find(self, key: NodeKey) -> Entry | None:
+    def find(self, keys: Keys) -> Entry | None:
         """The entry of an equal node, if one finished; counts the lookup for the probation."""
         self.lookups += 1
-        entry = self.entries.get(key)
+        entry = self.entries.get(keys[0]) or self.loose.get(keys[1])
         if entry is not None:
             self.hits += 1
             return entry
-        if self.lookups == PROBATION and self.hits * WORTH < PROBATION:
-            self.on = False
-            self.entries.clear()
+        if self.lookups == self.checkpoint:
+            if self.hits * WORTH >= self.lookups:
+                self.checkpoint = 0
+            elif self.hits and self.lookups < PROBATION_MAX:
+                self.checkpoint *= 2
+            else:
+                self.on = False
+                self.entries.clear()
+                self.loose.clear()
         return None
 
-    def keep(self, key: NodeKey, entry: Entry) -> None:
+    def keep(self, keys: Keys, entry: Entry) -> None:
+        """Keep a finished subtree; ``entry.reads`` against the state's count now says whether it
+        read the facts' order."""
         if self.on:
             if len(self.entries) >= LIMIT:
                 self.entries.clear()
-            self.entries[key] = entry
+                self.loose.clear()
+            entry.ordered = self.state.order_reads != entry.reads
+            self.entries[keys[0]] = entry
+            if not entry.ordered:
+                self.loose[keys[1]] = entry
 
 
 def edge(parent_plan: Link | None, plan: Link | None, child: Entry | None) -> SubtreeEdge:

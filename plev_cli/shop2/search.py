@@ -164,6 +164,7 @@ class Search:
         self.start = time.perf_counter()
         self.deadline = self.start + options.time_limit if options.time_limit else None
         self.prover = Prover(self.state, program.axioms, self.deadline, mutable_predicates(program))
+        self.state.watched = self.prover.mutable   # the predicates whose order a query can read (reuse.py)
         program.library.state_view = self.state.atoms   # what print-current-state shows
         ctx = Ctx(problem.name)
         template = tasklist(problem.tasks, ctx, problem.loc, program.task_locs)
@@ -188,7 +189,7 @@ class Search:
                 yield self._plan(self.root)
                 return
             path = reuse.LoopCheck(self.state) if self.options.loop_check else None
-            stack: list[tuple[Iterator[Node], int, reuse.LoopKey | None, Node, reuse.NodeKey | None,
+            stack: list[tuple[Iterator[Node], int, reuse.LoopKey | None, Node, reuse.Keys | None,
                               reuse.Entry | None]] = [
                 (self.expand(self.root), len(trail), path.enter(self.root) if path is not None else None,
                  self.root, None, None)]
@@ -220,7 +221,7 @@ class Search:
                 if child.depth >= depth_limit:
                     stats.depth_cutoffs += 1
                     continue
-                child_key: reuse.NodeKey | None = None
+                child_key: reuse.Keys | None = None
                 child_entry: reuse.Entry | None = None
                 if subtrees is not None and subtrees.on:
                     child_key = subtrees.key(child)
@@ -231,7 +232,7 @@ class Search:
                             return
                         continue
                     if subtrees.on:
-                        child_entry = reuse.Entry(stats.loop_cutoffs + stats.depth_cutoffs)
+                        child_entry = reuse.Entry(stats.loop_cutoffs + stats.depth_cutoffs, self.state.order_reads)
                         if entry is not None:
                             entry.edges.append(reuse.edge(node.plan, child.plan, child_entry))
                 entered = None
@@ -256,6 +257,8 @@ class Search:
         finished subtree ``known``; ``stats.stopped`` is "plan-limit" when the limit ends it."""
         stats = self.stats
         stats.reused += 1
+        if known.ordered:   # the replayed subtree read the facts' order: so did the nodes above
+            self.state.order_reads += 1
         if entry is not None:
             entry.edges.append(reuse.edge(node.plan, child.plan, known))
             entry.deepest = max(entry.deepest, known.deepest + 1)
@@ -269,7 +272,7 @@ class Search:
                 stats.stopped = "plan-limit"
                 return
 
-    def _finished(self, key: reuse.NodeKey, entry: reuse.Entry, parent: reuse.Entry | None) -> None:
+    def _finished(self, key: reuse.Keys, entry: reuse.Entry, parent: reuse.Entry | None) -> None:
         """A node's subtree is done: keep it when nothing was cut below it (its depth counts in
         its parent's, plans or none); a subtree without plans leaves no edge in its parent."""
         stats = self.stats
@@ -370,10 +373,10 @@ class Search:
                 known = self.prover.recall(key)
                 if isinstance(known, list):   # what _reductions returned for this key
                     return known
-        start = self.prover.steps()
+        start, reads = self.prover.steps(), self.state.order_reads
         out = self._reductions(method, new_env(method.nvars) if env is None else env, task, ground)
         if key is not None:
-            self.prover.remember(key, out, self.prover.steps() - start + BUILD_STEPS)
+            self.prover.remember(key, out, self.prover.steps() - start + BUILD_STEPS, self.state.order_reads != reads)
         return out
 
     def _reductions(self, method: CMethod, env: Env, task: Task, ground: bool) -> Reductions:

@@ -60,7 +60,7 @@ class Proving(Protocol):
     def bind_answer(self, qv: Qv, env: Env, answer: Answer) -> None: ...
     def memo_key(self, condition: object, env: Env) -> MemoKey | None: ...
     def recall(self, key: MemoKey) -> object: ...
-    def remember(self, key: MemoKey, answer: object, steps: int) -> None: ...
+    def remember(self, key: MemoKey, answer: object, steps: int, ordered: bool = True) -> None: ...
     def steps(self) -> int: ...
     def compiled_condition(self, value: object, loc: Loc | None) -> tuple[Goals, int]: ...
 
@@ -234,9 +234,14 @@ def _solve_or(prover: Proving, goal: Goal, goals: Goals, i: int, env: Env, then:
 
 
 def _solve_not(prover: Proving, goal: Goal, goals: Goals, i: int, env: Env, then: Then, just1: bool) -> Answers:
-    """Negation as failure, memoised per (condition, bindings, state content)."""
+    """Negation as failure, memoised per (condition, bindings, state content).  Whether it holds
+    does not depend on the facts' order, so its proof does not count as reading it (reuse.py)."""
+    state = prover.state
+    reads = state.order_reads
     if id(goal) in prover.unmemoised:   # the memo was not worth it for this condition
-        return [] if prover.holds(goal.sub[0], env) else prover.seek(goals, i + 1, env, then, just1)
+        holds = prover.holds(goal.sub[0], env)
+        state.order_reads = reads
+        return [] if holds else prover.seek(goals, i + 1, env, then, just1)
     key = prover.memo_key(goal, env)
     held = prover.recall(key) if key is not None else None
     if held is None:
@@ -245,7 +250,8 @@ def _solve_not(prover: Proving, goal: Goal, goals: Goals, i: int, env: Env, then
         else:
             start = prover.steps()
             held = prover.holds(goal.sub[0], env)
-            prover.remember(key, held, prover.steps() - start)
+            prover.remember(key, held, prover.steps() - start, False)
+        state.order_reads = reads
     if held:
         return []
     return prover.seek(goals, i + 1, env, then, just1)

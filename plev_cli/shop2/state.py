@@ -30,7 +30,8 @@ class State:
     ``("#", head, second)``.  Every index dict sees the same inserts and removals as
     ``by_pred``, so any of them lists its facts in state order."""
 
-    __slots__ = ("by_pred", "by_arg", "trail", "sum1", "sum2", "pred_ids", "interned", "next_id")
+    __slots__ = ("by_pred", "by_arg", "trail", "sum1", "sum2", "pred_ids", "interned", "next_id", "order_reads",
+                 "watched")
 
     def __init__(self, facts: Iterable[Atom] = ()) -> None:
         self.by_pred: dict[object, dict[Atom, None]] = {}
@@ -40,6 +41,10 @@ class State:
         self.pred_ids: dict[object, int] = {}       # predicate → id of its facts in order (while unchanged)
         self.interned: dict[tuple[Atom, ...], int] = {}   # facts in order → their id
         self.next_id = 0
+        # enumerations whose answers' order followed the facts' order: of two or more facts of a
+        # watched predicate (None: every predicate); see reuse.py
+        self.order_reads = 0
+        self.watched: frozenset[object] | None = None
         for fact in facts:
             if not self.contains(fact):
                 self._insert(fact)
@@ -119,6 +124,7 @@ class State:
                 self._count(entry[1], 1)
 
     def atoms(self) -> list[Atom]:
+        self.order_reads += 1
         return [a for facts in self.by_pred.values() for a in facts]
 
     def candidates(self, pred: object, keys: list[IndexKey]) -> Iterable[Atom]:
@@ -134,7 +140,11 @@ class State:
                     best = indexed
         if best is None:
             best = self.by_pred.get(pred)
-        return reversed(best) if best else ()
+        if not best:
+            return ()
+        if len(best) > 1 and (self.watched is None or pred in self.watched):
+            self.order_reads += 1
+        return reversed(best)
 
 
 class PlainState(State):
@@ -154,7 +164,11 @@ class PlainState(State):
 
     def candidates(self, pred: object, keys: list[IndexKey]) -> Iterable[Atom]:
         facts = self.by_pred.get(pred)
-        return reversed(facts) if facts else ()
+        if not facts:
+            return ()
+        if len(facts) > 1 and (self.watched is None or pred in self.watched):
+            self.order_reads += 1
+        return reversed(facts)
 
 
 STATE_ENCODINGS: dict[str, type[State]] = {"indexed": State, "plain": PlainState}

@@ -50,6 +50,11 @@ def is_number(x: object) -> TypeGuard[Number]:
 
 def fmt(x: object) -> str:
     """Print a runtime value the way Lisp's ``princ`` would (upper-case symbols, NIL, (a b))."""
+    t = type(x)
+    if t is str or t is int:   # a symbol or an integer, the usual (Fraction's isinstance is slow: an ABC)
+        return str(x)
+    if t is float:
+        return short_float(x)  # type: ignore[arg-type]
     if isinstance(x, tuple):
         return "NIL" if not x else "(" + " ".join(fmt(y) for y in x) + ")"
     if isinstance(x, Fraction):
@@ -63,6 +68,8 @@ def fmt(x: object) -> str:
 
 def fmt_readably(x: object) -> str:
     """Print a runtime value the way ``prin1`` would: strings in double quotes."""
+    if type(x) is str:   # a symbol
+        return x
     if isinstance(x, LispString):
         return '"' + x.replace("\\", "\\\\").replace('"', '\\"') + '"'
     if isinstance(x, tuple) and x:
@@ -73,6 +80,12 @@ def fmt_readably(x: object) -> str:
 def short_float(x: float) -> str:
     """The shortest decimal that reads back as the same single-precision float: SHOP3 reads
     float literals as single floats and prints them that way (0.1 + 0.2 → 0.3)."""
+    # Fast path (see ``single``): a shortest repr of at most 6 digits in fixed-point range is the
+    # single float's shortest form too
+    if x == 0.0 or 1e-3 <= abs(x) < 1e7:
+        text = repr(x)
+        if len(text) <= 7:
+            return text
     if math.isnan(x) or math.isinf(x):
         return repr(x)
     try:
