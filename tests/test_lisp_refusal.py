@@ -2,7 +2,7 @@
 (a file, a program, code loading, SHOP3's planner) is refused when planning reaches it, as SHOP3
 runs a call only then: one positioned line at the call, exit status 2, nothing executed; the same
 file plans when no path reaches the call.  The forms that cannot be written safely at all (eval of
-a string, intern into a package, funcall of a computed function, #.) are refused at load.  A
+a string, intern into a package, funcall of a computed function, a call in #.) are refused at load.  A
 helper that loops or recurses forever stops with a positioned error within a second (the budgets
 of plev_cli.shop2.lisp.runtime)."""
 
@@ -52,7 +52,9 @@ def one_error_line(result) -> str:
      "funcall of a function computed at run time is not allowed"),
     ('(defun helper () (setf *features* nil))', 24, "*FEATURES* is not a local variable"),
     ('(defun helper () (load "{created}"))', 18, "function LOAD is not allowed"),
-    ('(defun helper () #.(open "{created}"))', 18, "read-time evaluation (#.) is not allowed"),
+    # #. runs its form in plev's Lisp at read time (CLHS 2.4.8.6): the call is refused at its position
+    ('(defun helper () #.(open "{created}"))', 20, "function OPEN is not allowed"),
+    ('(defun helper () #.(run-program "/bin/touch" (list "{created}")))', 20, "function RUN-PROGRAM is not allowed"),
 ])
 def test_refused_nothing_executed(tmp_path, helper, column, message):
     created = tmp_path / "created-by-the-domain"

@@ -7,8 +7,8 @@ from __future__ import annotations
 
 from plev_cli.errors import Loc
 from plev_cli.shop2.lisp.runtime import Library
-from plev_cli.shop2.model import is_var
 from plev_cli.shop2.reader import NIL, SList
+from plev_cli.shop2.syntax import is_var
 from plev_cli.shop2.terms import Compound, Slot
 
 

@@ -19,6 +19,7 @@ from plev_cli.shop2.items import (
     parse_op,
     parse_operator,
 )
+from plev_cli.shop2.lisp.readeval import read_time_value
 from plev_cli.shop2.reader import QUOTE, SList, read_file
 from plev_cli.shop2.syntax import (
     Axiom,
@@ -67,7 +68,7 @@ class SourceFile:
 
 def load_source(path: str | Path) -> SourceFile:
     """Read a file and collect every domain and problem in it, in file order."""
-    forms = read_file(path)
+    forms = read_file(path, read_time_value)
     src = SourceFile(str(path))
     for i, form in enumerate(forms):
         _walk(form, forms.item_loc(i), src, top=True)

@@ -85,6 +85,7 @@ class Prover:
         self.memoised: set[int] = set()
         self.unmemoised: set[int] = set()
         self.meta: dict[object, tuple[Goals, int]] = {}
+        self.cut_flags: list[object] = []   # the axiom proofs running, innermost last (solvers._solve_cut)
 
     # -- queries -------------------------------------------------------------------------
     def find(self, pre: Pre, env: Env, just1: bool, args: Answer | None = None) -> Answers:

@@ -14,8 +14,10 @@ ratios (``1/3``), ``'x`` → ``(QUOTE x)``, ``#'f`` → ``(FUNCTION f)``, backqu
 Every list is an :class:`SList` that knows its own location and the location of each item.
 Reading uses an explicit stack; forms may nest at most :data:`MAX_NESTING` levels (a deeper
 form is a positioned error), so that every later stage can walk them without running out of
-Python's stack.  ``#.`` (read-time evaluation) is refused: reading never runs code.  In
-``#+feature``/``#-feature`` the only feature present is ``:plev``.
+Python's stack.  ``#.form`` (read-time evaluation, CLHS 2.4.8.6) is evaluated by the caller's
+``read_eval`` (the loader gives plev's own Lisp: :mod:`plev_cli.shop2.lisp.readeval`, its whitelist and
+budgets); without one it is refused.  In ``#+feature``/``#-feature`` the only feature present is
+``:plev``.
 """
 
 from __future__ import annotations
@@ -23,7 +25,7 @@ from __future__ import annotations
 import re
 import sys
 from bisect import bisect_right
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, NoReturn
@@ -119,13 +121,25 @@ class _Open:
         self.item_loc = start
 
 
+ReadEval = Callable[[object, Loc], object]
+"""``#.``'s evaluator: (the form read after ``#.``, its position) → the object read in its place."""
+
+
+@dataclass(frozen=True, slots=True)
+class _Evaluated:
+    """The object a ``#.form`` reads as."""
+
+    value: object
+
+
 class _Reader:
     """Reads by position ``pos`` alone; a location's line and column come from where the lines
     start (a column counts characters, the first of a line is 1)."""
 
-    def __init__(self, text: str, filename: str):
+    def __init__(self, text: str, filename: str, read_eval: ReadEval | None = None):
         self.text = text
         self.filename = filename
+        self.read_eval = read_eval
         self.pos = 0
         self._line_starts = [0, *(m.end() for m in re.finditer("\n", text))]
         self._last_loc = (-1, Loc(filename))
@@ -201,6 +215,11 @@ class _Reader:
                     continue
             start = self.loc()
             opener = self.opener()
+            if type(opener) is _Evaluated:
+                result = self.deliver(stack, opener.value)
+                if result is not _MORE:
+                    return result
+                continue
             if opener is _SKIPPED:
                 self.skip_ws()
                 if not stack and self.pos >= len(self.text):
@@ -235,10 +254,23 @@ class _Reader:
             self.advance(2)
             return FUNCTION
         if self.text.startswith("#.", self.pos):
-            self.error("read-time evaluation (#.) is not allowed: plev never runs code while reading a file")
+            return self.read_time_evaluation()
         if self.text.startswith(("#+", "#-"), self.pos):
             return self.feature_conditional()
         return None
+
+    def read_time_evaluation(self) -> _Evaluated:
+        """``#.form``: the form is read, then evaluated by ``read_eval``; its value is what is read."""
+        if self.read_eval is None:
+            self.error("read-time evaluation (#.) is not allowed here: plev evaluates it only in domain and "
+                       "problem files, with its own Lisp")
+        self.advance(2)
+        self.skip_ws()
+        start = self.loc()
+        form = self.read_form()
+        if form is _NOTHING:
+            self.error("#. at the end of the file: it needs a form to evaluate", start)
+        return _Evaluated(self.read_eval(form, start))
 
     def feature_conditional(self) -> object:
         """``#+feature form`` / ``#-feature form``: plev is not a Lisp image, so the only feature
@@ -395,13 +427,15 @@ def _unqualified(token: str, marker: int) -> str:
     return name or token
 
 
-def read_string(text: str, filename: str = "<string>") -> SList:
-    """All top-level forms of ``text`` as an SList (with their locations)."""
-    return _Reader(text, filename).read_all()
+def read_string(text: str, filename: str = "<string>", read_eval: ReadEval | None = None) -> SList:
+    """All top-level forms of ``text`` as an SList (with their locations); ``read_eval`` evaluates
+    ``#.`` forms (without it they are refused)."""
+    return _Reader(text, filename, read_eval).read_all()
 
 
-def read_file(path: str | Path) -> SList:
-    """All top-level forms of a file.  A missing or unreadable file is a ReadError."""
+def read_file(path: str | Path, read_eval: ReadEval | None = None) -> SList:
+    """All top-level forms of a file (``read_eval``: see ``read_string``).  A missing or
+    unreadable file is a ReadError."""
     p = Path(path)
     try:
         text = p.read_text(encoding="utf-8")
@@ -411,4 +445,4 @@ def read_file(path: str | Path) -> SList:
         raise ReadError("is a directory, not a file", Loc(str(path), 1, 1)) from None
     except (OSError, UnicodeDecodeError) as e:
         raise ReadError(f"cannot read file: {e}", Loc(str(path), 1, 1)) from None
-    return read_string(text, str(path))
+    return read_string(text, str(path), read_eval)

@@ -46,6 +46,7 @@ class Proving(Protocol):
     """What a solver uses of the prover."""
 
     state: State
+    cut_flags: list[object]   # the cut flags of the axiom proofs running, innermost last
     trail: Trail
     axioms: Axioms
     ticks: int
@@ -192,20 +193,30 @@ def _solve_axiom(prover: Proving, axiom: CAxiom, goal: Goal, goals: Goals, i: in
             return []
     cont = Cont(goals, i + 1, env, then)
     cut = axiom_env[axiom.cut_slot]
-    for branch in axiom.branches:
-        new = prover.seek(branch.goals, 0, axiom_env, cont, just1 or branch.first)
-        if new:
-            undo(mark)
-            return new
-        if type(cut) is Var and cut.val is not UNB:
-            break
+    active = prover.cut_flags
+    active.append(cut)
+    try:
+        for branch in axiom.branches:
+            new = prover.seek(branch.goals, 0, axiom_env, cont, just1 or branch.first)
+            if new:
+                undo(mark)
+                return new
+            if type(cut) is Var and cut.val is not UNB:
+                break
+    finally:
+        active.pop()
     undo(mark)
     return []
 
 
 def _solve_cut(prover: Proving, goal: Goal, goals: Goals, i: int, env: Env, then: Then, just1: bool) -> Answers:
-    """Commit to this axiom branch: the flag belongs to this activation, so it is not trailed."""
-    flag = env[goal.slot]
+    """Commit to an axiom branch: the flag belongs to an activation, so it is not trailed.  As in
+    SHOP3 (whose commit is a signal, handled by the innermost axiom proof running), the flag set is
+    the innermost running axiom's: a branch whose body ends in another axiom's proof commits that
+    one, and its own axiom goes on to its next branch when the rest fails (SHOP3's
+    axiom-else-bug.lisp example, recorded in tests/corpus)."""
+    active = prover.cut_flags
+    flag = active[-1] if active else env[goal.slot]
     if type(flag) is Var:
         flag.val = True
     return prover.seek(goals, i + 1, env, then, just1)

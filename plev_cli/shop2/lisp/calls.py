@@ -19,8 +19,8 @@ from plev_cli.shop2.lisp.lambdalist import Scope
 from plev_cli.shop2.lisp.nodes import apply_node, to_slist
 from plev_cli.shop2.lisp.output import check_stream
 from plev_cli.shop2.lisp.runtime import Env, EvalError, Frame, Node, Run, Value
-from plev_cli.shop2.model import is_var
 from plev_cli.shop2.reader import FUNCTION, QUASIQUOTE, QUOTE, UNQUOTE, UNQUOTE_SPLICING, LispString, SList
+from plev_cli.shop2.syntax import is_var
 from plev_cli.shop2.terms import resolve_value
 
 

@@ -34,8 +34,8 @@ from plev_cli.shop2.lisp.nodes import (
 )
 from plev_cli.shop2.lisp.refusals import refused
 from plev_cli.shop2.lisp.runtime import Env, EvalError, Frame, Library, Node, Run, Value, guarded, root_frame
-from plev_cli.shop2.model import is_var
 from plev_cli.shop2.reader import NIL, LispString, SList
+from plev_cli.shop2.syntax import is_var
 from plev_cli.shop2.terms import Compound, Slot, instantiate, resolve, resolve_value
 
 __all__ = ["FORMS", "PYTHON_ERRORS", "LispCompiler", "error_text"]
