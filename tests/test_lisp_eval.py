@@ -221,8 +221,10 @@ def test_recursion_as_deep_as_the_budget_allows():
 
 
 @pytest.mark.parametrize("expression, message", [
-    ("(loop for x in '(1 2) collect x into y)", "accumulating into a named variable is not supported"),
-    ("(loop for x in '(1 2) initially (list 1))", "the clause INITIALLY is not supported"),
+    ("(loop for x in '(1 2) collect x into)", "a variable expected"),
+    ("(loop for x in '(1 2) collect x into s sum x into s)", "S is built by collect and by sum"),
+    ("(loop for x in '(1 2) initially)", "initially needs at least one form"),
+    ("(loop for x in '(1 2) collect x and collect x)", "the clause AND is not supported"),
     ("(loop for x in '(1 2) finally)", "finally needs at least one form"),
     ("(typecase 1 (hash-table 1))", "the type HASH-TABLE is not supported"),
     ("(typecase 1 ((integer 0 x) 1))", "a bound of a numeric type is ., a number or (number), got X"),

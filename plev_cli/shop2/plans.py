@@ -13,6 +13,7 @@ from typing import NamedTuple, Union
 
 from plev_cli.shop2.compiler import INOP
 from plev_cli.shop2.lisp import whitelist as lisp
+from plev_cli.shop2.reader import LispChar
 from plev_cli.shop2.tasks import Network, Task, task_leaves
 from plev_cli.shop2.terms import Var
 
@@ -129,6 +130,8 @@ def to_json(x: object) -> object:
         return x.name
     if isinstance(x, float):
         return lisp.single(x)
+    if type(x) is LispChar:   # as the oracle's dump writes an atom other than a symbol or number: princ'd
+        return x.char
     return x
 
 

@@ -8,7 +8,8 @@ What it reads: lists ``( … )`` with dotted tails ``(a . b)``, symbols (folded 
 interned, as the Lisp reader does; ``|Foo|`` keeps case; a prefix naming a SHOP3 or Common Lisp
 package is dropped, ``shop3:defdomain`` is DEFDOMAIN), keywords ``:foo`` (``":FOO"``),
 strings ``"…"`` (kept as :class:`LispString`), integers, floats (``1.5``, ``1e3``, ``1.0d0``),
-ratios (``1/3``), ``'x`` → ``(QUOTE x)``, ``#'f`` → ``(FUNCTION f)``, backquote/comma →
+ratios (``1/3``), characters (hash-backslash: ``a``, ``Space``, ``Newline``) (:class:`LispChar`, CLHS 2.4.8.1 with the names of
+13.1.7), ``'x`` → ``(QUOTE x)``, ``#'f`` → ``(FUNCTION f)``, backquote/comma →
 ``(QUASIQUOTE x)``/``(UNQUOTE x)``/``(UNQUOTE-SPLICING x)``, ``;`` and nested ``#| … |#`` comments.
 
 Every list is an :class:`SList` that knows its own location and the location of each item.
@@ -119,6 +120,18 @@ class _Open:
         self.want_tail = False
         self.has_tail = False
         self.item_loc = start
+
+
+@dataclass(frozen=True, slots=True)
+class LispChar:
+    """A Lisp character (read as hash, backslash, the character): equal, and eql, to the same character (CLHS 13.1.1)."""
+
+    char: str
+
+
+# CLHS 13.1.7's names (Newline and Space standard, the others semi-standard), as SBCL reads them
+CHAR_NAMES = {"NEWLINE": "\n", "SPACE": " ", "TAB": "\t", "PAGE": "\f", "RUBOUT": "\x7f", "LINEFEED": "\n",
+              "RETURN": "\r", "BACKSPACE": "\b", "NUL": "\x00", "NULL": "\x00"}
 
 
 ReadEval = Callable[[object, Loc], object]
@@ -255,9 +268,30 @@ class _Reader:
             return FUNCTION
         if self.text.startswith("#.", self.pos):
             return self.read_time_evaluation()
+        if self.text.startswith("#\\", self.pos):
+            return self.read_character()
         if self.text.startswith(("#+", "#-"), self.pos):
             return self.feature_conditional()
         return None
+
+    def read_character(self) -> _Evaluated:
+        """Hash-backslash x: the character x, whatever it is; a longer token names one (CLHS 2.4.8.1)."""
+        start = self.loc()
+        text = self.text
+        first = self.pos + 2
+        if first >= len(text):
+            self.error("#\\ at the end of the file: it needs a character", start)
+        end = first + 1
+        while end < len(text) and text[end] not in _WS and text[end] not in _DELIMS:
+            end += 1
+        token = text[first:end]
+        self.pos = end
+        if len(token) == 1:
+            return _Evaluated(LispChar(token))
+        named = CHAR_NAMES.get(token.upper())
+        if named is None:
+            self.error(f"#\\{token}: no character has that name", start)
+        return _Evaluated(LispChar(named))
 
     def read_time_evaluation(self) -> _Evaluated:
         """``#.form``: the form is read, then evaluated by ``read_eval``; its value is what is read."""

@@ -4,10 +4,13 @@
 Clauses read: ``for/as var in list``, ``for var on list``, ``for var from a [to|upto|below|downto|above b]
 [by c]``, ``for var = a [then b]``, ``with var = a``, ``repeat n``, ``while``/``until test``,
 ``do form...``, ``collect/append/nconc/sum/count/maximize/minimize x`` (also the -ing forms),
-``when/if/unless test clause``, ``always/never/thereis test``, ``return x``, ``finally form...``.
+``when/if/unless test clause``, ``always/never/thereis test``, ``return x``, ``initially form...``,
+``finally form...``.  An accumulation ``into var`` (CLHS 6.1.3) builds var instead of the loop's
+value: var is a variable of the loop from its start (NIL for collect/append, 0 for the others, as
+SBCL starts maximize/minimize), seen by the body and ``finally``, and not returned.  ``initially``
+forms run once, after the ``with`` variables are set and before the first iteration (CLHS 6.1.7.2).
 Drivers step in the order written, at the top of each iteration; one step of the budget per
-iteration.  Other clauses (``into``, ``and``, ``initially``, destructuring ``for``) are refused at
-load time.
+iteration.  Other clauses (``and``, destructuring ``for``) are refused at load time.
 """
 
 from __future__ import annotations
@@ -52,6 +55,7 @@ class Accumulator:
     kind: str = ""
     items: list[Value] = field(default_factory=list)
     total: Number | None = None
+    named: dict[int, Accumulator] = field(default_factory=dict)   # ``into`` variables' (by slot)
 
     def result(self) -> Value:
         """The loop's value when it ends normally."""
@@ -104,6 +108,8 @@ def form_loop(c: Compiler, form: SList, scope: Scope | None, loc: Loc | None) ->
     actions: list[Action] = []
     inits: list[tuple[int, Node]] = []
     epilogue: list[Node] = []
+    prologue: list[Node] = []
+    into: dict[str, tuple[int, str]] = {}   # into variables: name → (slot, accumulation)
     while cursor.more():
         word = cursor.peek_word()
         item, item_loc = cursor.take("a clause")
@@ -120,9 +126,11 @@ def form_loop(c: Compiler, form: SList, scope: Scope | None, loc: Loc | None) ->
             drivers.append(loop_repeat(c, cursor, scope, inner))
         elif word == "FINALLY":
             epilogue.extend(compound_forms(c, cursor, inner, "finally", item_loc))
+        elif word == "INITIALLY":
+            prologue.extend(compound_forms(c, cursor, inner, "initially", item_loc))
         else:
-            actions.append(loop_action(c, word, item, item_loc, cursor, inner))
-    return loop_runner(c, inner, inits, drivers, actions, epilogue)
+            actions.append(loop_action(c, word, item, item_loc, cursor, inner, into))
+    return loop_runner(c, inner, inits, drivers, actions, epilogue, prologue, sorted(into.values()))
 
 
 def compound_forms(c: Compiler, cursor: _Clauses, inner: Scope, what: str, loc: Loc | None) -> list[Node]:
@@ -240,7 +248,7 @@ def loop_repeat(c: Compiler, cursor: _Clauses, scope: Scope | None, inner: Scope
 
 
 def loop_action(c: Compiler, word: str | None, item: object, loc: Loc | None, cursor: _Clauses,
-                inner: Scope) -> Action:
+                inner: Scope, into: dict[str, tuple[int, str]]) -> Action:
     """A clause of the loop's body: do, an accumulation, a test, a conditional, return."""
     if word in ("DO", "DOING"):
         nodes = compound_forms(c, cursor, inner, "do", loc)
@@ -251,15 +259,21 @@ def loop_action(c: Compiler, word: str | None, item: object, loc: Loc | None, cu
         return run_forms
     if word in ACCUMULATIONS or word in ("WHILE", "UNTIL", "ALWAYS", "NEVER", "THEREIS", "RETURN"):
         argument_form, argument_loc = cursor.take("a form")
+        argument = c.compile(argument_form, inner, argument_loc)
         if cursor.peek_word() == "INTO":
-            raise DomainError("loop: accumulating into a named variable is not supported", cursor.form.item_loc(
-                cursor.pos))
-        return _valued_action(ACCUMULATIONS.get(word, word), c.compile(argument_form, inner, argument_loc))
+            if word not in ACCUMULATIONS:
+                raise DomainError(f"loop: {word.lower()} takes no into", cursor.form.item_loc(cursor.pos))
+            cursor.take("into")
+            name, name_loc = cursor.take("a variable")
+            if not is_symbol(name):
+                raise DomainError("loop: into needs a variable", name_loc)
+            return _into_action(ACCUMULATIONS[word], argument, _into_slot(inner, into, name, ACCUMULATIONS[word], name_loc))
+        return _valued_action(ACCUMULATIONS.get(word, word), argument)
     if word in ("WHEN", "IF", "UNLESS"):
         test_form, test_loc = cursor.take("a test")
         test = c.compile(test_form, inner, test_loc)
         sub_item, sub_loc = cursor.take("a clause")
-        sub = loop_action(c, keyword(sub_item), sub_item, sub_loc, cursor, inner)
+        sub = loop_action(c, keyword(sub_item), sub_item, sub_loc, cursor, inner, into)
         wanted = word != "UNLESS"
 
         def conditional(env: Env, frame: Frame, run: Run, acc: Accumulator) -> None:
@@ -271,7 +285,8 @@ def loop_action(c: Compiler, word: str | None, item: object, loc: Loc | None, cu
 
 
 def loop_runner(c: Compiler, inner: Scope, inits: list[tuple[int, Node]], drivers: list[Driver],
-                actions: list[Action], epilogue: list[Node]) -> Node:
+                actions: list[Action], epilogue: list[Node], prologue: list[Node],
+                into: list[tuple[int, str]]) -> Node:
     """The loop: inits, then iterations until a driver runs out or a clause ends it.  When it
     ends normally (a driver runs out, ``while``/``until``) the ``finally`` forms run, then the
     accumulated value is returned; ``return``, ``always``/``never``/``thereis`` and ``(return x)``
@@ -282,10 +297,15 @@ def loop_runner(c: Compiler, inner: Scope, inits: list[tuple[int, Node]], driver
         run = budget(run)
         new = new_frame(frame, inner)
         acc = Accumulator()
+        for slot, kind in into:
+            acc.named[slot] = Accumulator(kind)
+            new[slot] = () if kind in ("COLLECT", "APPEND") else 0
         for slot, init in inits:
             new[slot] = init(env, new, run)
         start = True
         try:
+            for node in prologue:
+                node(env, new, run)
             try:
                 while True:
                     run.step(where)
@@ -337,6 +357,27 @@ def _valued_action(kind: str, argument: Node) -> Action:
                 raise LoopEnd(())
             return
         _accumulate(acc, kind, value)
+    return act
+
+
+def _into_slot(inner: Scope, known: dict[str, tuple[int, str]], name: str, kind: str, loc: Loc | None) -> int:
+    """The slot of an ``into`` variable (the same for every clause naming it; one kind of value)."""
+    if name in known:
+        slot, was = known[name]
+        if was != kind and {was, kind} != {"COLLECT", "APPEND"}:
+            raise DomainError(f"loop: {name} is built by {was.lower()} and by {kind.lower()}", loc)
+        return slot
+    slot = inner.add_variable(name)
+    known[name] = (slot, kind)
+    return slot
+
+
+def _into_action(kind: str, argument: Node, slot: int) -> Action:
+    """An accumulation into a variable of the loop: its accumulator builds, the variable shows it."""
+    def act(env: Env, frame: Frame, run: Run, acc: Accumulator) -> None:
+        named = acc.named[slot]
+        _accumulate(named, kind, argument(env, frame, run))
+        frame[slot] = named.result()
     return act
 
 

@@ -16,7 +16,7 @@ from plev_cli.shop2.lisp import whitelist as lisp
 from plev_cli.shop2.lisp.floats import DoubleFloat
 from plev_cli.shop2.lisp.runtime import FuncRef, Value
 from plev_cli.shop2.lisp.values import Number
-from plev_cli.shop2.reader import NIL, LispString, SList
+from plev_cli.shop2.reader import NIL, LispChar, LispString, SList
 
 TypeTest: TypeAlias = Callable[[Value], bool]
 
@@ -37,6 +37,7 @@ ATOMIC: dict[str, TypeTest] = {
     "KEYWORD": lambda x: _symbol(x) and x != () and str(x).startswith(":"),
     "BOOLEAN": lambda x: x == () or (x == "T" and not isinstance(x, LispString)),
     "STRING": lambda x: isinstance(x, LispString),
+    "CHARACTER": lambda x: type(x) is LispChar,
     "NUMBER": lisp.is_number,
     "REAL": lisp.is_number,
     "RATIONAL": lambda x: _integer(x) or isinstance(x, Fraction),

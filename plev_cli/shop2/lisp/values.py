@@ -15,7 +15,7 @@ from fractions import Fraction
 from typing import TypeAlias, TypeGuard
 
 from plev_cli.shop2.lisp.floats import DoubleFloat
-from plev_cli.shop2.reader import LispString
+from plev_cli.shop2.reader import CHAR_NAMES, LispChar, LispString
 
 T = "T"
 NIL = ()
@@ -53,10 +53,12 @@ def fmt(x: object) -> str:
     t = type(x)
     if t is str or t is int:   # a symbol or an integer, the usual (Fraction's isinstance is slow: an ABC)
         return str(x)
-    if t is float:
-        return short_float(x)  # type: ignore[arg-type]
+    if isinstance(x, float) and t is float:
+        return short_float(x)
     if isinstance(x, tuple):
         return "NIL" if not x else "(" + " ".join(fmt(y) for y in x) + ")"
+    if isinstance(x, LispChar):   # princ: the character itself
+        return x.char
     if isinstance(x, Fraction):
         return f"{x.numerator}/{x.denominator}"
     if isinstance(x, DoubleFloat):
@@ -74,7 +76,18 @@ def fmt_readably(x: object) -> str:
         return '"' + x.replace("\\", "\\\\").replace('"', '\\"') + '"'
     if isinstance(x, tuple) and x:
         return "(" + " ".join(fmt_readably(y) for y in x) + ")"
+    if type(x) is LispChar:
+        return char_readably(x)
     return fmt(x)
+
+
+def char_readably(c: LispChar) -> str:
+    """``prin1`` of a character as SBCL prints it: hash, backslash, then a graphic character itself
+    (space too), else its name (Newline)."""
+    if c.char.isprintable():
+        return "#\\" + c.char
+    name = next((n for n, v in CHAR_NAMES.items() if v == c.char), None)
+    return "#\\" + (name.capitalize() if name else f"U+{ord(c.char):04X}")
 
 
 def short_float(x: float) -> str:
@@ -154,4 +167,6 @@ def equalp(a: object, b: object) -> bool:
         return len(a) == len(b) and all(equalp(x, y) for x, y in zip(a, b))
     if isinstance(a, str) and isinstance(b, str):
         return a.upper() == b.upper()
+    if type(a) is LispChar and type(b) is LispChar:   # characters as char-equal compares them
+        return a.char.upper() == b.char.upper()
     return a == b

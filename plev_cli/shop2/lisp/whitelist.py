@@ -21,6 +21,7 @@ from collections.abc import Callable
 from fractions import Fraction
 
 from plev_cli.shop2.lisp import arith as ar
+from plev_cli.shop2.lisp import chars as ch
 from plev_cli.shop2.lisp import conses as cs
 from plev_cli.shop2.lisp import hashtables as ht
 from plev_cli.shop2.lisp import library as ll
@@ -116,7 +117,7 @@ _STRINGS: dict[str, Callable[..., object]] = {
 
 # name (upper case) → Python function of the Lisp arguments
 FUNCTIONS: dict[str, Callable[..., object]] = {**_ARITHMETIC, **_PREDICATES, **_LISTS, **_STRINGS, **st.FUNCTIONS,
-                                               **cs.FUNCTIONS, **ht.FUNCTIONS}
+                                               **cs.FUNCTIONS, **ht.FUNCTIONS, **ch.FUNCTIONS}
 
 # The commonest calls of the keyword-taking functions, without keywords, as plain functions: a
 # precondition's (member ?x ?list) runs without the higher-order machinery (fast_top's path).
