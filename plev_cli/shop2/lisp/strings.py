@@ -1,7 +1,7 @@
 """String functions of CLHS 16 beyond those in :mod:`plev_cli.shop2.lisp.library`: the
 ordering comparisons (which return the index where the strings first differ, or NIL), the
 trims, ``string-capitalize``, ``search``.  A symbol stands for its name, as a string designator
-does.  plev's reader has no character objects, so a character bag is written as a string."""
+does, and so does a character; a character bag is a string or a list of characters."""
 
 from __future__ import annotations
 
@@ -10,10 +10,12 @@ from collections.abc import Callable
 
 from plev_cli.shop2.lisp.library import as_list, string_of
 from plev_cli.shop2.lisp.values import NIL, eql, fmt_readably
-from plev_cli.shop2.reader import LispString
+from plev_cli.shop2.reader import LispChar, LispString
 
 
 def _text(x: object, name: str) -> str:
+    if type(x) is LispChar:   # a character designates the string of itself (CLHS glossary: string designator)
+        return x.char
     if isinstance(x, LispString) or (isinstance(x, str) or x == NIL):
         return str(string_of(x))
     raise TypeError(f"{name}: {fmt_readably(x)} is not a string designator")
