@@ -15,7 +15,7 @@ from fractions import Fraction
 from typing import TypeAlias, TypeGuard
 
 from plev_cli.shop2.lisp.floats import DoubleFloat
-from plev_cli.shop2.reader import LispString
+from plev_cli.shop2.reader import CHAR_NAMES, LispChar, LispString
 
 T = "T"
 NIL = ()
@@ -50,8 +50,15 @@ def is_number(x: object) -> TypeGuard[Number]:
 
 def fmt(x: object) -> str:
     """Print a runtime value the way Lisp's ``princ`` would (upper-case symbols, NIL, (a b))."""
+    t = type(x)
+    if t is str or t is int:   # a symbol or an integer, the usual (Fraction's isinstance is slow: an ABC)
+        return str(x)
+    if isinstance(x, float) and t is float:
+        return short_float(x)
     if isinstance(x, tuple):
         return "NIL" if not x else "(" + " ".join(fmt(y) for y in x) + ")"
+    if isinstance(x, LispChar):   # princ: the character itself
+        return x.char
     if isinstance(x, Fraction):
         return f"{x.numerator}/{x.denominator}"
     if isinstance(x, DoubleFloat):
@@ -63,16 +70,35 @@ def fmt(x: object) -> str:
 
 def fmt_readably(x: object) -> str:
     """Print a runtime value the way ``prin1`` would: strings in double quotes."""
+    if type(x) is str:   # a symbol
+        return x
     if isinstance(x, LispString):
         return '"' + x.replace("\\", "\\\\").replace('"', '\\"') + '"'
     if isinstance(x, tuple) and x:
         return "(" + " ".join(fmt_readably(y) for y in x) + ")"
+    if type(x) is LispChar:
+        return char_readably(x)
     return fmt(x)
+
+
+def char_readably(c: LispChar) -> str:
+    """``prin1`` of a character as SBCL prints it: hash, backslash, then a graphic character itself
+    (space too), else its name (Newline)."""
+    if c.char.isprintable():
+        return "#\\" + c.char
+    name = next((n for n, v in CHAR_NAMES.items() if v == c.char), None)
+    return "#\\" + (name.capitalize() if name else f"U+{ord(c.char):04X}")
 
 
 def short_float(x: float) -> str:
     """The shortest decimal that reads back as the same single-precision float: SHOP3 reads
     float literals as single floats and prints them that way (0.1 + 0.2 → 0.3)."""
+    # Fast path (see ``single``): a shortest repr of at most 6 digits in fixed-point range is the
+    # single float's shortest form too
+    if x == 0.0 or 1e-3 <= abs(x) < 1e7:
+        text = repr(x)
+        if len(text) <= 7:
+            return text
     if math.isnan(x) or math.isinf(x):
         return repr(x)
     try:
@@ -141,4 +167,6 @@ def equalp(a: object, b: object) -> bool:
         return len(a) == len(b) and all(equalp(x, y) for x, y in zip(a, b))
     if isinstance(a, str) and isinstance(b, str):
         return a.upper() == b.upper()
+    if type(a) is LispChar and type(b) is LispChar:   # characters as char-equal compares them
+        return a.char.upper() == b.char.upper()
     return a == b
