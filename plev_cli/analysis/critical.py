@@ -22,11 +22,12 @@ from dataclasses import dataclass
 from typing import Any
 
 from plev_cli.analysis.views import action_text, plan_number, plan_starts
+from plev_cli.evaluator.choice.evaluation import choose
+from plev_cli.evaluator.choice.metrics import ThesisMetric
 from plev_cli.evaluator.choice.stochastic import StochasticChoice
 from plev_cli.evaluator.parallel.schedule import Node, Seq
 
-M1 = "steps"
-TIE = 1e-9  # relative: two metric values closer than this are a tie (as evaluate.TIE)
+M1 = ThesisMetric.STEPS
 
 
 @dataclass(frozen=True, slots=True)
@@ -123,14 +124,14 @@ def _only(mine: Sequence[Step], theirs: Sequence[Step]) -> tuple[Step, ...]:
 # --------------------------------------------------------------------------- rivals
 
 
-def _ranked(ev: Any, metric: str, choice: StochasticChoice | None) -> list[int]:
-    """Eligible plan indices from best to worst under the metric; ties in planner order."""
+def _runner_up(ev: Any, metric: str, chosen: int, choice: StochasticChoice | None) -> int | None:
+    """The best eligible plan but the chosen one: the evaluator's own choice among the others (a
+    thesis metric, ties as ``choose`` breaks them), or the best other score of a deviation-aware
+    metric (ties in planner order)."""
     if choice is not None:
         sign = -1.0 if choice.metric.higher_is_better else 1.0
-        return [i for _, i in sorted((sign * s.value, i) for i, s in choice.scores)]
-    mode = ev.settings.schedule
-    pool = [p for p in ev.plans if ev.eligible(p)]
-    return [p.index for p in sorted(pool, key=lambda p: (round(p.value(metric, mode), 9), p.index))]
+        return min(((sign * s.value, i) for i, s in choice.scores if i != chosen), default=(0.0, None))[1]
+    return choose([p for p in ev.plans if p.index != chosen], ThesisMetric(metric), ev.settings)
 
 
 def _rivals(ev: Any, metric: str, chosen: int, choice: StochasticChoice | None) -> list[tuple[int, list[str]]]:
@@ -139,7 +140,7 @@ def _rivals(ev: Any, metric: str, chosen: int, choice: StochasticChoice | None) 
     m1 = ev.choices.get(M1)
     if m1 is not None and m1 != chosen:
         out.setdefault(m1, []).append("M1's choice")
-    runner = next((i for i in _ranked(ev, metric, choice) if i != chosen), None)
+    runner = _runner_up(ev, metric, chosen, choice)
     if runner is not None:
         out.setdefault(runner, []).append("runner-up")
     return list(out.items())

@@ -11,9 +11,8 @@ from collections.abc import Sequence
 from typing import Any
 
 from plev_cli.analysis.critical import Contrast, Explanation, Step, explain
+from plev_cli.evaluator.choice.metrics import parse_metric
 from plev_cli.evaluator.choice.stochastic import StochasticChoice
-
-METRIC_LABELS = {"steps": "M1 (steps)", "sequential": "M2 (sequential)", "parallel": "M3 (parallel)"}
 
 
 def _s(x: float) -> str:
@@ -50,7 +49,7 @@ def _sum(steps: Sequence[Step]) -> str:
 
 def explanation_lines(ex: Explanation) -> list[str]:
     """The explanation as plain text lines."""
-    label = METRIC_LABELS.get(ex.metric, ex.metric)
+    label = parse_metric(ex.metric).label
     lines = [f"Why {label} chooses plan #{ex.number}: {ex.n_steps} steps, {_s(ex.parallel)} s parallel "
              f"({_s(ex.sequential)} s sequential, {ex.mode} schedule).",
              "Critical path, the chain of actions that fixes the parallel duration:",
