@@ -15,7 +15,7 @@ from typing import Protocol, Union, final
 from plev_cli.errors import Loc, PlanningError
 from plev_cli.shop2.compiler import CAxiom, EvalError, Goal
 from plev_cli.shop2.lisp import whitelist as lisp
-from plev_cli.shop2.state import State, goal_keys, match_pattern
+from plev_cli.shop2.state import State, match_pattern
 from plev_cli.shop2.terms import (
     UNB,
     Compound,
@@ -151,7 +151,7 @@ def _solve_atom(prover: Proving, goal: Goal, goals: Goals, i: int, env: Env, the
         facts = state.by_pred.get(pred)
         candidates: Iterable[Answer] = (atom,) if facts is not None and atom in facts else ()
     else:
-        candidates = state.candidates(pred, goal_keys(pred, vals, env))
+        candidates = state.candidates(pred, vals, env)
     chunks: list[Answers] = []
     mark = len(trail)
     for fact in candidates:

@@ -1,11 +1,20 @@
-"""The planning state: facts by predicate, argument indexes, a trail, and a content digest.
+"""The planning state, in two encodings: facts by predicate, a trail, and a content digest.
 
-Facts are kept per predicate in insertion order (newest last), with a second index on the
-first arguments.  A change trail is rolled back on backtracking; it also holds variable
-bindings, so one ``undo(mark)`` restores both.  ``digest()`` identifies the state's content
-(the sums of its facts' hashes and of their squares, kept up to date on every change), and
-``facts_id(pred)`` one predicate's facts in their order, so the prover can reuse an answer
-wherever the same facts come back, on whatever path.
+Both keep each predicate's facts in insertion order (newest last).  A change trail is rolled
+back on backtracking; it also holds variable bindings, so one ``undo(mark)`` restores both.
+``digest()`` identifies the state's content (the sums of its facts' hashes and of their
+squares, kept up to date on every change), and ``facts_id(pred)`` one predicate's facts in
+their order, so the prover can reuse an answer wherever the same facts come back, on whatever
+path.  A goal's candidate facts (``candidates``) are where the two differ:
+
+- ``State`` ("indexed") keeps, beside the facts, an index on each of the first three arguments
+  (a list argument by its head and second or third item), updated on every change; a goal
+  looks up the keys its bound arguments give and reads the smallest index.
+- ``PlainState`` ("plain") keeps nothing but the facts: a goal scans its predicate's facts and
+  keeps those equal to it at every bound atom (an argument, or an item of a list argument).
+
+SHOP3 checks every problem under two state representations, and so do the tests (the same
+plans from both): a wrong index and a wrong scan would have to go wrong alike to pass.
 """
 
 from __future__ import annotations
@@ -127,17 +136,18 @@ class State:
         self.order_reads += 1
         return [a for facts in self.by_pred.values() for a in facts]
 
-    def candidates(self, pred: object, keys: list[IndexKey]) -> Iterable[Atom]:
-        """Facts of ``pred``, newest first, from the smallest index among ``keys``."""
+    def candidates(self, pred: object, vals: list[object], env: Env) -> Iterable[Atom]:
+        """Facts of ``pred`` that may match a goal with these argument values (a constant, a
+        variable's value or an unbound ``Var``, a list pattern), newest first, from the smallest
+        index among the keys every match must have."""
         best = None
-        if keys:
-            by_arg = self.by_arg
-            for key in keys:
-                indexed = by_arg.get(key)
-                if not indexed:
-                    return ()
-                if best is None or len(indexed) < len(best):
-                    best = indexed
+        by_arg = self.by_arg
+        for key in goal_keys(pred, vals, env):
+            indexed = by_arg.get(key)
+            if not indexed:
+                return ()
+            if best is None or len(indexed) < len(best):
+                best = indexed
         if best is None:
             best = self.by_pred.get(pred)
         if not best:
@@ -148,8 +158,11 @@ class State:
 
 
 class PlainState(State):
-    """The second state encoding: one insertion-ordered list per predicate, no argument index
-    (like SHOP3's list state).  Tests demand the same plans from both encodings."""
+    """The second state encoding: each predicate's facts in one insertion-ordered collection and
+    nothing else - no argument index to keep up on a change.  A goal's candidates come from a scan
+    of its predicate's facts (newest first), one pass per bound atom of the goal (an argument's
+    value, or an item of a list argument), each keeping the facts equal to it there; the prover
+    matches what is left.  Tests demand the same plans as the indexed encoding's."""
 
     __slots__ = ()
 
@@ -162,13 +175,56 @@ class PlainState(State):
     def _remove(self, atom: Atom) -> None:
         del self.by_pred[atom[0]][atom]
 
-    def candidates(self, pred: object, keys: list[IndexKey]) -> Iterable[Atom]:
+    def candidates(self, pred: object, vals: list[object], env: Env) -> Iterable[Atom]:
         facts = self.by_pred.get(pred)
         if not facts:
             return ()
         if len(facts) > 1 and (self.watched is None or pred in self.watched):
-            self.order_reads += 1
-        return reversed(facts)
+            self.order_reads += 1   # the answers follow the facts' order (counted before the scan: the safe side)
+        checks = _scan_checks(vals, env)
+        if not checks:
+            return reversed(facts)
+        found: Iterable[Atom] = reversed(facts)
+        try:   # a pass per check; a fact that passes may still fail to match, but no match fails
+            for i, j, v in checks:
+                if j < 0:
+                    found = [f for f in found if f[i] == v]
+                else:
+                    found = [f for f in found if f[i][j] == v]  # type: ignore[index]
+        except (LookupError, TypeError):   # a fact shorter than the goal, an argument no list: each in full
+            size = len(vals) + 1
+            found = [f for f in reversed(facts)
+                     if len(f) == size and all(_passes(f[i], j, v) for i, j, v in checks)]
+        return found
+
+
+def _passes(arg: object, j: int, v: object) -> bool:
+    if j < 0:
+        return arg == v
+    return type(arg) is tuple and len(arg) > j and arg[j] == v
+
+
+_NOT_ATOMS = (Var, Compound, tuple, Dotted, Slot)   # values a scan cannot compare with ==
+
+
+def _scan_checks(vals: list[object], env: Env) -> list[tuple[int, int, object]]:
+    """What every fact matching the goal has, as (argument, item, atom): the argument equals
+    the atom (item -1), or it is a list whose item has that value - for each argument that is
+    an atom, and each item of a list argument that is one or a variable bound to one."""
+    checks: list[tuple[int, int, object]] = []
+    i = 0
+    for val in vals:
+        i += 1
+        if isinstance(val, (Compound, tuple)):
+            items: tuple[object, ...] = val.items if isinstance(val, Compound) else val
+            for j, x in enumerate(items):
+                if type(x) is Slot:
+                    x = deref(env[x.i])
+                if type(x) not in _NOT_ATOMS:
+                    checks.append((i, j, x))
+        elif type(val) not in _NOT_ATOMS:
+            checks.insert(0, (i, -1, val))   # an argument's own value first: the cheaper test
+    return checks
 
 
 STATE_ENCODINGS: dict[str, type[State]] = {"indexed": State, "plain": PlainState}
