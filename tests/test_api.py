@@ -70,15 +70,20 @@ def test_every_public_name_comes_from_the_module_its_table_names():
         api.evaluate_problem  # noqa: B018 (what lies behind the API is not part of it)
 
 
-def test_the_api_and_the_commands_type_check_strictly(tmp_path):
+def test_the_api_and_the_commands_type_check_strictly():
     """mypy --strict over plev_cli/api, the CLI and its commands: no error (the simulator is plev_sim, the
-    repository's sim/, given to mypy under that name)."""
+    repository's sim/, given to mypy under that name).  mypy's cache stays in the checkout between runs,
+    as ``make lint``'s does (mypy re-checks whatever changed; a cold run costs tens of seconds), and so
+    does the link that names sim/ plev_sim (a path that moved would make every cached module stale)."""
     root = Path(__file__).resolve().parent.parent
-    (tmp_path / "stubs").mkdir()
-    (tmp_path / "stubs" / "plev_sim").symlink_to(root / "sim", target_is_directory=True)
-    env = dict(os.environ, MYPYPATH=str(tmp_path / "stubs"))
-    done = subprocess.run([sys.executable, "-m", "mypy", "--strict", "--follow-imports=silent",
-                           f"--cache-dir={tmp_path / 'cache'}", "plev_cli/api", "plev_cli/cli.py", "plev_cli/commands"],
+    cache = root / ".mypy_cache" / "api-strict"
+    stubs = cache / "path"
+    stubs.mkdir(parents=True, exist_ok=True)
+    if not (stubs / "plev_sim").is_symlink():
+        (stubs / "plev_sim").symlink_to(root / "sim", target_is_directory=True)
+    env = dict(os.environ, MYPYPATH=str(stubs))
+    done = subprocess.run([sys.executable, "-m", "mypy", "--strict", "--follow-imports=silent", f"--cache-dir={cache}",
+                           "plev_cli/api", "plev_cli/cli.py", "plev_cli/commands"],
                           cwd=root, env=env, capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stdout + done.stderr
 
