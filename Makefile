@@ -3,7 +3,7 @@ PYTHON ?= python3
 VENV   ?= .venv
 BIN    := $(VENV)/bin
 
-.PHONY: install demo lint test bench bench-ipc dist fuzz constraints clean
+.PHONY: install demo lint test bench bench-ipc bench-compare dist fuzz constraints clean
 
 install: $(VENV)/.installed
 
@@ -46,6 +46,11 @@ bench: install
 # at the 60 s cap takes hours, so it is not part of `make bench`: SAMPLE=K runs K problems per domain
 bench-ipc: install
 	$(BIN)/python bench/bench_ipc.py $(if $(SAMPLE),--sample $(SAMPLE)) $(if $(CAP),--cap $(CAP))
+
+# the planner of this tree beside BASE's (a commit or a tree), interleaved in one run: make bench-compare BASE=main
+BASE ?= main
+bench-compare: install
+	$(BIN)/python bench/compare.py $(BASE) $(COMPARE_ARGS)
 
 fuzz: install  # the long fuzz run, 10,000 cases by default (docs/fuzz.md); e.g. make fuzz FUZZ_ARGS='--cases 50000 --jobs 2'
 	PYTHONPATH=tests $(BIN)/python -m fuzz.run $(FUZZ_ARGS)

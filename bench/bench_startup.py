@@ -5,8 +5,11 @@ the same problem (gate: plev no slower), timed in one run.
 Each command starts as a fresh process from an empty directory, its output read and thrown away; the
 rounds interleave the commands, so a change of the machine's load touches all of them alike, and each
 command's time is the median of ``--runs`` rounds (wall clock, after one untimed warm-up round that
-fills the file cache).  Beside the wall time, the CPU time of each process (user + system), which a
-shared machine's load inflates far less.
+fills the file cache and lets Python write the bytecode of plev's modules).  Beside the wall time, the
+CPU time of each process (user + system), which a shared machine's load inflates far less; the gates
+read the wall time, and the comparison with SHOP3 is printed for both.  The processes run without
+``PYTHONDONTWRITEBYTECODE`` (a setting of some machines, not of a user's Python): with it, every start
+would compile plev's modules from source again.
 
 SHOP3 runs where a core is built: ``PLEV_SHOP3_CORE`` names the ``shop3.core`` that
 ``../shared/tools/shop3-oracle/setup.sh`` builds (``sbcl`` on PATH).  Its whole process is
@@ -61,9 +64,10 @@ def lisp_string(path: Path) -> str:
 def timed(command: list[str], cwd: Path) -> tuple[float, float]:
     """(wall, CPU) seconds of ``command`` from start to exit (CPU: user + system of the process and its
     children, what a loaded machine does not inflate); its failure stops the benchmark."""
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
-    done = subprocess.run(command, cwd=cwd, stdin=subprocess.DEVNULL, capture_output=True, timeout=600)
+    done = subprocess.run(command, cwd=cwd, env=env, stdin=subprocess.DEVNULL, capture_output=True, timeout=600)
     elapsed = time.perf_counter() - t0
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     if done.returncode != 0:
@@ -95,7 +99,8 @@ def main() -> int:
 
 
 def report(median: dict[str, float], cpu: dict[str, float], runs: int) -> int:
-    print(f"whole processes, median of {runs} runs: wall time (the gates), CPU time (user + system)")
+    print(f"whole processes, median of {runs} runs: wall time (the gates), CPU time (user + system)"
+          + ("; PYTHONDONTWRITEBYTECODE unset for them" if "PYTHONDONTWRITEBYTECODE" in os.environ else ""))
     ok = True
     for name in ("plev --version", "plev problems"):
         passed = median[name] < STARTUP_GATE_S
@@ -110,7 +115,8 @@ def report(median: dict[str, float], cpu: dict[str, float], runs: int) -> int:
         return 0 if ok else 1
     passed = median[plan] <= median[SHOP3]
     print(f"  {SHOP3:<52} {median[SHOP3]:7.3f} s  cpu {cpu[SHOP3]:6.3f} s")
-    print(f"  plev / SHOP3 {median[plan] / median[SHOP3]:.2f} (gate <= 1: {'ok' if passed else 'FAIL'})")
+    print(f"  plev / SHOP3 {median[plan] / median[SHOP3]:.2f} wall (gate <= 1: {'ok' if passed else 'FAIL'}), "
+          f"{cpu[plan] / cpu[SHOP3]:.2f} CPU")
     return 0 if ok and passed else 1
 
 
