@@ -44,9 +44,9 @@ def same_value(got, exp) -> bool:
     return got == exp and type(got) is type(exp)
 
 
-# SHOP3's own tests run every problem under two state encodings and demand the same plans; we do
-# the same, on every problem (the plain encoding scans a predicate's facts where the indexed one looks
-# them up: the large depots and logistics problems take several times longer, seconds each).
+# SHOP3's own tests run every problem under two state representations and demand the same plans; we
+# do the same, on every problem: the indexed encoding looks a goal's candidates up in argument indexes,
+# the plain one scans its predicate's facts (plev_cli/shop2/state.py).
 
 
 @pytest.mark.parametrize("encoding", ["indexed", "plain"])
