@@ -95,7 +95,8 @@ def jobs(suites: list[str], only: list[str]) -> list[Job]:
             exp = json.loads(ef.read_text())
             out.append((suite, str(CONF / suite / exp["domain_file"]), str(CONF / suite / exp["problem_file"]),
                         exp["problem"], exp["which"]))
-    return [j for j in out if not only or (j[3] or Path(j[2]).stem) in only]
+    wanted = {name.lower() for name in only}
+    return [j for j in out if not wanted or (j[3] or Path(j[2]).stem).lower() in wanted]
 
 
 def base_tree(base: str, tmp: Path) -> Path:
@@ -115,7 +116,7 @@ def main() -> int:
     ap.add_argument("base", help="a commit, or a directory with a plev tree")
     ap.add_argument("--runs", type=int, default=5, help="timed runs per tree and problem (the median counts)")
     ap.add_argument("--suite", choices=SUITES, action="append", help="these suites only (default: all)")
-    ap.add_argument("--problem", action="append", default=[], help="these problems only (by name)")
+    ap.add_argument("--problem", action="append", default=[], help="these problems only (by name, any case)")
     ap.add_argument("--least", type=float, default=0.05, help="a run repeats a search for at least this long (s)")
     ap.add_argument("--slack", type=float, default=0.03, help="the gate: ratio <= 1 + slack")
     args = ap.parse_args()
