@@ -45,6 +45,7 @@ from plev_cli.shop2.plans import (
     Cost,
     Decomposed,
     Done,
+    Event,
     Events,
     Link,
     Plan,
@@ -117,7 +118,11 @@ class SearchOptions:
     Branch and bound: ``extend(acc, step)`` is called for every step as it is added to a
     partial plan, with the parent's accumulator (``acc0`` at the root); it returns the child's
     accumulator, or None to prune the partial plan and everything below it.  Plans are yielded
-    as usual, so a caller can tighten its bound between plans.
+    as usual, so a caller can tighten its bound between plans.  ``bound(cost)``: the same on the
+    partial plan's cost after each step (False prunes it; SHOP3's branch and bound, see
+    :mod:`modes`).  ``record(event, events)``: with ``tree``, every decomposition event as the search
+    makes it, on every path, with the events of the node it was made at (SHOP3's plan trees are read
+    off all of them, see :mod:`trees`).
 
     ``loop_check``: cut a node equal to one of its ancestors (see LoopCheck).  ``reuse``: replay
     the plans of a finished subtree when an equal node comes back (see :mod:`reuse`).
@@ -136,6 +141,8 @@ class SearchOptions:
     effects: bool = False
     extend: Callable[[object, Step], object] | None = None
     acc0: object = None
+    bound: Callable[[Cost], bool] | None = None
+    record: Callable[[Event, Events], None] | None = None
     loop_check: bool = True
     reuse: bool = True
     task_loops: bool = False
@@ -189,6 +196,8 @@ class Search:
         self.state = initial_state(problem, options.encoding)
         self.trail = self.state.trail
         self.start = time.perf_counter()
+        self.depth_limit = options.depth_limit   # a caller may lower it between plans (see modes)
+        self.last_depth = 0                      # the search depth of the plan yielded last
         self.deadline = self.start + options.time_limit if options.time_limit else None
         self.prover = Prover(self.state, program.axioms, self.deadline, mutable_predicates(program))
         self.state.watched = self.prover.mutable   # the predicates whose order a query can read (reuse.py)
@@ -201,7 +210,8 @@ class Search:
         self.root = Node(network, top_tasks(network), None, 0, 0, (), None, options.acc0)
         # finished subtrees are replayed unless plans carry their trees (which tell tasks apart by
         # identity) or a caller prunes partial plans as they grow
-        self.subtrees = None if options.tree or options.extend is not None or not options.reuse else \
+        self.subtrees = None if options.tree or options.extend is not None or options.bound is not None \
+            or not options.reuse else \
             reuse.Subtrees(self.state, self.prover.mutable)
 
     # -- the loop ------------------------------------------------------------------------
@@ -209,7 +219,7 @@ class Search:
         """Depth first over the choice points, yielding each plan as it is found; a node equal to
         one whose subtree finished has its plans replayed (see :mod:`reuse`)."""
         stats, trail, undo = self.stats, self.trail, self.state.undo
-        depth_limit, subtrees = self.options.depth_limit, self.subtrees
+        depth_limit, subtrees = self.depth_limit, self.subtrees
         try:
             if not self.root.top:
                 stats.plans += 1
@@ -244,6 +254,7 @@ class Search:
                     if plan_limit is not None and stats.plans >= plan_limit:
                         stats.stopped = "plan-limit"
                         return
+                    depth_limit = self.depth_limit
                     continue
                 if child.depth >= depth_limit:
                     stats.depth_cutoffs += 1
@@ -318,6 +329,7 @@ class Search:
         return add_cost(total, cost, self.program.operators[name])
 
     def _plan(self, node: Node) -> Plan:
+        self.last_depth = node.depth
         return unlink(node.plan, events(node.events) if self.options.tree else (), self.options.effects)
 
     # -- which tasks ---------------------------------------------------------------------
@@ -351,9 +363,16 @@ class Search:
                 return None
         top = without(node.top, task) + next_tasks(task, node.network)[0]
         network, _ = delete_task(node.network, task)
-        history = (Done(task, applied.step), node.events) if self.options.tree else None
+        done = Done(task, applied.step) if self.options.tree else None
+        if done is not None and self.options.record is not None:
+            self.options.record(done, node.events)
+        cost = add_cost(node.cost, applied.cost, op)
+        if self.options.bound is not None and not self.options.bound(cost):
+            self.stats.pruned += 1
+            return None
+        history = (done, node.events) if done is not None else None
         return Node(EMPTY if network is None else network, top, Link(applied.step, applied.cost, node.plan, effects),
-                    add_cost(node.cost, applied.cost, op), node.depth + 1, applied.protections, history, acc,
+                    cost, node.depth + 1, applied.protections, history, acc,
                     _finish(node.frames) if self.task_loops else None)
 
     # -- compound tasks ------------------------------------------------------------------
@@ -388,7 +407,12 @@ class Search:
             raise PlanningError(f"method {method.name.lower()} nests the task network deeper than the limit of "
                                 f"{NESTING_LIMIT} levels", method.loc) from None
         top = without(node.top, task) + top_tasks(reduction)
-        history = (Decomposed(task, label, reduction, index), node.events) if self.options.tree else None
+        history = None
+        if self.options.tree:
+            event = Decomposed(task, label, reduction, index)
+            history = (event, node.events)
+            if self.options.record is not None:
+                self.options.record(event, node.events)
         frames = None
         if self.task_loops:
             n = len(task_leaves(reduction))

@@ -1,0 +1,119 @@
+"""SHOP3's other find-plans modes (shallowest, all-shallowest, id-first, id-all), its branch and bound
+(``:optimize-cost``) and its plan trees (``:plan-tree``), against SHOP3 4.3.1's recorded answers
+(tests/data/shop3/modes/, README there): the same plans, in the same order, with the same costs and
+the same trees, under both state encodings."""
+
+from __future__ import annotations
+
+import json
+import math
+from functools import cache
+from pathlib import Path
+
+import pytest
+from conftest import REPO, SHARED
+
+from plev_cli.shop2.compiler import Program, compile_domain
+from plev_cli.shop2.loader import load
+from plev_cli.shop2.model import Problem
+from plev_cli.shop2.modes import ModeOptions, find_plans
+from plev_cli.shop2.search import cost_json, step_json
+
+DATA = Path(__file__).resolve().parent / "data" / "shop3" / "modes"
+BASES = {"here": DATA, "shared": SHARED, "repo": REPO}
+
+# Recorded runs plev does not match, and why (README.md there says more).
+# A key names a case, mode, optimize, tree, retract, or a beginning of that (every run it begins).
+KNOWN = {
+    ("f16-alternative-method", "id-all"):
+        "SHOP3 signals 'Adding a protection ... that is violated in state' on its second depth",
+    ("routes-two-trips", "id-all", True, False, True):
+        "SHOP3 ends iterative deepening when both its expansions and its inferences repeat; plev counts "
+        "no inferences, and here only the inferences differ, so SHOP3 searches one depth more",
+}
+
+
+def _runs() -> list:
+    out = []
+    for recording in sorted(DATA.glob("*.json")):
+        case = json.loads(recording.read_text())
+        for n, run in enumerate(case["runs"]):
+            exp = _expected(case, run)
+            key = (recording.stem, exp["which"], exp.get("optimize_cost"), exp.get("tree"), exp.get("retract"))
+            known = [why for k, why in KNOWN.items() if key[:len(k)] == k]
+            marks = [pytest.mark.skip(reason=known[0])] if known else []
+            if case["base"] == "shared" and not SHARED.is_dir():
+                marks = [pytest.mark.skip(reason="no ../shared/conformance")]
+            label = f"{recording.stem}/{run['which']}-opt={run.get('optimize_cost')}-tree={run.get('tree')}" \
+                    f"-retract={run.get('retract')}"
+            out.append(pytest.param(recording.stem, n, marks=marks, id=label))
+    return out
+
+
+@cache
+def _case(name: str) -> dict:
+    return json.loads((DATA / f"{name}.json").read_text())
+
+
+@cache
+def _loaded(name: str) -> tuple[Program, Problem]:
+    case = _case(name)
+    base = BASES[case["base"]]
+    domain, problem = load(base / case["domain_file"], base / case["problem_file"], case["problem"])
+    return compile_domain(domain), problem
+
+
+def _same(got: object, want: object) -> bool:
+    """Equal, floats at SHOP3's single precision; ints stay ints."""
+    if isinstance(want, float) or isinstance(got, float):
+        return type(got) is type(want) and math.isclose(got, want, rel_tol=1e-6)   # type: ignore[arg-type]
+    if isinstance(want, list):
+        return isinstance(got, list) and len(got) == len(want) and all(_same(g, w) for g, w in zip(got, want))
+    if isinstance(want, dict):
+        return isinstance(got, dict) and got.keys() == want.keys() and all(_same(got[k], want[k]) for k in want)
+    return got == want and type(got) is type(want)
+
+
+def _expected(case: dict, run: dict) -> dict:
+    """SHOP3's answer plev must give: for iterative deepening without ``retract``, the answer SHOP3
+    gives when it undoes every state change on backtracking, where that differs (its deepening then
+    starts each depth from the state the previous one ended in: plans from another state)."""
+    if run["which"].startswith("id") and not run["retract"]:
+        for other in case["runs"]:
+            if other.get("retract") and (other["which"], other["optimize_cost"], other["tree"]) == \
+                    (run["which"], run["optimize_cost"], run["tree"]):
+                return other
+    return run
+
+
+@pytest.mark.parametrize("encoding", ["indexed", "plain"])
+@pytest.mark.parametrize("name, index", _runs())
+def test_mode_matches_shop3(name: str, index: int, encoding: str) -> None:
+    case = _case(name)
+    run = _expected(case, case["runs"][index])
+    assert run["status"] == "complete", run.get("error")
+    program, problem = _loaded(name)
+    found = find_plans(program, problem, ModeOptions(which=run["which"], optimize=run["optimize_cost"],
+                                                     tree=run["tree"], encoding=encoding))
+    assert [[step_json(s) for s in p.steps] for p in found.plans] == [p["steps"] for p in run["plans"]]
+    for got, want in zip(found.plans, run["plans"]):
+        assert _same([cost_json(c) for c in got.costs], want["costs"])
+        assert _same(cost_json(got.total_cost), want["total_cost"])
+    if run["tree"]:
+        assert found.trees is not None
+        assert _same(list(found.trees), run["trees"])
+
+
+def test_the_recordings_cover_what_the_modes_differ_on() -> None:
+    """At least 12 cases; in some the modes give other plans than :all (shallowest plans, branch and
+    bound pruning, iterative deepening on a domain depth-first search never leaves)."""
+    names = [p.stem for p in DATA.glob("*.json")]
+    assert len(names) >= 12
+    differ = 0
+    for name in names:
+        runs = {(r["which"], r.get("optimize_cost"), r.get("tree"), r.get("retract")): r for r in _case(name)["runs"]}
+        every = runs.get(("all", False, False, False))
+        if every is None:
+            continue
+        differ += any(r["plans"] != every["plans"] for r in runs.values() if r["status"] == "complete")
+    assert differ >= 10
