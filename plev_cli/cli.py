@@ -19,7 +19,7 @@ import click
 
 from plev_cli import __version__
 from plev_cli.commands import COMMANDS
-from plev_cli.commands.common import NORMAL, QUIET, VERBOSE, error_text, print_error
+from plev_cli.commands.common import NORMAL, QUIET, VERBOSE, domain_output, error_text, print_error
 from plev_cli.errors import PlevError
 
 USAGE_ERROR = 2
@@ -97,7 +97,8 @@ class PlevGroup(click.Group):
 
     def invoke(self, ctx: click.Context) -> Any:
         try:
-            return super().invoke(ctx)
+            with domain_output(bool(ctx.params.get("quiet"))):   # -q silences what domain files print
+                return super().invoke(ctx)
         except PlevError as e:
             print_error(error_text(e))
             sys.exit(USAGE_ERROR)

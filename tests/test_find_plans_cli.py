@@ -33,7 +33,8 @@ def test_json_has_the_conformance_shape():
 def test_tree_names_task_method_and_branch():
     r = run("find-plans", BASIC, BASIC, "--format", "json", "--tree")
     tree = json.loads(r.output)["plans"][0]["tree"]
-    assert tree and {"task", "method", "branch", "children"} <= set(tree[0])
+    assert tree and {"task", "method", "children"} == set(tree[0])
+    assert {"label", "method_index", "branch_index"} == set(tree[0]["method"])
 
 
 def test_text_output_lists_plans():

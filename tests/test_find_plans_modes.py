@@ -117,3 +117,92 @@ def test_the_recordings_cover_what_the_modes_differ_on() -> None:
             continue
         differ += any(r["plans"] != every["plans"] for r in runs.values() if r["status"] == "complete")
     assert differ >= 10
+
+
+# -- the command line and the API ----------------------------------------------------------
+
+
+def _cli(*args: str):
+    from click.testing import CliRunner
+
+    from plev_cli.cli import main
+    return CliRunner().invoke(main, list(args))
+
+
+def _recorded(name: str, which: str, optimize: object, tree: bool) -> dict:
+    return next(r for r in _case(name)["runs"] if (r["which"], r["optimize_cost"], r["tree"], r["retract"]) ==
+                (which, optimize, tree, which.startswith("id")))
+
+
+@pytest.mark.parametrize("which, optimize, args", [
+    ("shallowest", False, []), ("all-shallowest", False, []), ("id-first", False, []), ("id-all", False, []),
+    ("first", True, ["--optimize-cost"]), ("all", 13, ["--optimize-cost", "13"]),
+    ("all-shallowest", True, ["--optimize-cost", "t"]), ("id-first", 13, ["--optimize-cost", "13"]),
+])
+def test_find_plans_command_gives_shop3s_answer(which: str, optimize: object, args: list[str]) -> None:
+    path = str(DATA / "routes.lisp")
+    result = _cli("find-plans", path, path, "--problem", "RING", "--which", which, *args, "--format", "json")
+    assert result.exit_code == 0, result.output
+    doc = json.loads(result.stdout)
+    want = _recorded("routes-ring", which, optimize, False)
+    assert [p["steps"] for p in doc["plans"]] == [p["steps"] for p in want["plans"]]
+    assert [p["costs"] for p in doc["plans"]] == [p["costs"] for p in want["plans"]]
+    assert doc.get("optimize_cost", False) == optimize
+
+
+def test_find_plans_tree_is_shop3s_in_json_and_text() -> None:
+    path = str(DATA / "routes.lisp")
+    result = _cli("find-plans", path, path, "--problem", "RING", "--which", "all", "--optimize-cost", "--tree",
+                  "--format", "json")
+    assert result.exit_code == 0, result.output
+    want = _recorded("routes-ring", "all", True, True)
+    assert [p["tree"] for p in json.loads(result.stdout)["plans"]] == want["trees"]
+    text = _cli("find-plans", path, path, "--problem", "RING", "--tree").stdout.splitlines()
+    # the first plan's tree below it: the trip, reduced by its branch ONWARD, the first step at position 0
+    assert text[5].strip() == "(TRIP D)  method 0 branch 1 ONWARD"
+    assert text[6].strip() == "(!DRIVE A B) 4 #0"
+
+
+@pytest.mark.parametrize("value", ["x", "inf", "nan", "1/0"])
+def test_a_bound_that_is_not_a_number_is_one_error_line(value: str) -> None:
+    result = _cli("find-plans", "race_restaurant", "door", "--optimize-cost", value)
+    lines = [line for line in result.output.splitlines() if line.strip()]
+    assert result.exit_code == 2 and len(lines) == 1 and "--optimize-cost" in lines[0], result.output
+
+
+def test_api_takes_the_same_options() -> None:
+    from typing import get_args
+
+    from plev_cli import api
+    from plev_cli.shop2 import modes
+    assert get_args(api.Which) == modes.WHICH
+    path = DATA / "shopping.lisp"
+    plans = api.find_plans(path, path, "GROCERIES", which="all", optimize=9)
+    want = _recorded("shopping-groceries", "all", 9, False)
+    assert [[step_json(s) for s in p.steps] for p in plans] == [p["steps"] for p in want["plans"]]
+    files = api.read_problems(path, path, "GROCERIES")
+    found = api.search(api.compile_domain(files.domain), files.problems[0], which="all", optimize=9, tree=True)
+    assert found.trees is not None and list(found.trees) == _recorded("shopping-groceries", "all", 9, True)["trees"]
+
+
+# -- -q: what domain files print --------------------------------------------------------------
+
+TALKING = """(defun chatty (x) (format t "checking ~a~%" x) t)
+(defdomain talk
+  ((:operator (!move_base ?a ?b) ((at ?a)) ((at ?a)) ((at ?b)))
+   (:method (go ?b) ((at ?a) (eval (chatty '?a))) ((!move_base ?a ?b)))))
+(defproblem talk1 talk ((at here)) ((go there)))
+"""
+
+
+@pytest.mark.parametrize("command", [["find-plans", "{p}", "{p}"], ["plan", "--domain", "{p}", "--problem", "{p}"],
+                                     ["evaluate", "--domain", "{p}", "--problem", "{p}"]])
+def test_what_domains_print_goes_to_stderr_and_q_silences_it(tmp_path: Path, command: list[str]) -> None:
+    path = tmp_path / "talk.lisp"
+    path.write_text(TALKING)
+    args = [a.format(p=path) for a in command]
+    loud, quiet = _cli(*args), _cli("-q", *args)
+    assert loud.exit_code == quiet.exit_code == 0, loud.output
+    assert "checking HERE" in loud.stderr and "checking" not in loud.stdout
+    assert "checking" not in quiet.stderr and "checking" not in quiet.stdout
+    assert _cli(*args).stderr == loud.stderr   # -q silenced that run only

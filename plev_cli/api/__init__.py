@@ -70,13 +70,16 @@ if TYPE_CHECKING:
         with_deadline,
         world_geometry,
     )
+    from plev_cli.api.output import domain_output_silenced
     from plev_cli.api.planning import (
         DEFAULT_DEPTH_LIMIT,
         DEFAULT_PLAN_LIMIT,
         Domain,
         ExtensionError,
         Found,
+        Optimize,
         Plan,
+        PlanTree,
         Problem,
         ProblemFiles,
         Program,
@@ -108,9 +111,9 @@ if TYPE_CHECKING:
 
 # module of plev_cli.api → the public names it defines (tests/test_api.py checks them against its __all__)
 _MODULES: dict[str, tuple[str, ...]] = {
-    "planning": ("DEFAULT_DEPTH_LIMIT", "DEFAULT_PLAN_LIMIT", "Domain", "ExtensionError", "Found", "Plan",
-                 "Problem", "ProblemFiles", "Program", "SearchStats", "compile_domain", "extensions", "find_plans",
-                 "read_problems", "search", "spelling"),
+    "planning": ("DEFAULT_DEPTH_LIMIT", "DEFAULT_PLAN_LIMIT", "Domain", "ExtensionError", "Found", "Optimize",
+                 "Plan", "PlanTree", "Problem", "ProblemFiles", "Program", "SearchStats", "compile_domain",
+                 "extensions", "find_plans", "read_problems", "search", "spelling"),
     "choosing": ("Choice", "DEFAULT_SAMPLES", "Evaluation", "Geometry", "LARGE_SPACE", "METRICS", "METRIC_NAMES",
                  "Metric", "MetricError", "PlanResult", "ResourceModel", "Settings", "Shown", "StochasticChoice",
                  "ThesisMetric", "TreeNode", "VOCABULARY", "choose", "deterministic_name", "evaluate", "parse_metric", "plan",
@@ -122,17 +125,19 @@ _MODULES: dict[str, tuple[str, ...]] = {
               "store_path", "txx_export", "txx_import", "txx_remove", "txx_show"),
     "catalogue": ("ShippedProblem", "TOUR_STARTS", "problems", "tour"),
     "vocabulary": ("Explore", "MetricName", "Schedule", "Unknown", "Which"),
+    "output": ("domain_output_silenced",),
 }
 _HOME = {name: module for module, names in _MODULES.items() for name in names}
 
 __all__ = ["ActionStats", "Analysis", "Bound", "Chart", "Choice", "DEFAULT_DEPTH_LIMIT", "DEFAULT_DT",
            "DEFAULT_PLAN_LIMIT", "DEFAULT_SAMPLES", "Domain", "Evaluation", "Executed", "Execution", "Explore",
            "ExtensionError", "Found", "Geometry", "ImportReport", "Imported", "Key", "LARGE_SPACE", "Learning",
-           "LogRow", "METRICS", "METRIC_NAMES", "Metric", "MetricError", "MetricName", "Plan", "PlanResult",
+           "LogRow", "METRICS", "METRIC_NAMES", "Metric", "MetricError", "MetricName", "Optimize", "Plan", "PlanResult",
+           "PlanTree",
            "Problem", "ProblemFiles", "Program", "ResourceModel", "Schedule", "SearchStats", "Settings",
            "ShippedProblem", "Shown", "StochasticChoice", "Stored", "TOUR_STARTS", "ThesisMetric", "TreeNode", "TxxStore",
            "Unknown", "VOCABULARY", "VarySpec", "WINDOW", "Which", "action_key", "choose", "compile_domain",
-           "deterministic_name", "evaluate", "execute", "extensions", "find_plans", "gantt", "learn",
+           "deterministic_name", "domain_output_silenced", "evaluate", "execute", "extensions", "find_plans", "gantt", "learn",
            "output_format", "parse_metric", "parse_range", "parse_vary", "plan", "plan_numbers", "problems",
            "read_log", "read_problems", "resource_model", "save_gantt", "search", "sensitivity", "sensitivity_plot",
            "show", "spelling", "store_path", "tour", "txx_export", "txx_import", "txx_remove", "txx_show", "with_deadline",

@@ -7,7 +7,9 @@ from __future__ import annotations
 import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
+from fractions import Fraction
 from pathlib import Path
+from typing import Any, Union
 
 from plev_cli import paths
 from plev_cli.api.vocabulary import Which
@@ -17,14 +19,19 @@ from plev_cli.shop2.compiler import compile_domain as _compile
 from plev_cli.shop2.extensions import ExtensionError, load_extensions
 from plev_cli.shop2.loader import load_many
 from plev_cli.shop2.model import Domain, Problem
-from plev_cli.shop2.search import DEFAULT_DEPTH_LIMIT, Plan, SearchOptions, SearchStats
-from plev_cli.shop2.search import find_plans as _search
+from plev_cli.shop2.modes import ModeOptions
+from plev_cli.shop2.modes import find_plans as _modes
+from plev_cli.shop2.search import DEFAULT_DEPTH_LIMIT, Plan, SearchStats
+
+# SHOP3's :optimize-cost: False (off), True (the least cost, by branch and bound) or a number (a bound)
+Optimize = Union[bool, int, float, Fraction]
+PlanTree = list[dict[str, Any]]   # one plan's tree in SHOP3's form (docs/find-plans.md)
 
 DEFAULT_PLAN_LIMIT = 10_000  # plev find-plans --which all without --plan-limit (the output says it cut the list)
 
-__all__ = ["DEFAULT_DEPTH_LIMIT", "DEFAULT_PLAN_LIMIT", "Domain", "ExtensionError", "Found", "Plan", "Problem",
-           "ProblemFiles", "Program", "SearchStats", "compile_domain", "extensions", "find_plans",
-           "read_problems", "search", "spelling"]
+__all__ = ["DEFAULT_DEPTH_LIMIT", "DEFAULT_PLAN_LIMIT", "Domain", "ExtensionError", "Found", "Optimize", "Plan",
+           "PlanTree", "Problem", "ProblemFiles", "Program", "SearchStats", "compile_domain", "extensions",
+           "find_plans", "read_problems", "search", "spelling"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -41,12 +48,14 @@ class ProblemFiles:
 
 @dataclass(frozen=True, slots=True)
 class Found:
-    """One problem's search: its plans in SHOP3's order, the search's counters, the seconds it took."""
+    """One problem's search: its plans in SHOP3's order, the search's counters, the seconds it took, and
+    with ``tree`` each plan's tree in SHOP3's form."""
 
     problem: Problem
     plans: tuple[Plan, ...]
     stats: SearchStats
     elapsed: float
+    trees: tuple[PlanTree, ...] | None = None
 
 
 def extensions(specs: Sequence[str] = ()) -> dict[str, Callable[..., object]]:
@@ -75,30 +84,36 @@ def compile_domain(domain: Domain, functions: Mapping[str, Callable[..., object]
     return _compile(domain, None if functions is None else dict(functions))
 
 
-def search(program: Program, problem: Problem, *, which: Which = "first", plan_limit: int | None = None,
-           depth_limit: int = DEFAULT_DEPTH_LIMIT, time_limit: float | None = None, tree: bool = False) -> Found:
-    """Search ``problem``'s plans in SHOP3's order; ``which``: the first plan or all of them; ``tree``: keep
-    each plan's decomposition tree.  ``Found.stats.stopped`` says which limit ended the search, if one did."""
+def search(program: Program, problem: Problem, *, which: Which = "first", optimize: Optimize = False,
+           plan_limit: int | None = None, depth_limit: int = DEFAULT_DEPTH_LIMIT, time_limit: float | None = None,
+           tree: bool = False) -> Found:
+    """Search ``problem``'s plans as SHOP3's ``find-plans`` does: ``which`` its ``:which`` (the first plan,
+    all of them, the shallowest, iterative deepening: docs/find-plans.md), ``optimize`` its
+    ``:optimize-cost`` (True: branch and bound for the least cost; a number: plans costing at most that),
+    ``tree`` its ``:plan-tree`` (``Found.trees``).  ``Found.stats.stopped`` says which limit ended the
+    search, if one did."""
     stats = SearchStats()
     start = time.perf_counter()
-    plans = tuple(_search(program, problem, SearchOptions(which=which, plan_limit=plan_limit,
-                                                           depth_limit=depth_limit, time_limit=time_limit,
-                                                           tree=tree, stats=stats)))
-    return Found(problem, plans, stats, time.perf_counter() - start)
+    found = _modes(program, problem, ModeOptions(which=which, optimize=optimize, tree=tree, plan_limit=plan_limit,
+                                                 depth_limit=depth_limit, time_limit=time_limit, stats=stats))
+    return Found(problem, found.plans, stats, time.perf_counter() - start, found.trees)
 
 
 def find_plans(domain_file: str | Path, problem_file: str | Path, problem: str | None = None, *,
-               which: Which = "first", stats: SearchStats | None = None, plan_limit: int | None = None,
-               depth_limit: int = DEFAULT_DEPTH_LIMIT, time_limit: float | None = None,
+               which: Which = "first", optimize: Optimize = False, stats: SearchStats | None = None,
+               plan_limit: int | None = None, depth_limit: int = DEFAULT_DEPTH_LIMIT, time_limit: float | None = None,
                tree: bool = False) -> list[Plan]:
     """The plans of one SHOP2 problem, in SHOP3's order (``plev find-plans``).
 
     ``domain_file``/``problem_file``: paths or shipped names (``race_restaurant``, ``door``); ``problem``:
-    which ``defproblem`` of ``problem_file`` (needed when it defines several); ``which``: ``"first"`` or
-    ``"all"``; the limits as ``plev find-plans`` takes them (``time_limit`` in seconds); ``tree``: keep
-    each plan's decomposition tree; ``stats``: a ``SearchStats`` the search fills in (expansions, why it
+    which ``defproblem`` of ``problem_file`` (needed when it defines several); ``which``: SHOP3's
+    ``:which`` (``"first"``, ``"all"``, ``"shallowest"``, ``"all-shallowest"``, ``"id-first"``,
+    ``"id-all"``); ``optimize``: SHOP3's ``:optimize-cost`` (True or a bound); the limits as ``plev
+    find-plans`` takes them (``time_limit`` in seconds); ``tree``: keep each plan's decomposition events
+    (:func:`search` gives the trees); ``stats``: a ``SearchStats`` the search fills in (expansions, why it
     stopped).  Each plan has ``steps`` (tuples, upper-case symbols) and ``costs``."""
     files = read_problems(domain_file, problem_file, problem)
-    program, options = compile_domain(files.domain), SearchOptions(
-        which=which, plan_limit=plan_limit, depth_limit=depth_limit, time_limit=time_limit, tree=tree, stats=stats)
-    return [plan for one in files.problems for plan in _search(program, one, options)]
+    program = compile_domain(files.domain)
+    options = ModeOptions(which=which, optimize=optimize, tree=tree, plan_limit=plan_limit, depth_limit=depth_limit,
+                          time_limit=time_limit, stats=stats)
+    return [plan for one in files.problems for plan in _modes(program, one, options).plans]

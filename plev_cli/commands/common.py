@@ -8,10 +8,12 @@ import os
 import shutil
 import sys
 import unicodedata
+from collections.abc import Iterator
+from contextlib import contextmanager, nullcontext
 
 import click
 
-from plev_cli import paths
+from plev_cli import api, paths
 from plev_cli.errors import PlevError
 
 QUIET, NORMAL, VERBOSE = -1, 0, 1
@@ -26,6 +28,14 @@ def verbosity() -> int:
             return level
         ctx = ctx.parent
     return NORMAL
+
+
+@contextmanager
+def domain_output(quiet: bool) -> Iterator[None]:
+    """Around every command: what domain files print (stderr) is silenced under ``-q``; the planner is
+    not imported for it otherwise."""
+    with api.domain_output_silenced() if quiet else nullcontext():
+        yield
 
 
 def note(line: str) -> None:

@@ -3,8 +3,11 @@
 from __future__ import annotations
 
 import json
+import re
 import sys
 from collections.abc import Callable
+from fractions import Fraction
+from typing import get_args
 
 import click
 
@@ -13,6 +16,26 @@ from plev_cli.commands import common
 from plev_cli.errors import LimitReached, Loc
 from plev_cli.render import ipc
 from plev_cli.render import plans as plans_doc
+
+
+def _optimize(text: str | None) -> api.Optimize:
+    """``--optimize-cost``: alone the least cost (SHOP3's ``t``), or a bound (an integer, a ratio ``a/b``
+    or a decimal number, read as Lisp reads it)."""
+    if text is None:
+        return False
+    if text.lower() == "t":
+        return True
+    if re.fullmatch(r"[+-]?\d+", text):
+        return int(text)
+    if re.fullmatch(r"[+-]?\d+/\d+", text) and not text.endswith("/0"):
+        return Fraction(text)
+    try:
+        value = float(text)
+    except ValueError:
+        value = float("nan")
+    if value != value or value in (float("inf"), float("-inf")):
+        raise click.BadParameter(f"{text!r} is not a number (a bound) or t", param_hint="--optimize-cost")
+    return value
 
 
 def _extensions(specs: tuple[str, ...]) -> dict[str, Callable[..., object]]:
@@ -28,12 +51,18 @@ def _extensions(specs: tuple[str, ...]) -> dict[str, Callable[..., object]]:
 @click.option("--problem", "problem_name", default=None, metavar="NAME",
               help="Which problem of PROBLEM_FILE (needed when the file defines several), or the name of a "
                    "def-problem-set to run each of its problems.")
-@click.option("--which", type=click.Choice(["first", "all"]), default="first", show_default=True,
-              help="The first plan, or every plan in SHOP3's order.")
+@click.option("--which", type=click.Choice(get_args(api.Which)), default="first", show_default=True,
+              help="SHOP3's :which: the first plan; every plan in SHOP3's order; the first shallowest plan; "
+                   "every shallowest plan; iterative deepening: the plans of the first depth that has any, or "
+                   "every plan, shallowest first (docs/find-plans.md).")
+@click.option("--optimize-cost", "optimize_text", is_flag=False, flag_value="t", default=None, metavar="[BOUND]",
+              help="SHOP3's :optimize-cost, branch and bound on the domain's costs: alone, the least cost; with "
+                   "a BOUND, plans costing at most BOUND (with every --which, as SHOP3 combines them).")
 @click.option("--format", "fmt", type=click.Choice(["text", "json", "ipc"]), default="text", show_default=True,
               help="text for people, json for scripts, ipc: the IPC 2020 HTN plan format with the decomposition "
                    "(the plans one after another).")
-@click.option("--tree", is_flag=True, help="Include each plan's decomposition tree (task, method, branch) in JSON.")
+@click.option("--tree", is_flag=True, help="Each plan's decomposition tree, as SHOP3's :plan-tree gives it "
+                                           "(tasks, methods, steps with costs), below the plan or in JSON.")
 @click.option("--plan-limit", type=click.IntRange(min=1), default=None,
               help=f"Stop after this many plans (with --which all the default is {10_000:,}: the output then says "
                    f"the list is incomplete).")
@@ -44,9 +73,9 @@ def _extensions(specs: tuple[str, ...]) -> dict[str, Callable[..., object]]:
 @click.option("--extensions", "extension_specs", multiple=True, metavar="FILE.py|MODULE[:ATTR]",
               help="Python functions the domain's Lisp may call (docs/lisp.md); repeatable.  Installed "
                    "entry points of the group plev.extensions are loaded too.")
-def find_plans(domain_file: str, problem_file: str, problem_name: str | None, which: str, fmt: str, tree: bool,
-               plan_limit: int | None, depth_limit: int, time_limit: float | None,
-               extension_specs: tuple[str, ...]) -> None:
+def find_plans(domain_file: str, problem_file: str, problem_name: str | None, which: api.Which,
+               optimize_text: str | None, fmt: str, tree: bool, plan_limit: int | None, depth_limit: int,
+               time_limit: float | None, extension_specs: tuple[str, ...]) -> None:
     """Find plans for a SHOP2 or HDDL problem with SHOP3's semantics and plan order.
 
     DOMAIN_FILE and PROBLEM_FILE are files, or the names of shipped ones (race_restaurant,
@@ -57,7 +86,10 @@ def find_plans(domain_file: str, problem_file: str, problem_name: str | None, wh
       plev find-plans shop2_domains/basic.lisp shop2_domains/basic.lisp --which all
       plev find-plans race_restaurant door --which all --format json
       plev find-plans transport/domain.hddl transport/pfile01.hddl --format ipc
+      plev find-plans race_restaurant door --which all-shallowest --tree
+      plev find-plans race_restaurant door --optimize-cost
     """
+    optimize = _optimize(optimize_text)
     extensions = _extensions(extension_specs)
     files = api.read_problems(domain_file, problem_file, problem_name)
     for note in files.notes:
@@ -65,26 +97,26 @@ def find_plans(domain_file: str, problem_file: str, problem_name: str | None, wh
     program = api.compile_domain(files.domain, extensions)
     for warning in program.warnings:
         common.warn(warning)
-    program.library.output.silent = common.verbosity() <= common.QUIET   # what helpers print: stderr unless -q
     results = []
     limit = plan_limit if plan_limit is not None else api.DEFAULT_PLAN_LIMIT if which == "all" else None
     for problem in files.problems:
-        found = api.search(program, problem, which="all" if which == "all" else "first", plan_limit=limit,
+        found = api.search(program, problem, which=which, optimize=optimize, plan_limit=limit,
                            depth_limit=depth_limit, time_limit=time_limit, tree=tree or fmt == "ipc")
+        trees = found.trees if tree else None
         stats = found.stats
         common.note(f"{problem.name}: {stats.expansions} search nodes expanded, {stats.reused} replayed from an "
                     f"equal node's finished subtree")
         if fmt == "json":
             stopped = stats.stopped or ("depth-limit" if stats.depth_cutoffs else None)
             results.append(plans_doc.result_json(files.domain, problem.name, found.plans, which, found.elapsed,
-                                                 stopped, tree))
+                                                 stopped, trees, optimize))
         elif fmt == "ipc":
             spell = api.spelling(files)
             for plan in found.plans:
                 click.echo("\n".join(ipc.ipc_lines(plan, spell)))
         else:
             for line in plans_doc.report_lines(files.domain.name, problem.name, found.plans, found.elapsed, which,
-                                               stats.expansions):
+                                               stats.expansions, optimize, trees):
                 click.echo(line)
         _report_limits(stats, depth_limit, time_limit, limit, str(files.problem_path), problem, found.plans)
     if fmt == "json":

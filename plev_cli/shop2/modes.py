@@ -234,12 +234,12 @@ def _deepening(program: Program, problem: Problem, options: ModeOptions, kept: K
         search.root = root
         if log is not None:
             log.new_run()
-        for plan, depth in _plans(search, None):
+        for plan, depth in _plans(search, options.plan_limit):
             kept.found(plan, depth)
         _add(stats, one)
         kept.old_depth = cutoff
         stats.depth_cutoffs = one.depth_cutoffs if cutoff == options.depth_limit else 0
-        if one.stopped == "time-limit" or one.expansions == before:
+        if one.stopped in ("time-limit", "plan-limit") or one.expansions == before:
             break
         before = one.expansions
     _settle(stats)
@@ -252,8 +252,8 @@ def _add(total: SearchStats, one: SearchStats) -> None:
     total.loop_cutoffs = one.loop_cutoffs
     total.max_depth = max(total.max_depth, one.max_depth)
     total.elapsed += one.elapsed
-    if one.stopped == "time-limit":
-        total.stopped = "time-limit"
+    if one.stopped in ("time-limit", "plan-limit"):
+        total.stopped = one.stopped
 
 
 def _settle(stats: SearchStats) -> None:

@@ -14,6 +14,7 @@ from __future__ import annotations
 import sys
 from collections.abc import Callable, Iterable
 
+from plev_cli.shop2.lisp.silence import silent
 from plev_cli.shop2.lisp.values import NIL, T, fmt, fmt_readably
 from plev_cli.shop2.reader import LispString
 
@@ -36,7 +37,8 @@ STREAMS = {name: Stream(name) for name in ("*STANDARD-OUTPUT*", "*ERROR-OUTPUT*"
 
 class Output:
     """Where a domain's printing goes: ``write`` (standard error when None, looked up at each
-    write so that a redirected stream is honoured), nothing while ``silent``; ``at_line_start``
+    write so that a redirected stream is honoured), nothing while ``silent`` or while the command
+    line silences every domain's output (``plev -q``, :mod:`silence`); ``at_line_start``
     for ``fresh-line`` and ``~&``."""
 
     __slots__ = ("sink", "silent", "at_line_start")
@@ -48,7 +50,7 @@ class Output:
         if not text:
             return
         self.at_line_start = text.endswith("\n")
-        if self.silent:
+        if self.silent or silent():
             return
         if self.sink is not None:
             self.sink(text)
