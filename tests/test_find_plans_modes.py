@@ -206,3 +206,16 @@ def test_what_domains_print_goes_to_stderr_and_q_silences_it(tmp_path: Path, com
     assert "checking HERE" in loud.stderr and "checking" not in loud.stdout
     assert "checking" not in quiet.stderr and "checking" not in quiet.stdout
     assert _cli(*args).stderr == loud.stderr   # -q silenced that run only
+
+
+def test_iterative_deepening_keeps_one_time_limit_over_all_its_depths() -> None:
+    """id-all on a space without end stops at the time limit (one limit for the whole deepening, not one
+    per depth), with the plans of the depths it finished, shallowest first."""
+    from plev_cli.shop2.search import SearchStats
+    program, problem = _loaded("growing-from-zero")
+    stats = SearchStats()
+    found = find_plans(program, problem, ModeOptions(which="id-all", time_limit=0.5, stats=stats))
+    assert stats.stopped == "time-limit"
+    first = _recorded("growing-from-zero", "id-first", False, False)
+    assert [[step_json(s) for s in p.steps] for p in found.plans[:2]] == [p["steps"] for p in first["plans"]]
+    assert stats.elapsed < 5

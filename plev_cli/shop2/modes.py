@@ -33,6 +33,7 @@ nodes as the one before (here: one cutoff after the first that cut nothing).
 
 from __future__ import annotations
 
+import time
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from fractions import Fraction
@@ -177,10 +178,12 @@ def find_plans(program: Program, problem: Problem, options: ModeOptions = ModeOp
 
 
 def _search_options(options: ModeOptions, stats: SearchStats, kept: Kept | None, log: TreeLog | None, *,
-                    reuse: bool = False, depth_limit: int | None = None) -> SearchOptions:
+                    reuse: bool = False, depth_limit: int | None = None,
+                    time_limit: float | None = None) -> SearchOptions:
     bound = kept.acceptable if kept is not None and kept.optimizing else None
     return SearchOptions(which=options.which if options.which in ("first", "all") else "all",
-                         plan_limit=options.plan_limit, encoding=options.encoding, time_limit=options.time_limit,
+                         plan_limit=options.plan_limit, encoding=options.encoding,
+                         time_limit=options.time_limit if time_limit is None else time_limit,
                          depth_limit=options.depth_limit if depth_limit is None else depth_limit,
                          tree=options.tree, bound=bound, record=None if log is None else log.record, reuse=reuse,
                          stats=stats)
@@ -224,11 +227,17 @@ def _deepening(program: Program, problem: Problem, options: ModeOptions, kept: K
     which: Which = "first" if options.which == "id-first" else "all"
     before = -1
     root = None
+    start = time.perf_counter()
     for cutoff in range(1, options.depth_limit + 1):
         if kept.plans and not (kept.go_on(which) or options.which == "id-all"):
             break
+        left = None if options.time_limit is None else options.time_limit - (time.perf_counter() - start)
+        if left is not None and left <= 0:
+            stats.stopped = "time-limit"
+            break
         one = SearchStats()
-        search = Search(program, problem, _search_options(options, one, kept, log, depth_limit=cutoff), one)
+        search = Search(program, problem, _search_options(options, one, kept, log, depth_limit=cutoff,
+                                                          time_limit=left), one)
         if root is None:
             root = search.root
         search.root = root
