@@ -75,3 +75,13 @@ def test_character_functions(form, value):
 ])
 def test_loop_into_and_initially(form, value):
     assert printed(form) == value
+
+
+@pytest.mark.parametrize("form, value", [
+    # CLHS 6.1.2.1.1: without from (or downfrom), an arithmetic for counts up from 0
+    ("(loop for i below 3 collect i)", "(0 1 2)"),
+    ("(loop for i to 3 collect i)", "(0 1 2 3)"),
+    ("(loop for i upto 4 by 2 collect i)", "(0 2 4)"),
+])
+def test_loop_for_without_from_counts_from_zero(form, value):
+    assert printed(form) == value

@@ -115,7 +115,8 @@ def form_return(c: Compiler, form: SList, scope: Scope | None, loc: Loc | None) 
 def local_place(place: object, scope: Scope | None, loc: Loc | None, what: str) -> tuple[int, int]:
     """(frames up, slot) of a local variable that may be assigned."""
     if not isinstance(place, str) or isinstance(place, LispString):
-        raise DomainError(f"{what}: only a local variable can be assigned here (plev has no setf places)", loc)
+        raise DomainError(f"{what}: only a local variable can be assigned here (plev's places are local variables "
+                          "and gethash: its lists are values, never changed in place)", loc)
     found = scope.find(place) if scope is not None else None
     if found is None:
         raise DomainError(f"{what}: {place} is not a local variable; the domain file's definitions are "

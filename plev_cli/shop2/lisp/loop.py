@@ -1,8 +1,8 @@
 """The simple ``loop`` of the safe Lisp evaluator, a handler of the compiler's ``FORMS`` table
 (:mod:`plev_cli.shop2.lisp.compiling`).
 
-Clauses read: ``for/as var in list``, ``for var on list``, ``for var from a [to|upto|below|downto|above b]
-[by c]``, ``for var = a [then b]``, ``with var = a``, ``repeat n``, ``while``/``until test``,
+Clauses read: ``for/as var in list``, ``for var on list``, ``for var [from a] [to|upto|below|downto|above b]
+[by c]`` (without from: up from 0), ``for var = a [then b]``, ``with var = a``, ``repeat n``, ``while``/``until test``,
 ``do form...``, ``collect/append/nconc/sum/count/maximize/minimize x`` (also the -ing forms),
 ``when/if/unless test clause``, ``always/never/thereis test``, ``return x``, ``initially form...``,
 ``finally form...``.  An accumulation ``into var`` (CLHS 6.1.3) builds var instead of the loop's
@@ -165,6 +165,9 @@ def loop_for(c: Compiler, cursor: _Clauses, scope: Scope | None, inner: Scope, l
                                 c.compile(source_form, inner, source_loc), how == "ON")
     if how in ("FROM", "UPFROM", "DOWNFROM"):
         return number_driver(c, cursor, slot, inner, how)
+    if how in ("TO", "UPTO", "BELOW", "BY"):   # no from: counting up from 0 (CLHS 6.1.2.1.1)
+        cursor.pos -= 1
+        return number_driver(c, cursor, slot, inner, "FROM", constant(0))
     if how == "=":
         first_form, first_loc = cursor.take("a value")
         first = c.compile(first_form, inner, first_loc)
@@ -195,10 +198,12 @@ def list_driver(slot: int, rest_slot: int, source: Node, tails: bool) -> Driver:
     return step
 
 
-def number_driver(c: Compiler, cursor: _Clauses, slot: int, inner: Scope, how: str) -> Driver:
-    """``for i from a [to b] [by c]`` and its variants."""
-    start_form, start_loc = cursor.take("a number")
-    start_node = c.compile(start_form, inner, start_loc)
+def number_driver(c: Compiler, cursor: _Clauses, slot: int, inner: Scope, how: str,
+                  start_node: Node | None = None) -> Driver:
+    """``for i from a [to b] [by c]`` and its variants (``start_node``: the start when no from gives it)."""
+    if start_node is None:
+        start_form, start_loc = cursor.take("a number")
+        start_node = c.compile(start_form, inner, start_loc)
     end_node, step_node, down, inclusive = None, constant(1), how == "DOWNFROM", True
     while cursor.peek_word() in ("TO", "UPTO", "BELOW", "DOWNTO", "ABOVE", "BY"):
         word = keyword(cursor.take("to or by")[0])
