@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from plev_cli.errors import DataError, Loc
+from plev_cli.evaluator.files import write_atomically
 from plev_cli.optional import need
 
 from .executor import ExecutionResult
@@ -40,7 +41,8 @@ def write_record(directory: Path, world: World, result: ExecutionResult, plan: A
     out = [directory / "world.png"]
     fig = _top_down(plt, world, result, title)
     try:
-        fig.savefig(out[0], dpi=120, metadata={"Software": None})
+        write_atomically(out[0], lambda stream: fig.savefig(stream, format="png", dpi=120,
+                                                           metadata={"Software": None}), binary=True)
     finally:
         plt.close(fig)
     if gantt is not None:

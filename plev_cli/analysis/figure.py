@@ -1,5 +1,5 @@
-"""Writing matplotlib figures: the format from the file's suffix, a temporary file first (nothing
-half-written on failure), and no date or tool version inside (the same figure gives the same bytes)."""
+"""Writing matplotlib figures: the format from the file's suffix, written by the one output writer (nothing
+half-written on failure, a device or FIFO never replaced), and no date or tool version inside (the same figure gives the same bytes)."""
 
 from __future__ import annotations
 
@@ -7,6 +7,7 @@ from pathlib import Path
 from typing import Any
 
 from plev_cli.errors import DataError, Loc
+from plev_cli.evaluator.files import write_atomically
 from plev_cli.optional import need
 
 DPI = 100
@@ -29,18 +30,16 @@ def pyplot() -> Any:
 
 
 def write_figure(fig: Any, path: str | Path, fmt: str, dpi: int = DPI) -> Path:
-    """Save ``fig`` to ``path`` through a temporary file beside it."""
+    """Save ``fig`` to ``path`` by the output rules of ``files.write_atomically`` (a regular file
+    replaced whole, a device or FIFO written in place, a symlink's target written)."""
     import matplotlib  # heavy optional dependency: loaded only when a picture is written
-    target = Path(path)
-    tmp = target.with_name(f".{target.name}.tmp")
-    try:
+
+    def save(stream: Any) -> None:
         with matplotlib.rc_context({"svg.hashsalt": "plev"}):  # stable SVG ids
-            fig.savefig(tmp, format=fmt, dpi=dpi, metadata=_metadata(fmt))
-        tmp.replace(target)
-    except OSError as e:
-        tmp.unlink(missing_ok=True)
-        raise DataError(f"cannot write: {e.strerror}", Loc(str(path), 1, 1)) from None
-    return target
+            fig.savefig(stream, format=fmt, dpi=dpi, metadata=_metadata(fmt))
+
+    write_atomically(path, save, binary=True)
+    return Path(path)
 
 
 def _metadata(fmt: str) -> dict[str, None]:

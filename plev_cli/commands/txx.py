@@ -19,7 +19,7 @@ PIPE_WIDTH = 132  # text written to a file or pipe (no terminal to fit, COLUMNS 
 
 output_option = click.option(
     "-o", "--output", "output", default=None, type=click.Path(dir_okay=False), metavar="FILE",
-    help="Write here (replaced atomically) instead of standard output.",
+    help="Write here instead of standard output (a file is replaced atomically, a device or FIFO written in place).",
 )
 
 

@@ -1,5 +1,5 @@
 """Reading and writing plev's data files: UTF-8 text, headed CSV files whose every cell keeps its
-``file:line:col``, numbers written so they read back, and the one atomic write (fsync, then rename).
+``file:line:col``, numbers written so they read back, and the one output writer (atomic for a regular file: fsync, then rename; in place for a device or FIFO).
 
 Lines end only at ``\\n`` or ``\\r\\n``: U+2028, U+0085 or a form feed inside a cell stay in the cell,
 and a quoted cell may hold a newline (RFC 4180).  Parsing is the stdlib ``csv`` module's; this module
@@ -9,10 +9,12 @@ only adds the positions, so that every complaint can point at the cell it is abo
 from __future__ import annotations
 
 import csv
+import errno
 import io
 import math
 import os
 import re
+import stat
 import tempfile
 from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass
@@ -279,16 +281,52 @@ def fsync_directory(directory: Path) -> None:
 
 
 def write_atomically(path: str | Path, write: Callable[[IO[Any]], None], binary: bool = False) -> None:
-    """Write a file whole or not at all: ``write`` fills a temporary file beside ``path`` (UTF-8 text
-    with untranslated newlines, or bytes when ``binary``), which is flushed and fsynced before it is
-    renamed over ``path``.  On any error ``path`` is untouched and the temporary file removed."""
-    target = Path(path)
+    """Write an output file: ``write`` fills a stream (UTF-8 text with untranslated newlines, or bytes
+    when ``binary``).  What ``path`` names decides how (:func:`output_kind`):
+
+    - a regular file or nothing: written whole or not at all, through a temporary file beside it that is
+      flushed and fsynced before it is renamed over the file (on any error the file is untouched);
+    - a symbolic link: followed, its target written by these same rules (the link stays a link);
+    - a character device (``/dev/null``, a terminal) or a FIFO with a reader: written in place, never
+      replaced by a regular file;
+    - a directory, a socket, a block device or a FIFO nobody reads: refused with one line."""
+    given = str(path)
+    target = Path(os.path.realpath(path))
+    kind = output_kind(target, given)
+    if kind == "regular":
+        _write_replacing(target, given, write, binary)
+    else:
+        _write_in_place(target, given, write, binary, fifo=kind == "fifo")
+
+
+def output_kind(target: Path, given: str) -> str:
+    """``regular`` (a regular file or no file), ``device`` (a character device) or ``fifo``; a
+    DataError at ``given`` for anything plev does not write into."""
+    try:
+        mode = os.stat(target).st_mode
+    except FileNotFoundError:
+        return "regular"
+    except OSError as e:
+        raise DataError(f"cannot write: {e.strerror}", Loc(given, 1, 1)) from None
+    if stat.S_ISREG(mode):
+        return "regular"
+    if stat.S_ISCHR(mode):
+        return "device"
+    if stat.S_ISFIFO(mode):
+        return "fifo"
+    what = "a directory" if stat.S_ISDIR(mode) else "a socket" if stat.S_ISSOCK(mode) else \
+        "a block device" if stat.S_ISBLK(mode) else "not a regular file"
+    raise DataError(f"cannot write: {what}, not a regular file", Loc(given, 1, 1))
+
+
+def _write_replacing(target: Path, given: str, write: Callable[[IO[Any]], None], binary: bool) -> None:
     tmp_name: str | None = None
     text_mode: dict[str, Any] = {} if binary else {"encoding": "utf-8", "newline": ""}
     try:
         with tempfile.NamedTemporaryFile("wb" if binary else "w", dir=target.parent, prefix=f".{target.name}.",
                                          suffix=".tmp", delete=False, **text_mode) as tmp:
             tmp_name = tmp.name
+            os.chmod(tmp_name, _new_file_mode(target))
             write(tmp)
             tmp.flush()
             os.fsync(tmp.fileno())
@@ -296,7 +334,43 @@ def write_atomically(path: str | Path, write: Callable[[IO[Any]], None], binary:
         tmp_name = None
         fsync_directory(target.parent)
     except OSError as e:
-        raise DataError(f"cannot write: {e.strerror}", Loc(str(target), 1, 1)) from None
+        raise DataError(f"cannot write: {e.strerror or e}", Loc(given, 1, 1)) from None
     finally:
         if tmp_name is not None and os.path.exists(tmp_name):
             os.unlink(tmp_name)
+
+
+def _new_file_mode(target: Path) -> int:
+    """The permissions the written file gets: those of the file it replaces, else what a new file gets
+    (0666 less the umask), not the temporary file's 0600."""
+    try:
+        return stat.S_IMODE(os.stat(target).st_mode)
+    except OSError:
+        mask = os.umask(0o22)
+        os.umask(mask)
+        return 0o666 & ~mask
+
+
+def _write_in_place(target: Path, given: str, write: Callable[[IO[Any]], None], binary: bool, fifo: bool) -> None:
+    """Write into a device or FIFO as it is: opened for writing, never created, truncated or renamed.  A
+    FIFO is opened without waiting: nobody reading it is an error, not a hang."""
+    where = Loc(given, 1, 1)
+    try:
+        fd = os.open(target, os.O_WRONLY | os.O_NOCTTY | (os.O_NONBLOCK if fifo else 0))
+    except OSError as e:
+        if fifo and e.errno == errno.ENXIO:
+            raise DataError("cannot write: a FIFO that nobody reads", where) from None
+        raise DataError(f"cannot write: {e.strerror or e}", where) from None
+    if fifo:
+        os.set_blocking(fd, True)
+    stream: IO[Any] = os.fdopen(fd, "wb") if binary else os.fdopen(fd, "w", encoding="utf-8", newline="")
+    try:
+        write(stream)
+        stream.flush()
+    except OSError as e:
+        raise DataError(f"cannot write: {e.strerror or e}", where) from None
+    finally:
+        try:
+            stream.close()
+        except OSError:
+            pass   # the error (a full device) was reported by the flush above

@@ -13,6 +13,7 @@ import glob
 import os
 import secrets
 import sqlite3
+import stat
 import statistics
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
@@ -43,8 +44,17 @@ from plev_cli.evaluator.files import fsync_directory, round_measurement
 
 WINDOW = 50  # durations kept per action (thesis 4.2: "the 50 newest time duration values")
 STORE_FILE = "experience.sqlite"
+SQLITE_HEADER = b"SQLite format 3\x00"   # the first 16 bytes of every SQLite 3 database file
 
 T = TypeVar("T")
+
+
+def _cannot_open(error: sqlite3.OperationalError) -> bool:
+    """SQLite could not open a read-only connection normally: on read-only media a WAL store's
+    ``-shm`` file can be neither created nor written."""
+    text = str(error)
+    return text.startswith(("unable to open database file", "attempt to write a readonly database")) or \
+        "readonly" in text
 
 
 def default_store_path() -> Path:
@@ -201,14 +211,42 @@ class TxxStore:
         except OSError as e:
             raise DataError(f"{failure} ({e.strerror})", self._loc()) from None
 
-    def _connect(self) -> sqlite3.Connection:
-        """A connection to the existing store (never creates the file)."""
-        if self.path.is_dir():
+    @property
+    def file(self) -> Path:
+        """The file the store is in: ``path`` with its symbolic links followed (a link stays a link)."""
+        return Path(os.path.realpath(self.path))
+
+    def _look(self) -> bool:
+        """A read-only look before anything opens the store: True if a file is there, False if none;
+        a DataError, with nothing changed, for a directory, a device, a FIFO or a file that is not an
+        SQLite database (SQLite would otherwise switch it to WAL or leave a journal beside it)."""
+        try:
+            mode = os.stat(self.file).st_mode
+        except FileNotFoundError:
+            return False
+        except OSError as e:
+            raise DataError(f"cannot read the TXX store ({e.strerror})", self._loc()) from None
+        if stat.S_ISDIR(mode):
             raise DataError("is a directory, not a TXX store", self._loc())
-        if not self.path.exists():
+        if not stat.S_ISREG(mode):
+            raise DataError("not a plev TXX store (not a regular file)", self._loc())
+        try:
+            with open(self.file, "rb") as stream:
+                head = stream.read(len(SQLITE_HEADER))
+        except OSError as e:
+            raise DataError(f"cannot read the TXX store ({e.strerror})", self._loc()) from None
+        if head and head != SQLITE_HEADER:
+            raise DataError("not a plev TXX store (not an SQLite database)", self._loc())
+        return True
+
+    def _connect(self, readonly: bool, immutable: bool = False) -> sqlite3.Connection:
+        """A connection to the existing store (never creates the file): read-only for reading, and with
+        SQLite's ``immutable`` flag where even a read-only connection cannot work (read-only media: a
+        WAL store needs its ``-shm`` file)."""
+        if not self._look():
             raise self._missing()
-        uri = self.path.resolve().as_uri() + "?mode=rw"
-        return sqlite3.connect(uri, uri=True, timeout=BUSY_TIMEOUT, isolation_level=None)
+        query = "?mode=ro&immutable=1" if immutable else "?mode=ro" if readonly else "?mode=rw"
+        return sqlite3.connect(self.file.as_uri() + query, uri=True, timeout=BUSY_TIMEOUT, isolation_level=None)
 
     def _has_schema(self, con: sqlite3.Connection) -> bool:
         """True for a plev store, False for an empty database; a DataError for anything else."""
@@ -234,8 +272,19 @@ class TxxStore:
                 con.execute(f"PRAGMA busy_timeout = {int(BUSY_TIMEOUT * 1000)}")
 
     def _transaction(self, work: Callable[[sqlite3.Connection], T], write: bool) -> T:
-        """Run ``work`` in one transaction (IMMEDIATE when writing) on a fresh connection."""
-        con = self._connect()
+        """Run ``work`` in one transaction (IMMEDIATE when writing) on a fresh connection.  A write first
+        checks, on a read-only connection, that the file is a plev store (or an empty database)."""
+        if write:
+            self._transaction(self._has_schema, write=False)
+        try:
+            return self._attempt(work, write, immutable=False)
+        except sqlite3.OperationalError as e:
+            if write or not _cannot_open(e):
+                raise
+        return self._attempt(work, write, immutable=True)   # read-only media
+
+    def _attempt(self, work: Callable[[sqlite3.Connection], T], write: bool, immutable: bool) -> T:
+        con = self._connect(readonly=not write, immutable=immutable)
         try:
             if write:
                 self._use_wal(con)
@@ -262,7 +311,7 @@ class TxxStore:
 
     def _write(self, batch: Batch) -> ImportReport:
         counts: tuple[int, int] | None = None
-        if not self.path.exists() and not self.path.is_symlink():
+        if not self._look():
             if not self.create:
                 raise self._missing()
             counts = self._run(lambda: self._create_with(batch), "cannot create the TXX store, nothing was stored")
@@ -282,21 +331,21 @@ class TxxStore:
         return insert(con, batch)
 
     def _temp_name(self) -> Path:
-        return self.path.with_name(f".{self.path.name}.{os.getpid()}.{secrets.token_hex(4)}.tmp")
+        return self.file.with_name(f".{self.file.name}.{os.getpid()}.{secrets.token_hex(4)}.tmp")
 
     def _sweep_stale(self) -> None:
         """Remove the temporary files of first imports whose process died (kill -9) before the rename."""
         if os.name != "posix":
             return
-        for leftover in self.path.parent.glob(f".{glob.escape(self.path.name)}.*.tmp*"):
-            pid = leftover.name[len(self.path.name) + 2:].split(".")[0]
+        for leftover in self.file.parent.glob(f".{glob.escape(self.file.name)}.*.tmp*"):
+            pid = leftover.name[len(self.file.name) + 2:].split(".")[0]
             if pid.isdigit() and not pid_alive(int(pid)):
                 leftover.unlink(missing_ok=True)
 
     def _create_with(self, batch: Batch) -> tuple[int, int] | None:
         """Build a new store holding ``batch`` beside ``path`` and link it into place.  None when
         another process created the store meanwhile (the caller then appends to that one)."""
-        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self.file.parent.mkdir(parents=True, exist_ok=True)
         self._sweep_stale()
         tmp = self._temp_name()
         try:
@@ -312,7 +361,7 @@ class TxxStore:
             fsync_file(tmp)
             if not self._place(tmp):
                 return None
-            fsync_directory(self.path.parent)
+            fsync_directory(self.file.parent)
             return counts
         finally:
             for suffix in ("", "-journal", "-wal", "-shm"):
@@ -321,14 +370,14 @@ class TxxStore:
     def _place(self, tmp: Path) -> bool:
         """Put the finished temporary store at ``path``; False if a store appeared there meanwhile."""
         try:
-            os.link(tmp, self.path)  # atomic, and never replaces a store another process made
+            os.link(tmp, self.file)  # atomic, and never replaces a store another process made
             return True
         except FileExistsError:
             return False
         except OSError:  # a file system without hard links: rename, unless a store appeared
-            if self.path.exists():
+            if self.file.exists():
                 return False
-            os.replace(tmp, self.path)
+            os.replace(tmp, self.file)
             return True
 
     def remove(self, removal: Removal) -> int:

@@ -1,0 +1,159 @@
+"""One test per row of issue 20's table (hardening, second round), asserting what the issue's "What to
+build" asks for: the one documented outcome of each input, never "0 or 2".
+
+Every case runs ``plev`` as a fresh process with an address-space cap (``resource.setrlimit`` in
+``preexec_fn``) and a timeout, so a regression fails in seconds instead of taking the suite down.
+The rules (RULES.md, docs/fuzz.md): no traceback; a user's mistake is one line ``file:line:col: what``
+or ``plev: error: what`` and exit status 2; a limit that ends planning with no plan is such a line.
+"""
+
+from __future__ import annotations
+
+import os
+import resource
+import socket
+import sqlite3
+import stat
+import subprocess
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+PLEV = [sys.executable, "-c", "import sys; from plev_cli.cli import main; sys.exit(main(prog_name='plev'))"]
+MEMORY_MB = 1024
+
+
+@dataclass
+class Run:
+    code: int
+    out: str
+    err: str
+    seconds: float
+
+
+def _cap_memory() -> None:
+    resource.setrlimit(resource.RLIMIT_AS, (MEMORY_MB * 2**20, MEMORY_MB * 2**20))
+
+
+def plev(*args: str | Path, timeout: float = 60, cwd: Path | None = None, stdout: int | None = None,
+         env: dict[str, str] | None = None, prefix: tuple[str, ...] = ()) -> Run:
+    """``plev ARGS`` in a fresh process under a 1 GB address-space cap; killed after ``timeout``."""
+    start = time.monotonic()
+    proc = subprocess.run([*prefix, *PLEV, *map(str, args)], cwd=cwd, capture_output=stdout is None,
+                          stdout=stdout, stderr=None if stdout is None else subprocess.PIPE,
+                          stdin=subprocess.DEVNULL, timeout=timeout, preexec_fn=_cap_memory,
+                          env={**os.environ, "PYTHONPATH": str(ROOT), **(env or {})})
+    out = proc.stdout.decode("utf-8", "replace") if proc.stdout else ""
+    return Run(proc.returncode, out, proc.stderr.decode("utf-8", "replace"), time.monotonic() - start)
+
+
+def assert_error(run: Run, start: str, *, contains: str = "") -> None:
+    """Exit 2 and exactly one stderr line starting with ``start``, with no traceback."""
+    assert "Traceback" not in run.err, run.err
+    assert run.code == 2, (run.code, run.err)
+    lines = run.err.splitlines()
+    assert len(lines) == 1, run.err
+    assert lines[0].startswith(start), lines[0]
+    assert contains in lines[0], lines[0]
+
+
+def assert_ok(run: Run) -> None:
+    assert "Traceback" not in run.err, run.err
+    assert run.code == 0, (run.code, run.err)
+
+
+# --------------------------------------------------------------------------- helpers' inputs
+
+LOG = "operator,arguments,start,end,outcome,run\n!move,a b,0,1.5,success,r1\n!move,a b,2,4.5,success,r1\n"
+
+
+def _store(tmp_path: Path, name: str = "st.sqlite") -> Path:
+    (tmp_path / "log.csv").write_text(LOG)
+    store = tmp_path / name
+    assert_ok(plev("txx", "import", tmp_path / "log.csv", "--store", store))
+    return store
+
+
+# --------------------------------------------------------------------------- row 1: outputs
+
+EXPORT = "operator,arguments,mean,std,n\n!MOVE,A B,2,0.5,2\n"   # (1.5 + 2.5) / 2 = 2, population std 0.5
+
+
+def test_row1_export_to_a_device_writes_into_it_and_leaves_it_a_device(tmp_path):
+    store = _store(tmp_path)
+    before = os.stat("/dev/null")
+    assert_ok(plev("txx", "export", "--store", store, "-o", "/dev/null"))
+    after = os.stat("/dev/null")
+    assert stat.S_ISCHR(after.st_mode) and after.st_rdev == before.st_rdev and after.st_ino == before.st_ino
+
+
+def test_row1_a_full_device_is_one_line_and_stays_a_device(tmp_path):
+    store = _store(tmp_path)
+    run = plev("txx", "export", "--store", store, "-o", "/dev/full")
+    assert_error(run, "/dev/full:1:1: cannot write: No space left on device")
+    assert stat.S_ISCHR(os.stat("/dev/full").st_mode)
+
+
+def test_row1_a_fifo_is_written_in_place_when_read_and_refused_when_not(tmp_path):
+    store, fifo = _store(tmp_path), tmp_path / "out.fifo"
+    os.mkfifo(fifo)
+    assert_error(plev("txx", "export", "--store", store, "-o", fifo), f"{fifo}:1:1: cannot write: a FIFO that nobody reads")
+    reader = subprocess.Popen(["cat", str(fifo)], stdout=subprocess.PIPE)
+    time.sleep(0.3)   # cat opens the FIFO for reading
+    assert_ok(plev("txx", "export", "--store", store, "-o", fifo))
+    assert reader.communicate(timeout=10)[0].decode() == EXPORT
+    assert stat.S_ISFIFO(os.lstat(fifo).st_mode)
+
+
+def test_row1_a_symlink_is_followed_and_stays_a_link(tmp_path):
+    store, target, link = _store(tmp_path), tmp_path / "real.csv", tmp_path / "link.csv"
+    target.write_text("old\n")
+    os.chmod(target, 0o640)
+    link.symlink_to(target.name)
+    assert_ok(plev("txx", "export", "--store", store, "-o", link))
+    assert os.path.islink(link) and target.read_text() == EXPORT
+    assert stat.S_IMODE(os.stat(target).st_mode) == 0o640   # the replaced file's permissions are kept
+
+
+def test_row1_a_socket_or_directory_is_refused(tmp_path):
+    store, sock_path = _store(tmp_path), tmp_path / "s.sock"
+    sock = socket.socket(socket.AF_UNIX)
+    sock.bind(str(sock_path))
+    try:
+        assert_error(plev("txx", "export", "--store", store, "-o", sock_path),
+                     f"{sock_path}:1:1: cannot write: a socket, not a regular file")
+        assert stat.S_ISSOCK(os.lstat(sock_path).st_mode)
+    finally:
+        sock.close()
+    assert_error(plev("txx", "export", "--store", store, "-o", tmp_path), "plev: error: -o: ", contains="is a directory")
+
+
+def test_row1_gantt_out_to_a_device_and_through_a_symlink(tmp_path):
+    pytest.importorskip("matplotlib")
+    link = tmp_path / "l.svg"
+    link.symlink_to("t.svg")
+    assert_ok(plev("gantt", "--problem", "door", "--out", link))
+    assert os.path.islink(link) and (tmp_path / "t.svg").read_text().startswith("<?xml")
+    dev = tmp_path / "null.svg"
+    os.symlink("/dev/null", dev)   # a symlink to a device: the device is written, the link stays
+    assert_ok(plev("gantt", "--problem", "door", "--out", dev))
+    assert os.path.islink(dev) and stat.S_ISCHR(os.stat("/dev/null").st_mode)
+
+
+def test_row1_store_behind_a_symlink_is_written_through_it(tmp_path):
+    store = _store(tmp_path)
+    link = tmp_path / "link.sqlite"
+    link.symlink_to(store.name)
+    (tmp_path / "log2.csv").write_text(LOG.replace("r1", "r2"))
+    assert_ok(plev("txx", "import", tmp_path / "log2.csv", "--store", link))
+    assert os.path.islink(link)
+    with sqlite3.connect(store) as con:
+        assert con.execute("SELECT count(*) FROM experience").fetchone()[0] == 4
+    new_link = tmp_path / "new.sqlite"
+    new_link.symlink_to("created.sqlite")   # a dangling link: the store is created at its target
+    assert_ok(plev("txx", "import", tmp_path / "log.csv", "--store", new_link))
+    assert os.path.islink(new_link) and (tmp_path / "created.sqlite").is_file()
