@@ -157,3 +157,74 @@ def test_row1_store_behind_a_symlink_is_written_through_it(tmp_path):
     new_link.symlink_to("created.sqlite")   # a dangling link: the store is created at its target
     assert_ok(plev("txx", "import", tmp_path / "log.csv", "--store", new_link))
     assert os.path.islink(new_link) and (tmp_path / "created.sqlite").is_file()
+
+
+# --------------------------------------------------------------------------- rows 2 and 3: one budget for Lisp work
+
+def _helper_domain(tmp_path: Path, helpers: str, call: str = "(bomb)") -> Path:
+    """A domain whose one method binds ``?v`` to ``call`` (line 4, column 16 is the assign's expression)."""
+    path = tmp_path / "d.lisp"
+    path.write_text(f"{helpers}\n(defdomain d (\n (:operator (!go ?x) () () ())\n (:method (g) ((assign ?v {call})) "
+                    f"((!go ?v)))))\n(defproblem p d () ((g)))\n")
+    return path
+
+
+@pytest.mark.parametrize("body, message", [
+    # 2^40 elements: stopped at 2^20 > 10^6 elements
+    ("(let ((l (list 1 2))) (dotimes (i 40) (setq l (append l l))) (length l))",
+     "append made a value of more than 1,000,000 elements as printed"),
+    ('(let ((s "ab")) (dotimes (i 40) (setq s (concatenate (quote string) s s))) (length s))',
+     "concatenate made a string of 1,048,576 characters, more than plev's limit of 1,000,000"),  # "ab" * 2^19
+    # 30 levels of (list l l): 2^30 leaves as printed, though only 30 distinct conses
+    ("(let ((l (list 1 2))) (dotimes (i 30) (setq l (list l l))) (prin1-to-string l))",
+     "list made a value of more than 1,000,000 elements as printed"),
+    ("(let ((l (list 1 2))) (dotimes (i 30) (setq l (list l l))) (remove-duplicates l :test (function equal)))",
+     "list made a value of more than 1,000,000 elements as printed"),
+])
+def test_row2_data_that_doubles_is_stopped_by_the_size_budget(tmp_path, body, message):
+    path = _helper_domain(tmp_path, f"(defun bomb () {body})")
+    run = plev("find-plans", path, path, "--time-limit", "3", timeout=30)
+    assert_error(run, f"{path}:4:16: ", contains=message)
+    assert run.seconds < 15
+
+
+def test_row2_a_sort_by_comparator_shares_one_budget(tmp_path):
+    """200 candidates sort with >1,000 comparisons of 50,000 steps each: one shared budget of 100,000 steps
+    ends it in the third comparison (it was a fresh budget per comparison: minutes)."""
+    facts = " ".join(f"(n {i})" for i in range(200))
+    path = tmp_path / "d.lisp"
+    path.write_text(f"(defun slow (a b) (dotimes (i 50000) nil) (< a b))\n(defdomain d (\n (:operator (!go ?x) () () ())\n"
+                    f" (:method (g) (:sort-by ?x #'slow (n ?x)) ((!go ?x)))))\n(defproblem p d ({facts}) ((g)))\n")
+    run = plev("find-plans", path, path, "--time-limit", "30", timeout=60)
+    assert_error(run, f"{path}:4:28: :sort-by comparator: Lisp evaluation took more than 100,000 steps")
+
+
+def test_row2_the_time_limit_is_read_inside_each_evaluation(tmp_path):
+    """Every expansion runs a 99,000-step helper (~0.05-0.3 s): the clock read every 1,024 steps ends the
+    search within a fraction of a second of --time-limit 2 (it was read every 256 expansions: 20 s)."""
+    path = tmp_path / "d.lisp"
+    path.write_text("(defun burn (n) (dotimes (i 99000) nil) (+ n 1))\n(defdomain d (\n"
+                    " (:operator (!go ?n ?v) () ((c ?n)) ((c ?v)))\n"
+                    " (:method (g) ((c ?n) (assign ?v (burn ?n))) ((!go ?n ?v) (g)))))\n(defproblem p d ((c 0)) ((g)))\n")
+    start = time.monotonic()
+    run = plev("find-plans", path, path, "--time-limit", "2", "--depth-limit", "100000", timeout=60)
+    assert_error(run, f"{path}:5:1: stopped at the time limit of 2.0 s after 0 plan(s)")
+    assert time.monotonic() - start < 2 + 8   # the limit, plus a loaded machine's start-up
+
+
+@pytest.mark.parametrize("helpers, message", [
+    ("(defun bomb () (let ((a nil)) (dotimes (i 2000) (setq a (list a))) (prin1-to-string a)))",
+     "list made a list nested more than 200 levels deep, plev's limit"),
+    ("(defun bomb () (let ((a nil)) (dotimes (i 2000) (setq a `(,a))) (equal a a)))",
+     "a backquote made a list nested more than 200 levels deep, plev's limit"),
+    ("(defparameter *q* '(eval *q*)) (defun bomb () (eval *q*))", "Lisp calls nested deeper than 1000 in eval"),
+])
+def test_row3_deep_data_is_a_positioned_depth_error(tmp_path, helpers, message):
+    path = _helper_domain(tmp_path, helpers)
+    assert_error(plev("find-plans", path, path, timeout=30), f"{path}:4:16: ", contains=message)
+
+
+def test_row3_eval_of_a_self_evaluating_form_at_clause_level(tmp_path):
+    path = _helper_domain(tmp_path, "(defparameter *q* '(eval *q*))", call="(eval *q*)")
+    assert_error(plev("find-plans", path, path, timeout=30), f"{path}:4:16: ",
+                 contains="Lisp calls nested deeper than 1000 in eval")

@@ -13,7 +13,7 @@ from plev_cli.errors import DomainError, Loc, PlanningError
 from plev_cli.shop2.clause import Ctx, cterm, term_vars, value
 from plev_cli.shop2.lisp import whitelist as lisp
 from plev_cli.shop2.lisp.compile import PYTHON_ERRORS, LispCompiler, error_text
-from plev_cli.shop2.lisp.runtime import EvalError, FuncRef, Library
+from plev_cli.shop2.lisp.runtime import Closure, EvalError, FuncRef, Library, Run, guarded
 from plev_cli.shop2.model import is_var
 from plev_cli.shop2.reader import FUNCTION, NIL, QUOTE, LispString, SList
 
@@ -306,8 +306,14 @@ def _comparator(comparator: Expr, loc: Loc) -> Expr:
 
 
 def _positioned(function: FuncRef, loc: Loc) -> Callable[..., object]:
+    """The comparator of one sort: every comparison shares one budget (a file's function runs under
+    it; a built-in's work is bounded by its arguments)."""
+    run = Run()
+
     def call(*args: object) -> object:
         try:
+            if isinstance(function, Closure):
+                return guarded(lambda: function.invoke(list(args), run))
             return function.fn(*args)
         except EvalError as e:
             raise PlanningError(f":sort-by comparator: {e}", loc) from None

@@ -32,6 +32,7 @@ from typing import Any
 from plev_cli.errors import Loc, PlanningError
 from plev_cli.shop2.compiler import Ctx, EvalError, FuncRef, Pre, goal_list, to_form
 from plev_cli.shop2.lisp import whitelist as lisp
+from plev_cli.shop2.lisp.runtime import TimeLimitReached
 from plev_cli.shop2.solvers import SOLVERS, Answer, Answers, Axioms, Cont, Goals, MemoKey, Proj, Qv, dedup_rev
 from plev_cli.shop2.state import State
 from plev_cli.shop2.terms import UNB, Env, Var, bind, deref, has_var
@@ -58,10 +59,6 @@ CLOCK_EVERY = 1024
 
 # The end of a query that asks only whether it holds (Proj is never changed once made).
 NO_VALUES = Proj([])
-
-
-class TimeLimitReached(Exception):
-    """The search's deadline passed during a proof."""
 
 
 class Prover:

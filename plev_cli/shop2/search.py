@@ -193,6 +193,7 @@ class Search:
         self.prover = Prover(self.state, program.axioms, self.deadline, mutable_predicates(program))
         self.state.watched = self.prover.mutable   # the predicates whose order a query can read (reuse.py)
         program.library.state_view = self.state.atoms   # what print-current-state shows
+        program.library.deadline = self.deadline         # read inside long Lisp evaluations
         ctx = Ctx(problem.name)
         template = tasklist(problem.tasks, ctx, problem.loc, program.task_locs)
         if not isinstance(template, (TaskT, tuple)):

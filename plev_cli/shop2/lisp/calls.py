@@ -18,7 +18,7 @@ from plev_cli.shop2.lisp.forms import function_node, lambda_node
 from plev_cli.shop2.lisp.lambdalist import Scope
 from plev_cli.shop2.lisp.nodes import apply_node, to_slist
 from plev_cli.shop2.lisp.output import check_stream
-from plev_cli.shop2.lisp.runtime import Env, EvalError, Frame, Node, Run, Value
+from plev_cli.shop2.lisp.runtime import Env, EvalError, Frame, Node, Run, Value, check_value, guarded
 from plev_cli.shop2.reader import FUNCTION, QUASIQUOTE, QUOTE, UNQUOTE, UNQUOTE_SPLICING, LispString, SList
 from plev_cli.shop2.syntax import is_var
 from plev_cli.shop2.terms import resolve_value
@@ -64,6 +64,9 @@ def form_eval(c: Compiler, form: SList, scope: Scope | None, loc: Loc | None) ->
     argument = c.compile(form[1], scope, form.item_loc(1))
 
     def evaluate(env: Env, frame: Frame, run: Run | None) -> Value:
+        if run is None:
+            fresh = c.library.new_run()
+            return guarded(lambda: eval_value(c, argument(env, frame, fresh), fresh))
         return eval_value(c, argument(env, frame, run), run)
     return evaluate
 
@@ -153,8 +156,8 @@ def template(c: Compiler, part: object, scope: Scope | None, loc: Loc | None) ->
                 out.append(value)
         if tail is not None:
             end = tail(env, frame, run)
-            return tuple(out) + (end if isinstance(end, tuple) else (".", end))
-        return tuple(out)
+            return check_value(tuple(out) + (end if isinstance(end, tuple) else (".", end)), run, "a backquote")
+        return check_value(tuple(out), run, "a backquote")
     return build
 
 
@@ -195,7 +198,12 @@ def eval_value(c: Compiler, datum: Value, run: Run | None) -> Value:
     calls checked) like any other; numbers, strings, keywords stay themselves."""
     if not isinstance(datum, (tuple, str)) or isinstance(datum, LispString) or datum == ():
         return datum
-    return c.eval_form(to_slist(datum, Loc(c.where)), run)
+    if run is None:
+        return c.eval_form(to_slist(datum, Loc(c.where)), run)
+    run.enter("eval")   # an eval of a form that evals itself nests without end
+    value = c.eval_form(to_slist(datum, Loc(c.where)), run)
+    run.depth -= 1
+    return value
 
 
 FORMS: dict[str, FormHandler] = {

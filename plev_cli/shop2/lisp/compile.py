@@ -33,7 +33,20 @@ from plev_cli.shop2.lisp.nodes import (
     is_symbol,
 )
 from plev_cli.shop2.lisp.refusals import refused
-from plev_cli.shop2.lisp.runtime import Env, EvalError, Frame, Library, Node, Run, Value, guarded, root_frame
+from plev_cli.shop2.lisp.runtime import (
+    WORK_PER_STEP,
+    Env,
+    EvalError,
+    Frame,
+    Library,
+    Node,
+    Run,
+    Value,
+    check_value,
+    guarded,
+    root_frame,
+    shallow_work,
+)
 from plev_cli.shop2.reader import NIL, LispString, SList
 from plev_cli.shop2.syntax import is_var
 from plev_cli.shop2.terms import Compound, Slot, instantiate, resolve, resolve_value
@@ -227,13 +240,13 @@ class LispCompiler:
 
     def defun_call(self, name: str, args: list[Node]) -> Node:
         """A function of the file, looked up when called (it may be defined later in the file)."""
-        functions = self.library.functions
+        functions, library = self.library.functions, self.library
 
         def call(env: Env, frame: Frame, run: Run | None) -> Value:
             values = [a(env, frame, run) for a in args]
             function = functions[name]
             if run is None:
-                return guarded(lambda: function.invoke(values, Run()))
+                return guarded(lambda: function.invoke(values, library.new_run()))
             return function.invoke(values, run)
         return call
 
@@ -243,14 +256,16 @@ class LispCompiler:
 
         def call(env: Env, frame: Frame, run: Run | None) -> Value:
             values = [a(env, frame, run) for a in args]
-            budget = run if run is not None else Run()
+            budget = run if run is not None else library.new_run()
 
             def apply(function: Value, call_args: list[Value]) -> Value:
                 return apply_function(library, function, call_args, budget)
             try:
-                return guarded(lambda: fn(apply, *values)) if run is None else fn(apply, *values)
+                result = guarded(lambda: fn(apply, *values)) if run is None else fn(apply, *values)
             except PYTHON_ERRORS as e:
                 raise EvalError(f"({name} {' '.join(lisp.fmt(v) for v in values)}): {e}") from None
+            budget.charge(shallow_work(values, result), name.lower())
+            return check_value(result, budget, name.lower())
         return call
 
     def eval_form(self, form: object, run: Run | None) -> Value:
@@ -265,18 +280,34 @@ class LispCompiler:
 
 def _plain_call(name: str, fn: Callable[..., Value], args: list[Node]) -> Node:
     """A whitelisted or extension function: Python errors become evaluation errors."""
+    where = name.lower()
+
     def call(env: Env, frame: Frame, run: Run | None) -> Value:
         values = [a(env, frame, run) for a in args]
         try:
-            return fn(*values)
+            result = fn(*values)
         except PYTHON_ERRORS as e:
             raise EvalError(error_text(name, values, e)) from None
+        if isinstance(result, (tuple, str)):
+            if run is not None:
+                run.charge(shallow_work(values, result), where)
+            return check_value(result, run, where)
+        if run is not None:   # inline: most calls take numbers and symbols (a symbol is a str, 1 step per 100)
+            work = 0
+            for v in values:
+                if isinstance(v, (tuple, str)):
+                    work += len(v)
+            if work >= WORK_PER_STEP:
+                run.charge(work, where)
+        return result
     return call
 
 
 def _fast_call(name: str, fn: Callable[..., Value], slots: list[int | None], constants: list[object]) \
         -> ClauseFunction:
     """``(f a b ...)`` at clause level, each argument a clause variable (its slot) or a constant."""
+    where = name.lower()
+
     def call(env: Env) -> Value:
         values = []
         for slot, const in zip(slots, constants):
@@ -288,7 +319,8 @@ def _fast_call(name: str, fn: Callable[..., Value], slots: list[int | None], con
                     raise EvalError(f"variable {const} is unbound")
                 values.append(bound)
         try:
-            return fn(*values)
+            result = fn(*values)
         except PYTHON_ERRORS as e:
             raise EvalError(error_text(name, values, e)) from None
+        return check_value(result, None, where) if isinstance(result, (tuple, str)) else result
     return call

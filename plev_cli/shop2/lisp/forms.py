@@ -318,7 +318,7 @@ def form_destructuring_bind(c: Compiler, form: SList, scope: Scope | None, loc: 
         if data != () and not isinstance(data, tuple):
             raise EvalError(f"destructuring-bind: {lisp.fmt(data)} is not a list")
         new = new_frame(frame, inner)
-        binder(env, new, list(data), budget(run))
+        binder(env, new, list(data), budget(run, c.library))
         return body(env, new, run)
     return destructure
 

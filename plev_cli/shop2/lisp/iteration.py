@@ -50,7 +50,7 @@ def counted_loop(c: Compiler, form: SList, scope: Scope | None, loc: Loc | None,
     where = f"{what} of {c.where}"
 
     def iterate(env: Env, frame: Frame, run: Run | None) -> Value:
-        run = budget(run)
+        run = budget(run, c.library)
         items = source(env, frame, run)
         new = new_frame(frame, inner)
         if over_list:

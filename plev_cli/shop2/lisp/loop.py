@@ -294,7 +294,7 @@ def loop_runner(c: Compiler, inner: Scope, inits: list[tuple[int, Node]], driver
     where = f"a loop of {c.where}"
 
     def run_loop(env: Env, frame: Frame, run: Run | None) -> Value:
-        run = budget(run)
+        run = budget(run, c.library)
         new = new_frame(frame, inner)
         acc = Accumulator()
         for slot, kind in into:

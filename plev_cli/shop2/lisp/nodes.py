@@ -22,7 +22,9 @@ from plev_cli.shop2.lisp.runtime import (
     Node,
     Run,
     Value,
+    check_value,
     guarded,
+    shallow_work,
 )
 from plev_cli.shop2.reader import NIL, LispString, SList
 
@@ -68,9 +70,9 @@ def new_frame(parent: Frame, scope: Scope) -> Frame:
     return [parent] + [None] * scope.size
 
 
-def budget(run: Run | None) -> Run:
+def budget(run: Run | None, library: Library) -> Run:
     """The run's budget, or a fresh one when a loop starts outside any (at clause level)."""
-    return run if run is not None else Run()
+    return run if run is not None else library.new_run()
 
 
 def is_symbol(x: object) -> TypeGuard[str]:
@@ -126,7 +128,7 @@ def apply_node(library: Library, function: Node, args: list[Node], name: str, sp
         if spread:
             values = values[:-1] + list(as_list(values[-1], name))
         if run is None:
-            return guarded(lambda: apply_function(library, target, values, Run()))
+            return guarded(lambda: apply_function(library, target, values, library.new_run()))
         return apply_function(library, target, values, run)
     return call
 
@@ -143,12 +145,16 @@ def apply_function(library: Library, function: Value, args: list[Value], run: Ru
         return apply_function(library, resolved, args, run)
     if isinstance(function, HigherRef):
         try:
-            return function.higher(lambda f, a: apply_function(library, f, a, run), *args)
+            result = function.higher(lambda f, a: apply_function(library, f, a, run), *args)
         except PYTHON_ERRORS as e:
             raise EvalError(error_text(function.name, args, e)) from None
+        run.charge(shallow_work(args, result), function.name.lower())
+        return check_value(result, run, function.name.lower())
     if isinstance(function, FuncRef):
         try:
-            return function.fn(*args)
+            result = function.fn(*args)
         except PYTHON_ERRORS as e:
             raise EvalError(error_text(function.name, args, e)) from None
+        run.charge(shallow_work(args, result), function.name.lower())
+        return check_value(result, run, function.name.lower())
     raise EvalError(f"{lisp.fmt(function)} is not a function")

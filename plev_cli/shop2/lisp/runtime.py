@@ -11,6 +11,7 @@ budgeted construct has run yet).
 from __future__ import annotations
 
 import sys
+import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any, TypeAlias
@@ -19,13 +20,24 @@ from plev_cli.errors import Loc
 from plev_cli.shop2.lisp import whitelist as lisp
 from plev_cli.shop2.lisp.output import Output, printers, state_text
 
-# Budgets of one evaluation started by the planner (one assign, eval, cost, :sort-by key, ...).
-# A step is one call of a function defined in the domain file or one loop iteration; the depth
-# is the number of nested calls of such functions.  Each nested call costs the Python
-# interpreter a handful of frames, so the depth limit stays far below what the planner leaves.
+# Budgets of one evaluation started by the planner (one assign, eval, cost, :sort-by, ...).
+# A step is one call of a function defined in the domain file, one loop iteration, or the work of a
+# built-in call: one step per WORK_PER_STEP list elements or characters it takes or returns, so
+# that appending, printing or sorting long data costs in proportion.  The depth is the number of
+# nested calls of such functions (and of ``eval``s).  Each nested call costs the Python interpreter
+# a handful of frames, so the depth limit stays far below what the planner leaves.  A value a
+# built-in call, a backquote or a loop's accumulation makes may hold at most SIZE_LIMIT conses,
+# symbols, numbers and string characters (counted as printed: shared structure counts every time it
+# prints) and nest at most NESTING_LIMIT lists deep, the reader's nesting limit: every printer and
+# comparison then meets only data it can walk.  The search's ``--time-limit`` is read every
+# CLOCK_EVERY steps inside an evaluation.
 STEP_LIMIT = 100_000
 DEPTH_LIMIT = 1_000
 FRAMES_PER_CALL = 12     # Python frames one nested call may take (measured: 5 to 8 for common bodies)
+WORK_PER_STEP = 100
+SIZE_LIMIT = 1_000_000
+NESTING_LIMIT = 200
+CLOCK_EVERY = 1024
 
 Value: TypeAlias = object
 """A Lisp value at run time (:mod:`plev_cli.shop2.lisp.values` says which Python types)."""
@@ -48,12 +60,20 @@ class EvalError(Exception):
     """Raised by compiled expressions at run time; the prover adds the goal's location."""
 
 
+class TimeLimitReached(Exception):
+    """The search's deadline passed during a proof or a Lisp evaluation."""
+
+
 @dataclass(slots=True)
 class Run:
-    """Steps taken and the current call depth of one evaluation (its budget)."""
+    """Steps taken and the current call depth of one evaluation (its budget); ``deadline`` the
+    search's (``time.perf_counter()``), None without a time limit; ``sizes`` the size and nesting of
+    the lists this evaluation has measured, by ``id`` (each kept alive beside its figures)."""
 
     steps: int = 0
     depth: int = 0
+    deadline: float | None = None
+    sizes: dict[int, tuple[object, int, int]] = field(default_factory=dict)
 
     def step(self, where: str) -> None:
         """Count one step; past :data:`STEP_LIMIT` the evaluation stops with an error."""
@@ -61,6 +81,21 @@ class Run:
         if self.steps > STEP_LIMIT:
             raise EvalError(f"Lisp evaluation took more than {STEP_LIMIT:,} steps in {where} "
                             f"(a helper that loops forever?)")
+        if self.deadline is not None and not self.steps % CLOCK_EVERY and time.perf_counter() > self.deadline:
+            raise TimeLimitReached()
+
+    def charge(self, work: int, where: str) -> None:
+        """Count the steps of a built-in call that took or made ``work`` elements or characters."""
+        if work < WORK_PER_STEP:
+            return
+        before = self.steps
+        self.steps += work // WORK_PER_STEP
+        if self.steps > STEP_LIMIT:
+            raise EvalError(f"Lisp evaluation took more than {STEP_LIMIT:,} steps in {where} "
+                            f"(its data grows without end?)")
+        if self.deadline is not None and before // CLOCK_EVERY != self.steps // CLOCK_EVERY \
+                and time.perf_counter() > self.deadline:
+            raise TimeLimitReached()
 
     def enter(self, where: str) -> None:
         """One call deeper; past :data:`DEPTH_LIMIT` the evaluation stops with an error."""
@@ -68,6 +103,69 @@ class Run:
         if self.depth > DEPTH_LIMIT:
             raise EvalError(f"Lisp calls nested deeper than {DEPTH_LIMIT} in {where} "
                             f"(a helper that recurses without end?)")
+
+
+def shallow_work(values: Sequence[object], result: object) -> int:
+    """The elements and characters a built-in call took and returned, one level deep."""
+    work = len(result) if isinstance(result, (tuple, str)) else 0
+    for value in values:
+        if type(value) is tuple or isinstance(value, str):
+            work += len(value)
+    return work
+
+
+def check_value(value: object, run: Run | None, where: str) -> object:
+    """``value`` itself, or an :class:`EvalError` when it is larger than :data:`SIZE_LIMIT` or nests
+    deeper than :data:`NESTING_LIMIT` (measured without recursion; lists met before are not walked
+    again, so a list built from shared parts costs its distinct parts)."""
+    if isinstance(value, str):
+        if len(value) > SIZE_LIMIT:
+            raise EvalError(f"{where} made a string of {len(value):,} characters, more than plev's limit of "
+                            f"{SIZE_LIMIT:,}")
+        return value
+    if not isinstance(value, tuple) or not value:
+        return value
+    size, nesting = measure(value, run.sizes if run is not None else {})
+    if size > SIZE_LIMIT:
+        raise EvalError(f"{where} made a value of more than {SIZE_LIMIT:,} elements as printed "
+                        f"(data that doubles without end?)")
+    if nesting > NESTING_LIMIT:
+        raise EvalError(f"{where} made a list nested more than {NESTING_LIMIT} levels deep, plev's limit")
+    return value
+
+
+def _atom_size(x: object) -> int:
+    return len(x) if isinstance(x, str) else 1
+
+
+def measure(value: tuple[object, ...], known: dict[int, tuple[object, int, int]]) -> tuple[int, int]:
+    """The printed size (capped a little past :data:`SIZE_LIMIT`) and nesting of a list, by an explicit
+    stack; every list measured is remembered in ``known``."""
+    if id(value) in known:
+        _, size, nesting = known[id(value)]
+        return size, nesting
+    stack: list[tuple[tuple[object, ...], bool]] = [(value, False)]
+    while stack:
+        item, ready = stack.pop()
+        if id(item) in known:
+            continue
+        if ready:
+            size, nesting = 1, 1
+            for e in item:
+                if isinstance(e, tuple) and e:
+                    _, inner_size, inner = known[id(e)]
+                    size += inner_size
+                    nesting = max(nesting, inner + 1)
+                else:
+                    size += _atom_size(e)
+            known[id(item)] = (item, min(size, SIZE_LIMIT + 1), nesting)
+            continue
+        stack.append((item, True))
+        for e in item:
+            if isinstance(e, tuple) and e and id(e) not in known:
+                stack.append((e, False))
+    _, size, nesting = known[id(value)]
+    return size, nesting
 
 
 class FuncRef:
@@ -154,6 +252,11 @@ class Library:
     output: Output = field(default_factory=Output)   # where helpers' printing goes
     refused: dict[tuple[Loc | None, str], str] = field(default_factory=dict)   # calls refused if reached: (where, what): why
     state_view: Callable[[], Sequence[object]] | None = None     # the planner's current facts (print-current-state)
+    deadline: float | None = None   # the running search's time limit (time.perf_counter()), read inside evaluations
+
+    def new_run(self) -> Run:
+        """The budget of one evaluation that starts outside any, under the search's deadline."""
+        return Run(deadline=self.deadline)
 
     def function_value(self, name: str) -> FuncRef | None:
         """The function a symbol names (for ``funcall``/``apply``/``#'f``), or None."""
