@@ -29,6 +29,7 @@ from typing import NamedTuple, NoReturn
 from plev_cli.errors import PlanningError
 from plev_cli.shop2 import reuse
 from plev_cli.shop2.compiler import CMethod, Ctx, Program, TaskT, compile_domain, tasklist
+from plev_cli.shop2.lisp.runtime import TimeLimitReached
 from plev_cli.shop2.model import Domain, Problem
 from plev_cli.shop2.operators import (
     Protections,
@@ -56,7 +57,7 @@ from plev_cli.shop2.plans import (
     to_json,
     unlink,
 )
-from plev_cli.shop2.prover import BUILD_STEPS, Prover, TimeLimitReached
+from plev_cli.shop2.prover import BUILD_STEPS, Prover
 from plev_cli.shop2.solvers import MemoKey
 from plev_cli.shop2.tasks import (
     EMPTY,
