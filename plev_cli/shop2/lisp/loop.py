@@ -25,7 +25,7 @@ from plev_cli.shop2.lisp.arith import add
 from plev_cli.shop2.lisp.compiling import Compiler, FormHandler
 from plev_cli.shop2.lisp.lambdalist import Scope
 from plev_cli.shop2.lisp.nodes import ReturnFrom, budget, constant, is_symbol, new_frame
-from plev_cli.shop2.lisp.runtime import Env, EvalError, Frame, Node, Run, Value
+from plev_cli.shop2.lisp.runtime import SIZE_LIMIT, Env, EvalError, Frame, Node, Run, Value
 from plev_cli.shop2.lisp.values import Number
 from plev_cli.shop2.reader import NIL, LispString, SList
 
@@ -391,19 +391,29 @@ def _accumulate(acc: Accumulator, kind: str, value: Value) -> None:
         if value != () and not isinstance(value, tuple):
             raise EvalError(f"loop: append of {lisp.fmt(value)}, which is not a list")
         acc.items.extend(value)
+        if len(acc.items) > SIZE_LIMIT:
+            raise EvalError(f"loop: append made a list of more than {SIZE_LIMIT:,} elements, plev's limit")
     elif kind == "COUNT":
         acc.total = (acc.total or 0) + (1 if lisp.truthy(value) else 0)
     else:
         if not lisp.is_number(value):
             raise EvalError(f"loop: {kind.lower()} of {lisp.fmt(value)}, which is not a number")
         if acc.total is None:
-            acc.total = value if kind != "SUM" else add(value)
+            acc.total = value if kind != "SUM" else _sum(value)
         elif kind == "SUM":
-            acc.total = add(acc.total, value)
+            acc.total = _sum(acc.total, value)
         elif kind == "MAXIMIZE":
             acc.total = max(acc.total, value)
         else:
             acc.total = min(acc.total, value)
+
+
+def _sum(*values: Number) -> Number:
+    """``sum``'s addition; a float beyond single-float range (an integer beyond the digits) is an error."""
+    try:
+        return add(*values)
+    except ArithmeticError as e:
+        raise EvalError(f"loop: sum of {' and '.join(lisp.fmt(v) for v in values)}: {e}") from None
 
 
 FORMS: dict[str, FormHandler] = {"LOOP": form_loop}
