@@ -9,6 +9,7 @@ or ``plev: error: what`` and exit status 2; a limit that ends planning with no p
 
 from __future__ import annotations
 
+import json
 import os
 import resource
 import socket
@@ -228,3 +229,72 @@ def test_row3_eval_of_a_self_evaluating_form_at_clause_level(tmp_path):
     path = _helper_domain(tmp_path, "(defparameter *q* '(eval *q*))", call="(eval *q*)")
     assert_error(plev("find-plans", path, path, timeout=30), f"{path}:4:16: ",
                  contains="Lisp calls nested deeper than 1000 in eval")
+
+
+# --------------------------------------------------------------------------- rows 4 and 11: limits for every command that plans
+
+LEFT_RECURSION = "(defdomain d ((:operator (!a) () () ()) (:method (g) () ((g) (!a)))))\n(defproblem p d () ((g)))\n"
+
+
+@pytest.mark.parametrize("command", [("evaluate",), ("plan",), ("sensitivity", "--vary", "!a"), ("gantt",),
+                                     ("show", "--plan", "1")])
+def test_row4_every_planning_command_stops_at_its_time_limit(tmp_path, command):
+    path = tmp_path / "lr.lisp"
+    path.write_text(LEFT_RECURSION)
+    run = plev(*command, "--domain", path, "--problem", path, "--time-limit", "2", timeout=60)
+    assert_error(run, "plev: error: stopped at the time limit of 2 s (--time-limit)")
+    assert run.seconds < 2 + 10   # the limit, plus start-up on a loaded machine
+
+
+def test_row4_the_plan_limit_ends_the_enumeration_and_says_so():
+    run = plev("plan", "--problem", "door", "--plan-limit", "3", "--format", "json")
+    assert_ok(run)
+    assert run.err.strip() == "plev: note: stopped after 3 plan(s) (--plan-limit); the choice is among those, the " \
+                              "list may be incomplete"
+    assert json.loads(run.out)["decompositions"] == 3   # door has 54; the first 3 are evaluated
+
+
+def test_row4_the_default_time_limit_is_stated_in_the_help():
+    run = plev("evaluate", "--help")
+    assert_ok(run)
+    assert "Default: 60 s (a domain that runs away ends there" in " ".join(run.out.split())
+
+
+def test_row8_loading_a_million_facts_stops_at_the_time_limit(tmp_path):
+    path = tmp_path / "big.lisp"
+    with open(path, "w") as f:
+        f.write("(defdomain d ((:operator (!a) () () ()) (:method (g) () ((!a)))))\n(defproblem p d (")
+        f.writelines(f"(fact-{i % 97} obj-{i} place-{i % 1013})\n" for i in range(1_000_000))
+        f.write(") ((g)))\n")
+    run = plev("find-plans", path, path, "--time-limit", "3", timeout=60)
+    assert_error(run, "plev: error: stopped at the time limit of 3 s (--time-limit)")
+    assert run.seconds < 3 + 1 + 10
+
+
+@pytest.mark.parametrize("value", ["nan", "inf", "-inf", "-1", "0", "NaN"])
+@pytest.mark.parametrize("command", ["evaluate", "find-plans"])
+def test_row11_nan_inf_and_negative_limits_are_refused(tmp_path, value, command):
+    path = tmp_path / "lr.lisp"
+    path.write_text(LEFT_RECURSION)
+    args = ("find-plans", path, path) if command == "find-plans" else ("evaluate", "--domain", path, "--problem", path)
+    run = plev(*args, f"--time-limit={value}", timeout=30)
+    assert_error(run, f"plev: error: --time-limit: {value} is not a finite number of seconds greater than 0")
+
+
+# --------------------------------------------------------------------------- row 5: the two domain tracebacks
+
+def test_row5_imply_over_a_bagof_of_unbound_values_is_a_positioned_error(tmp_path):
+    """``(bagof ?x (s) ?l)``: ?x does not occur in (s), so ?l is a list of an unbound variable; imply's
+    condition then has an unbound variable (it was an AttributeError)."""
+    path = tmp_path / "d.lisp"
+    path.write_text("(defdomain d ((:operator (!go) () () ()) (:method (g) ((bagof ?x (s) ?l) (imply (n ?l) (s))) "
+                    "((!go)))))\n(defproblem p d ((s) (n 2)) ((g)))\n")
+    assert_error(plev("find-plans", path, path), f"{path}:1:74: imply: the condition has an unbound variable")
+
+
+def test_row5_a_loop_sum_beyond_single_float_range_is_a_positioned_error(tmp_path):
+    """3.4e38 + 3.4e38 = 6.8e38 > the largest single float (3.40282e38): SHOP3 signals a floating-point
+    overflow; plev says so at the expression (it was a bare ArithmeticError)."""
+    path = _helper_domain(tmp_path, "", call="(loop repeat 2 sum 3.4e38)")
+    assert_error(plev("find-plans", path, path),
+                 f"{path}:4:16: loop: sum of 3.4e38 and 3.4e38: the result is beyond single-float range")

@@ -15,6 +15,7 @@ from plev_cli.commands.options import (
     estimate_option,
     format_option,
     out_option,
+    planning_limits,
     problem_option,
     resources_option,
     schedule_option,
@@ -32,6 +33,7 @@ PARALLEL = api.parse_metric("parallel")
 
 
 def _common(f: F) -> F:
+    f = planning_limits(f)
     for option in (estimate_option, world_option, schedule_option, resources_option, format_option,
                    unknown_option, store_option, durations_option, domain_option, problem_option):
         f = option(f)
@@ -39,13 +41,16 @@ def _common(f: F) -> F:
 
 
 def _evaluate(problem: str | None, domain: str | None, durations: str | None, store: str | None, unknown: api.Unknown,
-              resources: str | None, schedule: api.Schedule, estimate_unknown: bool, world: str | None) -> api.Evaluation:
+              resources: str | None, schedule: api.Schedule, estimate_unknown: bool, world: str | None,
+              plan_limit: int | None) -> api.Evaluation:
     """The evaluated plans, with drive estimates when asked."""
     common.note_default_problem(problem)
     with output.progress("planning and evaluating"):
-        return api.evaluate(problem, domain=domain, durations=durations, store=store, resources=resources,
-                            settings=api.Settings(unknown=unknown, schedule=schedule),
-                            geometry=api.world_geometry(world) if estimate_unknown else None)
+        ev = api.evaluate(problem, domain=domain, durations=durations, store=store, resources=resources,
+                          settings=api.Settings(unknown=unknown, schedule=schedule, plan_limit=plan_limit),
+                          geometry=api.world_geometry(world) if estimate_unknown else None)
+    common.note_plan_limit(ev, plan_limit)
+    return ev
 
 
 def _note_estimates(ev: api.Evaluation) -> None:
@@ -76,7 +81,7 @@ def _note_estimates(ev: api.Evaluation) -> None:
 def sensitivity_command(problem: str | None, domain: str | None, durations: str | None, store: str | None,
                         unknown: api.Unknown, fmt: str, resources: str | None, schedule: api.Schedule, world: str | None,
                         estimate_unknown: bool, vary: str, metrics: tuple[api.Metric, ...], range_text: str | None,
-                        fit_pattern: str | None, out: str | None) -> None:
+                        fit_pattern: str | None, out: str | None, plan_limit: int) -> None:
     """Exact switch points: where each metric's choice changes as one quantity varies.
 
     Plan durations are linear (sequential) or piecewise linear (parallel) in x, so the switch
@@ -94,7 +99,8 @@ def sensitivity_command(problem: str | None, domain: str | None, durations: str 
     bounds = api.parse_range(range_text) if range_text else (None, None)
     if out:
         api.output_format(out, "--out")
-    ev = _evaluate(problem, domain, durations, store, unknown, resources, schedule, estimate_unknown, world)
+    ev = _evaluate(problem, domain, durations, store, unknown, resources, schedule, estimate_unknown, world,
+                   plan_limit)
     a = api.sensitivity(ev, spec, metrics=tuple(dict.fromkeys(names)) or api.METRICS, bounds=bounds, world=world,
                         fit=fit_pattern)
     if out:
@@ -128,7 +134,7 @@ def sensitivity_command(problem: str | None, domain: str | None, durations: str 
 def gantt_command(problem: str | None, domain: str | None, durations: str | None, store: str | None, unknown: api.Unknown,
                   fmt: str, resources: str | None, schedule: api.Schedule, world: str | None, estimate_unknown: bool,
                   plans_text: str | None, metric: api.Metric | None, deadline: float | None, samples: int, seed: int,
-                  log_path: str | None, out: str | None) -> None:
+                  log_path: str | None, out: str | None, plan_limit: int) -> None:
     """Gantt chart of plans (fig. 6.1): one lane per robot resource, a bar per action.
 
     \b
@@ -141,7 +147,8 @@ def gantt_command(problem: str | None, domain: str | None, durations: str | None
         api.output_format(out, "--out")
     chosen_metric = api.with_deadline(metric, deadline) or PARALLEL
     log_rows = api.read_log(log_path) if log_path else None  # rows with file:line
-    ev = _evaluate(problem, domain, durations, store, unknown, resources, schedule, estimate_unknown, world)
+    ev = _evaluate(problem, domain, durations, store, unknown, resources, schedule, estimate_unknown, world,
+                   plan_limit)
     choice = api.choose(ev, chosen_metric, samples, seed)
     if plans_text:
         indices = api.plan_numbers(plans_text, ev)

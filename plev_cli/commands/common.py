@@ -40,6 +40,15 @@ def warn(line: str) -> None:
         click.echo(escape(line), err=True)
 
 
+def note_plan_limit(evaluation: object, plan_limit: int | None) -> None:
+    """The line saying ``--plan-limit`` ended the enumeration: the choice is among the plans found."""
+    search = getattr(evaluation, "search", None)
+    if plan_limit is None or search is None or search.method == "optimise" or search.plans < plan_limit:
+        return
+    warn(f"plev: note: stopped after {plan_limit:,} plan(s) (--plan-limit); the choice is among those, the list "
+         f"may be incomplete")
+
+
 def note_default_problem(problem: str | None) -> None:
     """With -v: which problem a command without --problem runs."""
     if problem is None:

@@ -16,6 +16,7 @@ from plev_cli.commands.options import (
     durations_option,
     estimate_option,
     format_option,
+    planning_limits,
     problem_option,
     resources_option,
     schedule_option,
@@ -42,6 +43,7 @@ PARALLEL = api.parse_metric("parallel")
 
 
 def _common(f: F) -> F:
+    f = planning_limits(f)
     for option in (seed_option, samples_option, deadline_option, estimate_option, world_option, schedule_option,
                    resources_option, format_option, unknown_option, store_option, durations_option, domain_option,
                    problem_option):
@@ -51,12 +53,14 @@ def _common(f: F) -> F:
 
 def _run(problem: str | None, domain: str | None, durations: str | None, store: str | None, unknown: api.Unknown,
          resources: str | None, schedule: api.Schedule, world: str | None, estimate_unknown: bool,
-         prune: tuple[api.MetricName, ...] = ()) -> api.Evaluation:
+         plan_limit: int | None, prune: tuple[api.MetricName, ...] = ()) -> api.Evaluation:
     common.note_default_problem(problem)
     with output.progress("planning and evaluating"):
-        return api.evaluate(problem, domain=domain, durations=durations, store=store, resources=resources,
-                            settings=api.Settings(unknown=unknown, schedule=schedule, prune=prune),
-                            geometry=api.world_geometry(world) if estimate_unknown else None)
+        ev = api.evaluate(problem, domain=domain, durations=durations, store=store, resources=resources,
+                          settings=api.Settings(unknown=unknown, schedule=schedule, prune=prune, plan_limit=plan_limit),
+                          geometry=api.world_geometry(world) if estimate_unknown else None)
+    common.note_plan_limit(ev, plan_limit)
+    return ev
 
 
 def _print_plan(plan: api.PlanResult, ev: api.Evaluation) -> None:
@@ -79,7 +83,7 @@ def _print_notes(ev: api.Evaluation, shown: Sequence[api.PlanResult]) -> None:
 @metric_option
 def plan_command(problem: str | None, domain: str | None, durations: str | None, store: str | None, unknown: api.Unknown,
                  fmt: str, resources: str | None, schedule: api.Schedule, world: str | None, estimate_unknown: bool,
-                 deadline: float | None, samples: int, seed: int, metric: api.Metric | None) -> None:
+                 deadline: float | None, samples: int, seed: int, metric: api.Metric | None, plan_limit: int) -> None:
     """Print every distinct plan, sorted by parallel duration, in the thesis's listing format.
 
     --metric quantile:Q or deadline:D adds a column scoring every plan; steps, sequential and
@@ -92,7 +96,7 @@ def plan_command(problem: str | None, domain: str | None, durations: str | None,
       plev plan --problem attend_table4 --metric quantile:0.95
     """
     chosen = api.with_deadline(metric, deadline)
-    ev = _run(problem, domain, durations, store, unknown, resources, schedule, world, estimate_unknown)
+    ev = _run(problem, domain, durations, store, unknown, resources, schedule, world, estimate_unknown, plan_limit)
     choice = None if chosen is None or chosen in api.METRICS else api.choose(ev, chosen, samples, seed)
     if fmt == "json":
         click.echo(json_doc.dumps(json_doc.evaluation_json(ev, choice, chose=False)))
@@ -113,7 +117,7 @@ def plan_command(problem: str | None, domain: str | None, durations: str | None,
 def evaluate_command(problem: str | None, domain: str | None, durations: str | None, store: str | None, unknown: api.Unknown,
                      fmt: str, resources: str | None, schedule: api.Schedule, world: str | None, estimate_unknown: bool,
                      deadline: float | None, samples: int, seed: int, metric: api.Metric | None, prune: bool,
-                     explain: bool) -> None:
+                     explain: bool, plan_limit: int) -> None:
     """Choose a plan by a metric; print it as a listing and a table of the metrics' choices.
 
     \b
@@ -128,7 +132,7 @@ def evaluate_command(problem: str | None, domain: str | None, durations: str | N
     if prune and chosen not in api.METRICS:
         raise api.MetricError("--prune needs --metric steps, sequential or parallel (a deviation-aware metric "
                           "has no lower bound that grows with the plan)", Loc("--prune", 1, 1))
-    ev = _run(problem, domain, durations, store, unknown, resources, schedule, world, estimate_unknown,
+    ev = _run(problem, domain, durations, store, unknown, resources, schedule, world, estimate_unknown, plan_limit,
               (api.deterministic_name(chosen, "plev evaluate"),) if prune else ())
     choice = api.choose(ev, chosen, samples, seed)
     if fmt == "json":

@@ -4,15 +4,19 @@ from __future__ import annotations
 
 import json
 import sys
+import time
 from collections.abc import Callable
 
 import click
 
 from plev_cli import api
 from plev_cli.commands import common
+from plev_cli.commands.options import plan_limit_option, stop_after, time_limit_option
 from plev_cli.errors import LimitReached, Loc
 from plev_cli.render import ipc
 from plev_cli.render import plans as plans_doc
+
+LOADING_GRACE = 1.0   # s past --time-limit before reading, loading or printing is stopped (the search stops itself)
 
 
 def _extensions(specs: tuple[str, ...]) -> dict[str, Callable[..., object]]:
@@ -34,13 +38,11 @@ def _extensions(specs: tuple[str, ...]) -> dict[str, Callable[..., object]]:
               help="text for people, json for scripts, ipc: the IPC 2020 HTN plan format with the decomposition "
                    "(the plans one after another).")
 @click.option("--tree", is_flag=True, help="Include each plan's decomposition tree (task, method, branch) in JSON.")
-@click.option("--plan-limit", type=click.IntRange(min=1), default=None,
-              help=f"Stop after this many plans (with --which all the default is {10_000:,}: the output then says "
-                   f"the list is incomplete).")
+@plan_limit_option(None, f"Stop after this many plans (with --which all the default is {10_000:,}: the output then says "
+                         f"the list is incomplete)")
 @click.option("--depth-limit", type=click.IntRange(min=1), default=api.DEFAULT_DEPTH_LIMIT, show_default=True,
               help="Cut decompositions deeper than this (a domain that recurses forever ends here).")
-@click.option("--time-limit", type=click.FloatRange(min=0, min_open=True), default=None, metavar="SECONDS",
-              help="Stop planning after this many seconds.")
+@time_limit_option(None)
 @click.option("--extensions", "extension_specs", multiple=True, metavar="FILE.py|MODULE[:ATTR]",
               help="Python functions the domain's Lisp may call (docs/lisp.md); repeatable.  Installed "
                    "entry points of the group plev.extensions are loaded too.")
@@ -58,6 +60,14 @@ def find_plans(domain_file: str, problem_file: str, problem_name: str | None, wh
       plev find-plans race_restaurant door --which all --format json
       plev find-plans transport/domain.hddl transport/pfile01.hddl --format ipc
     """
+    with stop_after(time_limit, grace=LOADING_GRACE):   # reading and loading too: a 1M-fact file stops here
+        _find_plans(domain_file, problem_file, problem_name, which, fmt, tree, plan_limit, depth_limit, time_limit,
+                    extension_specs, time.perf_counter())
+
+
+def _find_plans(domain_file: str, problem_file: str, problem_name: str | None, which: str, fmt: str, tree: bool,
+                plan_limit: int | None, depth_limit: int, time_limit: float | None,
+                extension_specs: tuple[str, ...], start: float) -> None:
     extensions = _extensions(extension_specs)
     files = api.read_problems(domain_file, problem_file, problem_name)
     for note in files.notes:
@@ -69,8 +79,9 @@ def find_plans(domain_file: str, problem_file: str, problem_name: str | None, wh
     results = []
     limit = plan_limit if plan_limit is not None else api.DEFAULT_PLAN_LIMIT if which == "all" else None
     for problem in files.problems:
+        left = None if time_limit is None else max(time_limit - (time.perf_counter() - start), 1e-3)
         found = api.search(program, problem, which="all" if which == "all" else "first", plan_limit=limit,
-                           depth_limit=depth_limit, time_limit=time_limit, tree=tree or fmt == "ipc")
+                           depth_limit=depth_limit, time_limit=left, tree=tree or fmt == "ipc")
         stats = found.stats
         common.note(f"{problem.name}: {stats.expansions} search nodes expanded, {stats.reused} replayed from an "
                     f"equal node's finished subtree")

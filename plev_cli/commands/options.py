@@ -8,12 +8,18 @@ defaults, which ``plev find-plans`` and ``plev problems`` never load.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import functools
+import math
+import signal
+import threading
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from typing import Any, TypeVar
 
 import click
 
 from plev_cli import paths
+from plev_cli.errors import LimitReached, Loc
 
 F = TypeVar("F", bound=Callable[..., Any])
 
@@ -69,4 +75,87 @@ def out_option(formats: str, what: str) -> Callable[[F], F]:
     """``--out PATH``: the one name for a file a command writes; ``formats`` e.g. ``png|svg``."""
     return click.option("--out", "out", default=None, type=click.Path(dir_okay=False),
                         metavar=f"FILE.{formats}", help=f"Write {what} to FILE (format from its suffix: {formats}).")
+
+
+
+# --------------------------------------------------------------------------- limits of commands that plan
+
+DEFAULT_TIME_LIMIT = 60.0     # seconds a command that plans may take by default (reading and loading included)
+DEFAULT_PLAN_LIMIT = 10_000   # plans a command that enumerates plans evaluates by default (find-plans' --which all)
+
+
+class Seconds(click.ParamType):
+    """A finite number of seconds greater than 0 (``nan``, ``inf``, 0 and negatives are refused)."""
+
+    name = "seconds"
+
+    def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> float:
+        if isinstance(value, float):
+            seconds = value
+        else:
+            try:
+                seconds = float(str(value).strip())
+            except ValueError:
+                self.fail(f"{value!r} is not a number of seconds", param, ctx)
+        if not math.isfinite(seconds) or seconds <= 0:
+            self.fail(f"{value} is not a finite number of seconds greater than 0", param, ctx)
+        return seconds
+
+
+SECONDS = Seconds()
+
+
+def time_limit_option(default: float | None) -> Callable[[F], F]:
+    """``--time-limit SECONDS``: the one definition, for every command that plans."""
+    said = f" Default: {default:g} s (a domain that runs away ends there, with one line saying so)." \
+        if default is not None else ""
+    return click.option("--time-limit", "time_limit", type=SECONDS, default=default, metavar="SECONDS",
+                        help=f"Stop after this many seconds, reading and loading the files included.{said}")
+
+
+def plan_limit_option(default: int | None, what: str = "Evaluate at most this many plans") -> Callable[[F], F]:
+    """``--plan-limit N``: the one definition, for every command that plans."""
+    said = f" Default: {default:,} (the output then says the list is incomplete)." if default is not None else ""
+    return click.option("--plan-limit", "plan_limit", type=click.IntRange(min=1), default=default, metavar="N",
+                        help=f"{what}.{said}")
+
+
+@contextmanager
+def stop_after(seconds: float | None, grace: float = 0.0) -> Iterator[None]:
+    """Run the block under ``--time-limit``: past ``seconds`` (+ ``grace``) it ends with LimitReached
+    wherever it is — reading, loading, planning or evaluating.  A no-op without a limit, or off the
+    main thread (where Python delivers no signals)."""
+    if seconds is None or threading.current_thread() is not threading.main_thread() or not hasattr(signal, "SIGALRM"):
+        yield
+        return
+
+    def expired(signum: int, frame: object) -> None:
+        raise LimitReached(f"stopped at the time limit of {seconds:g} s (--time-limit): no result", Loc("plev"))
+
+    previous = signal.signal(signal.SIGALRM, expired)
+    signal.setitimer(signal.ITIMER_REAL, seconds + grace)
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
+
+
+def time_limited(f: F) -> F:
+    """``--time-limit`` alone (default DEFAULT_TIME_LIMIT), enforced around the whole command."""
+    @functools.wraps(f)
+    def limited(*args: Any, time_limit: float, **kwargs: Any) -> Any:
+        with stop_after(time_limit):
+            return f(*args, **kwargs)
+    return time_limit_option(DEFAULT_TIME_LIMIT)(limited)  # type: ignore[return-value]
+
+
+def planning_limits(f: F) -> F:
+    """``--time-limit`` (default DEFAULT_TIME_LIMIT, enforced around the whole command) and ``--plan-limit``
+    (default DEFAULT_PLAN_LIMIT, passed on to the command) for a command that plans and evaluates."""
+    @functools.wraps(f)
+    def limited(*args: Any, time_limit: float, **kwargs: Any) -> Any:
+        with stop_after(time_limit):
+            return f(*args, **kwargs)
+    return plan_limit_option(DEFAULT_PLAN_LIMIT)(time_limit_option(DEFAULT_TIME_LIMIT)(limited))  # type: ignore[return-value]
 

@@ -16,6 +16,7 @@ from plev_cli.commands.options import (
     resources_option,
     schedule_option,
     store_option,
+    time_limited,
     unknown_option,
 )
 from plev_cli.render.inside_out import decomposition_tree, schedule_table, show_json, sources_note
@@ -23,6 +24,7 @@ from plev_cli.render.listing import listing
 
 
 @click.command("show")
+@time_limited
 @problem_option
 @click.option("--plan", "number", type=click.IntRange(1), required=True, metavar="N",
               help="The plan's number as plev plan prints it (#1 first, the planner's order of distinct plans).")

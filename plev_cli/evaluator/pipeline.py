@@ -21,6 +21,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, replace
+from itertools import islice
 from pathlib import Path
 from types import MappingProxyType
 
@@ -174,12 +175,14 @@ def _plan_loaded(loaded: Loaded) -> Planned:
 
 
 def _plans(loaded: Loaded, stats: search.SearchStats, extend: Callable[[object, Step], object] | None = None,
-           acc0: object = None, effects: dict[Steps, PlanEffects] | None = None) -> Iterator[Steps]:
+           acc0: object = None, effects: dict[Steps, PlanEffects] | None = None,
+           plan_limit: int | None = None) -> Iterator[Steps]:
     """The planner's plans (step tuples) in its order, lazily: a bound may tighten between them.
     With ``effects`` (a dict), each plan's StepEffects, computed by the search as it applied the
     steps, are left there under its steps for ``effects_of`` to take (no replay).
     The one call of ``find_plans`` in the evaluator."""
-    options = search.SearchOptions(which="all", stats=stats, extend=extend, acc0=acc0, effects=effects is not None)
+    options = search.SearchOptions(which="all", stats=stats, extend=extend, acc0=acc0, effects=effects is not None,
+                                   plan_limit=plan_limit)
     for plan in search.find_plans(loaded.program, loaded.problem, options):
         if effects is not None:
             effects.setdefault(plan.steps, _step_effects(plan.effects))
@@ -231,15 +234,15 @@ def evaluate_problem(sources: Sources, settings: Settings = Settings(), *,
         return _optimised(explored, lookup, model, settings, base)
     if explored is not None:
         found: dict[Steps, PlanEffects] = {}
-        results, decompositions = _evaluate_stream(_graph_plans(explored.space, found), found.pop, lookup, model,
-                                                   None)
+        results, decompositions = _evaluate_stream(islice(_graph_plans(explored.space, found), settings.plan_limit),
+                                                   found.pop, lookup, model, None)
         return _finish(loaded, results, decompositions, settings, _graph_search(explored), base, lookup)
     stats = search.SearchStats()
     incumbent = Incumbent(settings) if settings.prune else None
     extend = bound_extender(lookup, model, incumbent) if incumbent is not None else None
     acc0 = Partial(loads=(0.0,) * len(model.resources))
     found_effects: dict[Steps, PlanEffects] = {}
-    plans = _plans(loaded, stats, extend, acc0, found_effects)
+    plans = _plans(loaded, stats, extend, acc0, found_effects, settings.plan_limit)
     results, decompositions = _evaluate_stream(plans, _effects_from(found_effects, loaded), lookup, model,
                                                incumbent)
     method: SearchMethod = "branch-and-bound" if settings.prune else "exhaustive"

@@ -140,6 +140,7 @@ class Settings:
     schedule: ScheduleMode = "nested"  # which schedule the parallel metric uses: nested (thesis) | earliest
     prune: tuple[ThesisLike, ...] = ()  # optimise these metrics exactly (empty: every plan); held as members
     large: int | None = LARGE_SPACE  # more decompositions than this: optimise every metric (None: never)
+    plan_limit: int | None = None  # evaluate at most this many of the planner's plans (None: every one)
 
     def __post_init__(self) -> None:
         if self.unknown not in UNKNOWN_POLICIES:
