@@ -10,7 +10,10 @@ problems`` and ``plev find-plans`` never load numpy, the simulator or matplotlib
 
 from __future__ import annotations
 
+import errno
 import importlib
+import io
+import os
 import sys
 from collections.abc import Iterator, MutableMapping, Sequence
 from typing import Any
@@ -23,6 +26,7 @@ from plev_cli.commands.common import NORMAL, QUIET, VERBOSE, error_text, print_e
 from plev_cli.errors import PlevError
 
 USAGE_ERROR = 2
+BROKEN_PIPE = 128 + 13   # the shell's status of a process that SIGPIPE ended: what `plev problems | head -2` ends with
 
 
 def _usage_text(error: click.ClickException) -> str:
@@ -36,6 +40,44 @@ def _usage_text(error: click.ClickException) -> str:
     ctx = getattr(error, "ctx", None)
     hint = f" (see '{ctx.command_path} --help')" if ctx is not None else ""
     return f"plev: error: {message}{hint}"
+
+
+class ClosedOutput(io.TextIOBase):
+    """Standard output when the process was started with it closed: writing is an EBADF error."""
+
+    def writable(self) -> bool:
+        return True
+
+    def write(self, text: str) -> int:
+        raise OSError(errno.EBADF, "standard output is closed")
+
+    def flush(self) -> None:
+        return None
+
+    def isatty(self) -> bool:
+        return False
+
+
+def _os_error_text(error: OSError) -> str:
+    """An operating-system error the command did not expect (a path component over 255 characters, a
+    full disk, a closed stdout), as plev's one line: what failed and, when known, on which file."""
+    what = error.strerror or str(error)
+    if error.filename is not None:
+        return f"plev: error: {error.filename}: {what}"
+    if error.errno in (errno.ENOSPC, errno.EIO, errno.EBADF):
+        return f"plev: error: cannot write the output: {what}"
+    return f"plev: error: {what}"
+
+
+def _quiet_stdout() -> None:
+    """Point stdout at /dev/null so that the interpreter's last flush of a broken or full stdout is silent."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+    except (OSError, ValueError, io.UnsupportedOperation):
+        sys.stdout = ClosedOutput()   # no descriptor (closed, or a test's capture): nothing to flush later
+        return
 
 
 class LazyCommands(MutableMapping[str, click.Command]):
@@ -73,8 +115,18 @@ class PlevGroup(click.Group):
 
     def main(self, args: Sequence[str] | None = None, prog_name: str | None = None,
              complete_var: str | None = None, standalone_mode: bool = True, **extra: Any) -> Any:
+        if sys.stdout is None:   # started with stdout closed (`plev problems >&-`): say so when something is printed
+            sys.stdout = ClosedOutput()
         try:
             status = super().main(args, prog_name, complete_var, standalone_mode=False, **extra)
+            sys.stdout.flush()   # a full or broken stdout is reported here, not at the interpreter's exit
+        except BrokenPipeError:
+            _quiet_stdout()
+            sys.exit(BROKEN_PIPE)
+        except OSError as e:
+            print_error(_os_error_text(e))
+            _quiet_stdout()
+            sys.exit(USAGE_ERROR)
         except click.exceptions.NoArgsIsHelpError as e:
             e.show()  # a bare 'plev' or 'plev txx': the help text, as click shows it
             sys.exit(USAGE_ERROR)
@@ -101,8 +153,9 @@ class PlevGroup(click.Group):
         except PlevError as e:
             print_error(error_text(e))
             sys.exit(USAGE_ERROR)
-        except BrokenPipeError:
-            sys.exit(0)
+        except BrokenPipeError:   # before click's own handler, which would exit 1
+            _quiet_stdout()
+            sys.exit(BROKEN_PIPE)
 
 
 @click.group("plev", cls=PlevGroup, context_settings={"help_option_names": ["-h", "--help"]})

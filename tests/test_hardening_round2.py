@@ -298,3 +298,49 @@ def test_row5_a_loop_sum_beyond_single_float_range_is_a_positioned_error(tmp_pat
     path = _helper_domain(tmp_path, "", call="(loop repeat 2 sum 3.4e38)")
     assert_error(plev("find-plans", path, path),
                  f"{path}:4:16: loop: sum of 3.4e38 and 3.4e38: the result is beyond single-float range")
+
+
+# --------------------------------------------------------------------------- row 6: the command line and the environment
+
+def test_row6_a_path_component_over_255_characters_is_one_line(tmp_path):
+    long_name = "a" * 300 + ".lisp"
+    run = plev("find-plans", long_name, "x.lisp", cwd=tmp_path)
+    assert_error(run, f"plev: error: {long_name[:200]}", contains="File name too long")
+
+
+def test_row6_a_problem_of_120000_characters_is_one_capped_line(tmp_path):
+    run = plev("evaluate", "--problem", "b" * 120_000, cwd=tmp_path)
+    assert_error(run, "plev: error: ", contains="characters left out")
+    assert len(run.err) < 1_100
+
+
+def test_row6_execute_dt_nan_is_refused():
+    assert_error(plev("execute", "--dt", "nan"), "plev: error: --dt: nan is not a finite number")
+
+
+def test_row6_stdout_on_dev_full_is_one_line():
+    with open("/dev/full", "w") as full:
+        run = plev("problems", stdout=full.fileno())
+    assert_error(run, "plev: error: cannot write the output: No space left on device")
+
+
+def test_row6_stdout_closed_is_one_line():
+    run = plev("problems", prefix=("sh", "-c", 'exec "$@" >&-', "sh"))
+    assert_error(run, "plev: error: cannot write the output: standard output is closed")
+
+
+def test_row6_a_broken_pipe_ends_quietly_with_the_sigpipe_status():
+    read_end, write_end = os.pipe()
+    os.close(read_end)   # the reader is gone before plev writes: every write is EPIPE
+    try:
+        run = plev("problems", stdout=write_end)
+    finally:
+        os.close(write_end)
+    assert (run.code, run.err) == (128 + 13, "")
+
+
+def test_row6_an_extension_that_fails_when_called_is_one_line(tmp_path):
+    path = tmp_path / "lr.lisp"
+    path.write_text(LEFT_RECURSION)
+    assert_error(plev("find-plans", path, path, "--extensions", "os:system"),
+                 "plev: error: Invalid value for --extensions: os:system: calling it with the registry failed: TypeError")

@@ -85,9 +85,22 @@ def error_text(error: PlevError) -> str:
     return str(error)
 
 
+ERROR_LINE_LIMIT = 1_000   # characters of an error line; its start (the position) is always kept
+
+
+def cap(line: str, limit: int = ERROR_LINE_LIMIT) -> str:
+    """``line`` cut to about ``limit`` characters: its start (``file:line:col:`` and the message) and its
+    end kept, the middle said in a count."""
+    if len(line) <= limit:
+        return line
+    head, tail = line[:limit * 3 // 4], line[-(limit // 5):]
+    return f"{head} … [{len(line) - len(head) - len(tail):,} characters left out] … {tail}"
+
+
 def print_error(line: str) -> None:
-    """The one error line on stderr, printed as it is (no markup, no emoji), escaped."""
-    sys.stderr.write(escape(line) + "\n")
+    """The one error line on stderr, printed as it is (no markup, no emoji), escaped, at most about
+    ERROR_LINE_LIMIT characters."""
+    sys.stderr.write(cap(escape(line)) + "\n")
     sys.stderr.flush()
 
 

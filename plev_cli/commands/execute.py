@@ -18,6 +18,7 @@ from plev_cli.commands import common
 from plev_cli.commands.metric_options import metric_option, prune_option
 from plev_cli.commands.options import (
     F,
+    FiniteRange,
     domain_option,
     durations_option,
     format_option,
@@ -31,7 +32,7 @@ from plev_cli.commands.options import (
 from plev_cli.render.listing import plan_label
 from plev_cli.render.tables import distinct_count, search_note
 
-dt_option = click.option("--dt", "dt", type=click.FloatRange(0.001, 0.2), default=0.02, show_default=True,
+dt_option = click.option("--dt", "dt", type=FiniteRange(0.001, 0.2), default=0.02, show_default=True,
                          help="Physics step in simulated seconds.")
 noise_option = click.option("--noise/--no-noise", "noise", default=True, show_default=True,
                             help="Seeded noise (planning time, speed jitter) so runs differ like real ones.")

@@ -84,7 +84,7 @@ DEFAULT_TIME_LIMIT = 60.0     # seconds a command that plans may take by default
 DEFAULT_PLAN_LIMIT = 10_000   # plans a command that enumerates plans evaluates by default (find-plans' --which all)
 
 
-class Seconds(click.ParamType):
+class Seconds(click.ParamType[float, object]):
     """A finite number of seconds greater than 0 (``nan``, ``inf``, 0 and negatives are refused)."""
 
     name = "seconds"
@@ -103,6 +103,16 @@ class Seconds(click.ParamType):
 
 
 SECONDS = Seconds()
+
+
+class FiniteRange(click.FloatRange):
+    """click's FloatRange without its gap: ``nan`` compares false with both bounds and got through."""
+
+    def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> Any:
+        number = super().convert(value, param, ctx)
+        if not math.isfinite(number):
+            self.fail(f"{value} is not a finite number", param, ctx)
+        return number
 
 
 def time_limit_option(default: float | None) -> Callable[[F], F]:

@@ -125,7 +125,12 @@ def install(registry: ExtensionRegistry, target: object, origin: str) -> None:
                 raise ExtensionError(f"{origin}: extension names must be strings, got {name!r}")
             registry.register(name, function)
     elif callable(target):
-        target(registry)
+        try:
+            target(registry)
+        except ExtensionError:
+            raise
+        except Exception as e:   # the user's setup function may fail in any way; one line, no traceback
+            raise ExtensionError(f"{origin}: calling it with the registry failed: {type(e).__name__}: {e}") from None
     else:
         raise ExtensionError(f"{origin}: expected a function taking the registry or a mapping of names to "
                              f"functions, got {type(target).__name__}")
