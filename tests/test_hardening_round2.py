@@ -344,3 +344,38 @@ def test_row6_an_extension_that_fails_when_called_is_one_line(tmp_path):
     path.write_text(LEFT_RECURSION)
     assert_error(plev("find-plans", path, path, "--extensions", "os:system"),
                  "plev: error: Invalid value for --extensions: os:system: calling it with the registry failed: TypeError")
+
+
+# --------------------------------------------------------------------------- row 7: special files as inputs
+
+DEVICE = "a character device, not a regular file: plev reads only files and FIFOs"
+
+
+@pytest.mark.parametrize("device", ["/dev/zero", "/dev/urandom"])
+def test_row7_a_device_as_domain_csv_or_log_is_refused_before_reading(tmp_path, device):
+    assert_error(plev("find-plans", device, device, timeout=30), f"{device}:1:1: {DEVICE}")
+    assert_error(plev("evaluate", "--durations", device, timeout=30), f"{device}:1:1: {DEVICE}")
+    assert_error(plev("txx", "import", device, "--store", tmp_path / "s.sqlite", timeout=30), f"{device}:1:1: {DEVICE}")
+    assert not (tmp_path / "s.sqlite").exists()
+
+
+def test_row7_a_fifo_that_never_ends_is_read_up_to_the_size_cap(tmp_path):
+    fifo = tmp_path / "d.fifo"
+    os.mkfifo(fifo)
+    writer = subprocess.Popen(["sh", "-c", f"yes '(a)' > '{fifo}'"], stderr=subprocess.DEVNULL)
+    try:
+        run = plev("find-plans", fifo, fifo, timeout=60)
+    finally:
+        writer.kill()
+        writer.wait()
+    assert_error(run, f"{fifo}:1:1: larger than plev's limit of 128 MiB for one input file")
+
+
+def test_row7_a_fifo_holding_a_domain_is_read(tmp_path):
+    fifo, source = tmp_path / "d.fifo", ROOT / "shop2_domains" / "basic.lisp"
+    os.mkfifo(fifo)
+    writer = subprocess.Popen(["sh", "-c", f"cat '{source}' > '{fifo}'"])
+    run = plev("find-plans", fifo, source, timeout=60)
+    writer.wait(timeout=10)
+    assert_ok(run)
+    assert "Plans:" in run.out

@@ -23,6 +23,7 @@ from types import MappingProxyType
 from typing import IO, Any
 
 from plev_cli.errors import DataError, Loc
+from plev_cli.shop2.inputs import InputRefused, read_input_text
 
 MEASUREMENT_DIGITS = 12  # significant digits kept of a measured value (float noise sits near the 16th)
 
@@ -36,8 +37,9 @@ def read_text(path: str | Path) -> str:
     ``file:1:1`` saying why it cannot be read."""
     where = Loc(str(path), 1, 1)
     try:
-        with open(path, encoding="utf-8", newline="") as stream:
-            return stream.read()
+        return read_input_text(path)
+    except InputRefused as e:
+        raise DataError(str(e), where) from None
     except FileNotFoundError:
         raise DataError("no such file", where) from None
     except IsADirectoryError:

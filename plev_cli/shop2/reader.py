@@ -32,6 +32,7 @@ from pathlib import Path
 from typing import Any, NoReturn
 
 from plev_cli.errors import Loc, ReadError
+from plev_cli.shop2.inputs import InputRefused, read_input_text
 from plev_cli.shop2.lisp.numbersyntax import parse_number
 
 QUOTE = sys.intern("QUOTE")
@@ -470,9 +471,10 @@ def read_string(text: str, filename: str = "<string>", read_eval: ReadEval | Non
 def read_file(path: str | Path, read_eval: ReadEval | None = None) -> SList:
     """All top-level forms of a file (``read_eval``: see ``read_string``).  A missing or
     unreadable file is a ReadError."""
-    p = Path(path)
     try:
-        text = p.read_text(encoding="utf-8")
+        text = read_input_text(path, universal_newlines=True)
+    except InputRefused as e:
+        raise ReadError(str(e), Loc(str(path), 1, 1)) from None
     except FileNotFoundError:
         raise ReadError("no such file", Loc(str(path), 1, 1)) from None
     except IsADirectoryError:

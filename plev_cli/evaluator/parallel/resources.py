@@ -12,6 +12,7 @@ from types import MappingProxyType
 
 from plev_cli import paths
 from plev_cli.errors import DataError, Loc
+from plev_cli.shop2.inputs import InputRefused, read_input_text
 
 Step = tuple[object, ...]  # a plan step as the planner returns it: (operator, argument, ...)
 
@@ -65,9 +66,11 @@ def load_resources(path: str | Path | None = None) -> ResourceModel:
     path = Path(path) if path is not None else paths.DEFAULT_RESOURCES
     name = str(path)
     try:
-        text = path.read_text(encoding="utf-8")
+        text = read_input_text(path, universal_newlines=True)
     except FileNotFoundError:
         raise DataError("no such resource model file", Loc(name)) from None
+    except InputRefused as e:
+        raise DataError(f"cannot read the resource model: {e}", Loc(name)) from None
     except (OSError, UnicodeDecodeError) as e:
         raise DataError(f"cannot read the resource model: {e}", Loc(name)) from None
     try:
