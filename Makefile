@@ -41,6 +41,7 @@ bench: install
 	$(BIN)/python bench/bench_optimise.py
 	$(BIN)/python bench/bench_learn.py
 	$(BIN)/python bench/bench_tidyup.py
+	$(BIN)/python bench/bench_import.py
 
 # the IPC 2020 HTN total-order set beside HyperTensioN (HYPERTENSION=DIR: a git copy of it); the whole set
 # at the 60 s cap takes hours, so it is not part of `make bench`: SAMPLE=K runs K problems per domain

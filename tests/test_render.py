@@ -115,7 +115,7 @@ def test_evaluate_prints_the_chosen_listing_and_the_choices_table(fake_pipeline)
     assert r.exit_code == 0, r.output
     assert B19.replace("Plan with", "Plan #2 with") in r.stdout
     assert "M1 steps" in r.stdout and "M3 parallel" in r.stdout
-    assert fake_pipeline[0][1] == Settings(unknown="skip", schedule="nested")
+    assert fake_pipeline[0][1] == Settings(unknown="skip", schedule="nested", plan_limit=10_000)  # --plan-limit default
 
 
 def test_evaluate_json(fake_pipeline):

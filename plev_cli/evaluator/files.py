@@ -16,14 +16,14 @@ import os
 import re
 import stat
 import tempfile
-from collections.abc import Callable, Iterator, Mapping
+from collections.abc import Callable, Iterable, Iterator, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from types import MappingProxyType
 from typing import IO, Any
 
 from plev_cli.errors import DataError, Loc
-from plev_cli.shop2.inputs import InputRefused, read_input_text
+from plev_cli.shop2.inputs import InputRefused, open_input, read_input_text
 
 MEASUREMENT_DIGITS = 12  # significant digits kept of a measured value (float noise sits near the 16th)
 
@@ -85,8 +85,8 @@ class _Record:
 class _LineFeeder:
     """The physical lines of a text, ending only at ``\\n``, remembered as ``csv`` pulls them."""
 
-    def __init__(self, text: str) -> None:
-        self._lines = iter(io.StringIO(text, newline="\n"))
+    def __init__(self, lines: Iterable[str]) -> None:
+        self._lines = iter(lines)
         self.taken: list[str] = []
         self.next_line = 1  # number of the next line csv will pull
 
@@ -140,15 +140,17 @@ def _position(name: str, raw: str, first_line: int, offset: int) -> Loc:
     return Loc(name, first_line + newlines, col)
 
 
-def _records(name: str, text: str) -> Iterator[_Record]:
-    """Every record of a CSV text (blank lines skipped), or a positioned DataError."""
-    feeder = _LineFeeder(text)
+def _records(name: str, lines: Iterable[str]) -> Iterator[_Record]:
+    """Every record of a CSV text's lines (blank lines skipped), or a positioned DataError."""
+    feeder = _LineFeeder(lines)
     reader = csv.reader(feeder, strict=True)
     while True:
         try:
             values = next(reader)
         except StopIteration:
             return
+        except UnicodeDecodeError as e:
+            raise DataError(f"not UTF-8 text ({e.reason})", Loc(name, 1, 1)) from None   # as read_text says it
         except csv.Error as e:
             raw, first = feeder.take()
             lone = _lone_carriage_return(raw)
@@ -203,14 +205,42 @@ def read_csv_rows(path: str | Path, required: tuple[str, ...], optional: tuple[s
     A missing, unknown or repeated column, a record with the wrong number of cells or malformed
     quoting is a DataError at its ``file:line:col``.
     """
+    return list(iter_csv_rows(path, required, optional))
+
+
+def iter_csv_rows(path: str | Path, required: tuple[str, ...], optional: tuple[str, ...] = ()) -> Iterator[CsvRow]:
+    """:func:`read_csv_rows`, streamed: the file is read as its rows are taken (a million-row CSV in
+    constant memory); an error in a later row is raised when that row is reached."""
     name = str(path)
-    text = read_text(path)
-    records = _records(name, text[1:] if text.startswith("\ufeff") else text)
-    first = next(records, None)
+    where = Loc(name, 1, 1)
+    try:
+        raw = open_input(path)
+    except InputRefused as e:
+        raise DataError(str(e), where) from None
+    except FileNotFoundError:
+        raise DataError("no such file", where) from None
+    except IsADirectoryError:
+        raise DataError("is a directory, not a file", where) from None
+    except OSError as e:
+        raise DataError(f"cannot read: {e.strerror}", where) from None
+    with io.TextIOWrapper(raw, encoding="utf-8", newline="\n") as stream:   # lines end only at \n
+        records = _records(name, _without_bom(stream))
+        first = next(records, None)
+        if first is None:
+            raise DataError(f"empty file; expected the header {','.join(required)}", where)
+        header = _header(name, first, required, optional)
+        for record in records:
+            yield _row(name, header, record)
+
+
+def _without_bom(lines: Iterable[str]) -> Iterator[str]:
+    """The lines of a text, a byte-order mark at its start dropped."""
+    iterator = iter(lines)
+    first = next(iterator, None)
     if first is None:
-        raise DataError(f"empty file; expected the header {','.join(required)}", Loc(name, 1, 1))
-    header = _header(name, first, required, optional)
-    return [_row(name, header, record) for record in records]
+        return
+    yield first[1:] if first.startswith("\ufeff") else first
+    yield from iterator
 
 
 # --------------------------------------------------------------------------- cells → values

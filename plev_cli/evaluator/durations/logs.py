@@ -10,13 +10,13 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-from collections.abc import Iterable
+from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
 from plev_cli.errors import DataError, Loc
 from plev_cli.evaluator.durations.table import make_key, parse_arguments, parse_operator
-from plev_cli.evaluator.files import MAX_SECONDS, Cell, CsvRow, finite_number, read_csv_rows, seconds
+from plev_cli.evaluator.files import MAX_SECONDS, Cell, CsvRow, finite_number, iter_csv_rows, read_csv_rows, seconds
 
 OUTCOMES = ("success", "failure", "collision", "precondition")
 LOG_COLUMNS = ("operator", "arguments")
@@ -118,6 +118,27 @@ def _check_columns(path: str, rows: list[CsvRow]) -> None:
         raise DataError("missing column 'start' (with 'end') or 'duration': a log needs timing", Loc(path, 1, 1))
 
 
+class LogStream:
+    """A log's validated rows with their ``file:line``, read as they are taken (a million-row log in
+    constant memory) and read afresh each time it is iterated.  ``notes`` is known once the first row
+    was read."""
+
+    def __init__(self, path: str | Path) -> None:
+        self.path, self.name = path, str(path)
+        self.notes: tuple[str, ...] = ()
+
+    def __iter__(self) -> Iterator[tuple[LogRow, str]]:
+        name, checked, count, outcome_column = self.name, False, 0, True
+        for row in iter_csv_rows(self.path, LOG_COLUMNS, LOG_OPTIONAL):
+            if not checked:
+                _check_columns(name, [row])
+                checked, outcome_column = True, "outcome" in row.cells
+            count += 1
+            yield _log_row(row), f"{name}:{row.line}"
+        if not outcome_column:
+            self.notes = (f"{name}:1:1: note: no outcome column: all {count} rows imported as successes",)
+
+
 def parse_log(path: str | Path) -> ParsedLog:
     """Parse and validate a whole execution log.  Any bad cell: a DataError at its file:line:col."""
     name = str(path)
@@ -164,6 +185,11 @@ def check_row(row: LogRow, loc: Loc) -> LogRow:
 
 
 def row_digests(rows: Iterable[LogRow]) -> list[str]:
+    """The identity of each experience (:func:`iter_digests`), as a list."""
+    return list(iter_digests(rows))
+
+
+def iter_digests(rows: Iterable[LogRow]) -> Iterator[str]:
     """The identity of each experience (what makes re-imports idempotent; docs/txx.md).
 
     A timed row is identified by run, operator, arguments, outcome, start and end: the same event,
@@ -171,7 +197,6 @@ def row_digests(rows: Iterable[LogRow]) -> list[str]:
     apart, so its identity also counts how many identical rows came before it in the batch.
     """
     seen: dict[str, int] = {}
-    out = []
     for r in rows:
         if r.start is not None:
             content: list[object] = ["timed", r.run, r.operator, list(r.arguments), r.outcome, r.start, r.end]
@@ -180,5 +205,4 @@ def row_digests(rows: Iterable[LogRow]) -> list[str]:
             base = json.dumps(content)
             content.append(seen.get(base, 0))
             seen[base] = seen.get(base, 0) + 1
-        out.append(hashlib.sha256(json.dumps(content).encode()).hexdigest())
-    return out
+        yield hashlib.sha256(json.dumps(content).encode()).hexdigest()

@@ -48,7 +48,14 @@ from plev_cli.evaluator.durations.table import (
     parse_arguments,
     parse_operator,
 )
-from plev_cli.evaluator.files import CsvRow, format_number, read_csv_rows, read_text, seconds, write_atomically
+from plev_cli.evaluator.files import (
+    CsvRow,
+    format_number,
+    iter_csv_rows,
+    read_text,
+    seconds,
+    write_atomically,
+)
 
 __all__ = [
     "CSV", "DURATION_COLUMNS", "ESTIMATE", "NO_DURATIONS", "OUTCOMES", "SOURCES", "STORE", "UNKNOWN",
@@ -95,15 +102,18 @@ def load_csv(path: str | Path) -> DurationTable:
     An action listed twice is an error too (which row would win is not obvious).
     """
     entries: dict[Key, Estimate] = {}
-    first_line: dict[Key, int] = {}
-    for row in read_csv_rows(path, DURATION_COLUMNS):
+    for row in iter_csv_rows(path, DURATION_COLUMNS):   # streamed: a million rows in the memory of their table
         key, est = _estimate_from_row(row)
         if key in entries:
-            raise DataError(f"action {format_action(key)} already given on line {first_line[key]}",
+            raise DataError(f"action {format_action(key)} already given on line {_first_line(path, key)}",
                             row.cells["operator"].loc)
         entries[key] = est
-        first_line[key] = row.line
     return DurationTable(entries)
+
+
+def _first_line(path: str | Path, key: Key) -> int:
+    """The line an action is first given on (read again: only an error needs it)."""
+    return next(row.line for row in iter_csv_rows(path, DURATION_COLUMNS) if _estimate_from_row(row)[0] == key)
 
 
 def write_csv(table: DurationTable, stream: IO[str], measured: bool = True) -> None:

@@ -16,14 +16,14 @@ import sqlite3
 import stat
 import statistics
 from collections.abc import Callable, Iterable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import TypeVar
 
 import platformdirs
 
 from plev_cli.errors import DataError, Loc
-from plev_cli.evaluator.durations.logs import OUTCOMES, LogRow, check_row, parse_log
+from plev_cli.evaluator.durations.logs import OUTCOMES, LogRow, LogStream, check_row
 from plev_cli.evaluator.durations.storedb import (
     BUSY_TIMEOUT,
     COUNTS,
@@ -300,14 +300,19 @@ class TxxStore:
 
     # -- writing
     def import_log(self, path: str | Path) -> ImportReport:
-        """Import an execution log CSV (docs/txx.md).  A bad row anywhere: nothing is imported."""
-        parsed = parse_log(path)
-        return self._write(Batch(list(parsed.rows), list(parsed.sources), str(path), parsed.notes))
+        """Import an execution log CSV (docs/txx.md), streamed: rows are validated as they are inserted in
+        one transaction, so a bad row anywhere rolls it back and nothing is imported."""
+        self._look()   # a foreign store is refused before the log is read
+        log = LogStream(path)
+        first = next(iter(log), None)   # the header and the first row are checked before any store is touched
+        del first
+        report = self._write(Batch(log, str(path)))
+        return replace(report, notes=log.notes)
 
     def record(self, rows: Iterable[LogRow]) -> ImportReport:
         """Store rows directly (the simulator's way in), with the same all-or-nothing rule."""
-        checked = [check_row(r, Loc("record", i, 1)) for i, r in enumerate(rows, start=1)]
-        return self._write(Batch(checked, ["record"] * len(checked), "record"))
+        checked = [(check_row(r, Loc("record", i, 1)), "record") for i, r in enumerate(rows, start=1)]
+        return self._write(Batch(checked, "record"))
 
     def _write(self, batch: Batch) -> ImportReport:
         counts: tuple[int, int] | None = None
@@ -319,9 +324,9 @@ class TxxStore:
             counts = self._run(lambda: self._transaction(lambda con: self._append(con, batch), write=True),
                                "import into the TXX store failed, nothing was stored")
         added, durations_added = counts
-        outcomes = tuple((o, sum(1 for r in batch.rows if r.outcome == o)) for o in OUTCOMES)
-        return ImportReport(batch.name, len(batch.rows), added, durations_added, len(batch.rows) - added, outcomes,
-                            batch.notes)
+        outcomes = tuple((o, batch.outcomes.get(o, 0)) for o in OUTCOMES)
+        rows = sum(batch.outcomes.values())
+        return ImportReport(batch.name, rows, added, durations_added, rows - added, outcomes)
 
     def _append(self, con: sqlite3.Connection, batch: Batch) -> tuple[int, int]:
         if not self._has_schema(con):  # an empty database file: schema and rows in this one transaction

@@ -6,6 +6,7 @@ operator upper case with its ``!``, arguments a tuple of upper-case strings (num
 
 from __future__ import annotations
 
+import sys
 from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
@@ -101,7 +102,7 @@ class DurationTable:
 
 def parse_operator(cell: Cell) -> str:
     """A primitive operator name like ``!MOVE_TORSO`` (upper-cased), or a DataError at the cell."""
-    op = cell.value.upper()
+    op = sys.intern(cell.value.upper())   # a few operators, a million rows: one string each
     if not op.startswith("!") or len(op) < 2 or any(ch.isspace() for ch in op):
         raise DataError(f"operator {cell.value!r} is not a primitive operator name like !MOVE_TORSO", cell.loc)
     return op
@@ -109,4 +110,4 @@ def parse_operator(cell: Cell) -> str:
 
 def parse_arguments(cell: Cell) -> tuple[str, ...]:
     """Space-separated arguments, upper-cased (any whitespace separates: tabs, U+2028, ...)."""
-    return tuple(a.upper() for a in cell.value.split())
+    return tuple(sys.intern(a.upper()) for a in cell.value.split())
