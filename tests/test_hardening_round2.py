@@ -379,3 +379,41 @@ def test_row7_a_fifo_holding_a_domain_is_read(tmp_path):
     writer.wait(timeout=10)
     assert_ok(run)
     assert "Plans:" in run.out
+
+
+# --------------------------------------------------------------------------- row 12: the small ones
+
+def test_row12_expt_of_600_digits_is_computed_and_of_1001_refused(tmp_path):
+    path = _helper_domain(tmp_path, "(defun bomb () (length (prin1-to-string (expt 10 600))))")
+    run = plev("find-plans", path, path)
+    assert_ok(run)
+    assert "((!GO 601) 1.0)" in run.out   # 10^600 prints as a 1 and 600 zeros
+    path = _helper_domain(tmp_path, "(defun bomb () (expt 10 1000))")   # 1,001 digits, over docs/lisp.md's 1,000
+    assert_error(plev("find-plans", path, path), f"{path}:4:16: (EXPT 10 1000): ", contains="more than 1000 digits")
+
+
+@pytest.mark.parametrize("name", ["car", "+", "mapcar"])
+def test_row12_a_defun_of_a_common_lisp_function_is_refused_at_its_name(tmp_path, name):
+    path = _helper_domain(tmp_path, f"(defun {name} (x) 7) (defun bomb () 1)")
+    assert_error(plev("find-plans", path, path),
+                 f"{path}:1:8: defun {name}: {name} is a Common Lisp function, which a domain file cannot redefine")
+
+
+def test_row12_control_characters_in_a_symbol_are_escaped_in_text_output(tmp_path):
+    path = tmp_path / "d.lisp"
+    path.write_text("(defdomain d ((:operator (!go\x1b[31m\x07) () () ()) (:method (g) () ((!go\x1b[31m\x07)))))\n"
+                    "(defproblem p d () ((g)))\n")
+    run = plev("find-plans", path, path)
+    assert_ok(run)
+    assert "\x1b" not in run.out and "\x07" not in run.out
+    assert "((!GO\\x1b[31M\\x07) 1.0)" in run.out
+
+
+@pytest.mark.parametrize("cell, message", [
+    ("１２", "2:6: mean '１２' is not a number (digits are ASCII 0-9)"),   # full-width 12
+    ("1\x002", "2:7: a NUL character in a cell"),
+])
+def test_row12_nul_and_full_width_digits_in_csv_cells_are_refused(tmp_path, cell, message):
+    path = tmp_path / "d.csv"
+    path.write_text(f"operator,arguments,mean,std,n\n!A,X,{cell},0,1\n", encoding="utf-8")
+    assert_error(plev("evaluate", "--durations", path), f"{path}:{message}")

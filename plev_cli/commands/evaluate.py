@@ -64,7 +64,7 @@ def _run(problem: str | None, domain: str | None, durations: str | None, store: 
 
 
 def _print_plan(plan: api.PlanResult, ev: api.Evaluation) -> None:
-    click.echo(listing(plan, ev.settings.schedule, numbered=True))
+    click.echo("\n".join(common.escape(line) for line in listing(plan, ev.settings.schedule, numbered=True).split("\n")))
     note = difference_note(plan)
     if note:
         click.echo(note)

@@ -96,7 +96,7 @@ def _find_plans(domain_file: str, problem_file: str, problem_name: str | None, w
         else:
             for line in plans_doc.report_lines(files.domain.name, problem.name, found.plans, found.elapsed, which,
                                                stats.expansions):
-                click.echo(line)
+                click.echo(common.escape(line))   # a BEL or ESC in a symbol never reaches the terminal raw
         _report_limits(stats, depth_limit, time_limit, limit, str(files.problem_path), problem, found.plans)
     if fmt == "json":
         out = results[0] if files.set_name is None else {"problem_set": files.set_name, "results": results}

@@ -183,6 +183,8 @@ def _header(name: str, record: _Record, required: tuple[str, ...], optional: tup
 
 
 def _row(name: str, header: list[str], record: _Record) -> CsvRow:
+    if "\x00" in record.raw:
+        raise DataError("a NUL character in a cell", _position(name, record.raw, record.line, record.raw.index("\x00")))
     if '"' not in record.raw and record.raw.count("\n") <= 1:  # the common case: cells are the raw text
         starts, col = [], 0
         for value in record.values:
@@ -248,6 +250,8 @@ def _without_bom(lines: Iterable[str]) -> Iterator[str]:
 
 def finite_number(cell: Cell, what: str) -> float:
     """A cell's finite number, or a DataError at the cell."""
+    if not cell.value.isascii():   # Python's float() also reads full-width and other Unicode digits
+        raise DataError(f"{what} {cell.value!r} is not a number (digits are ASCII 0-9)", cell.loc)
     try:
         value = float(cell.value)
     except ValueError:

@@ -76,6 +76,8 @@ def _parse_count(row: CsvRow) -> int:
     cell = row.cells["n"]
     if not cell.value:
         return 0
+    if not cell.value.isascii():   # int() also reads full-width digits
+        raise DataError(f"n {cell.value!r} is not a whole number (digits are ASCII 0-9)", cell.loc)
     try:
         value = int(cell.value)
     except ValueError:

@@ -140,12 +140,19 @@ def floor(dividend: object, by: object = 1) -> int:
     return math.floor(Fraction(x) / Fraction(divisor))
 
 
+def _log10(x: int | Fraction) -> float:
+    """log10 of the larger of |numerator| and denominator: a power's digits are about power * this
+    (10^600 has 601 digits; _digits(10) = 2 would say 1,200)."""
+    fraction = Fraction(x)
+    return math.log10(max(abs(fraction.numerator), fraction.denominator))
+
+
 def expt(base_value: object, power_value: object) -> Number:
     """``expt``: exact for rational bases and integer powers, within the bounds."""
     base, power = number(base_value, "EXPT"), number(power_value, "EXPT")
     if isinstance(power, int) and not isinstance(base, float):
-        if base not in (0, 1, -1) and abs(power) * _digits(base) > MAX_DIGITS + 2:
-            raise ArithmeticError(f"an integer with more than {MAX_DIGITS} digits")
+        if base not in (0, 1, -1) and abs(power) * _log10(base) > MAX_DIGITS + 1:   # digits of the result, bounded
+            raise ArithmeticError(f"an integer with more than {MAX_DIGITS} digits")   # before it is computed
         if base == 0 and power < 0:
             raise ZeroDivisionError("expt: division by zero")
         return bounded(Fraction(base) ** power)

@@ -11,6 +11,7 @@ from __future__ import annotations
 from collections.abc import Callable, Mapping
 
 from plev_cli.errors import DomainError, Loc
+from plev_cli.shop2.lisp import whitelist as lisp
 from plev_cli.shop2.lisp.compile import LispCompiler
 from plev_cli.shop2.lisp.forms import make_lambda
 from plev_cli.shop2.lisp.output import STREAMS
@@ -44,6 +45,9 @@ def build_library(definitions: tuple[SList, ...],
         if kind == "DEFUN":
             if len(form) < 3:
                 raise DomainError(f"defun {name.lower()}: expected (defun name (params...) body...)", form.loc)
+            if name in lisp.FUNCTIONS or name in lisp.HIGHER_ORDER:
+                raise DomainError(f"defun {name.lower()}: {name.lower()} is a Common Lisp function, which a domain file "
+                                  f"cannot redefine (CLHS 11.1.2.1.2); give the helper another name", form.item_loc(1))
             library.function_names.add(name)
         else:
             if len(form) > 4:
