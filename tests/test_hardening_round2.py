@@ -12,6 +12,7 @@ from __future__ import annotations
 import json
 import os
 import resource
+import shutil
 import socket
 import sqlite3
 import stat
@@ -417,3 +418,70 @@ def test_row12_nul_and_full_width_digits_in_csv_cells_are_refused(tmp_path, cell
     path = tmp_path / "d.csv"
     path.write_text(f"operator,arguments,mean,std,n\n!A,X,{cell},0,1\n", encoding="utf-8")
     assert_error(plev("evaluate", "--durations", path), f"{path}:{message}")
+
+
+# --------------------------------------------------------------------------- rows 9 and 10: the store
+
+def _digest(path: Path) -> bytes:
+    return path.read_bytes()
+
+
+def test_row9_a_foreign_sqlite_file_is_refused_and_left_byte_for_byte(tmp_path):
+    other = tmp_path / "other.sqlite"
+    with sqlite3.connect(other) as con:
+        con.execute("CREATE TABLE t (x)")
+    before, listing = _digest(other), sorted(os.listdir(tmp_path))
+    (tmp_path / "log.csv").write_text(LOG)
+    run = plev("txx", "import", tmp_path / "log.csv", "--store", other)
+    assert_error(run, f"{other}:1:1: not a plev TXX store (schema version 0, expected 1)")
+    assert _digest(other) == before   # journal mode unchanged (it was switched to WAL)
+    assert sorted(os.listdir(tmp_path)) == sorted(listing + ["log.csv"])   # no -journal, -wal, -shm
+
+
+def test_row9_a_text_file_as_store_is_refused_unchanged(tmp_path):
+    text = tmp_path / "notes.txt"
+    text.write_text("my notes\n")
+    (tmp_path / "log.csv").write_text(LOG)
+    assert_error(plev("txx", "import", tmp_path / "log.csv", "--store", text),
+                 f"{text}:1:1: not a plev TXX store (not an SQLite database)")
+    assert text.read_text() == "my notes\n" and sorted(os.listdir(tmp_path)) == ["log.csv", "notes.txt"]
+
+
+def test_row9_dev_null_as_store_is_refused_and_leaves_nothing_in_dev(tmp_path):
+    (tmp_path / "log.csv").write_text(LOG)
+    assert_error(plev("txx", "import", tmp_path / "log.csv", "--store", "/dev/null"),
+                 "/dev/null:1:1: not a plev TXX store (not a regular file)")
+    assert not os.path.exists("/dev/null-journal") and stat.S_ISCHR(os.stat("/dev/null").st_mode)
+
+
+def _read_only_mount(source: Path, target: Path) -> tuple[str, ...]:
+    """A command prefix running plev in a mount namespace where ``target`` is ``source`` mounted read-only
+    (skips the test where that cannot be done)."""
+    if shutil.which("unshare") is None:
+        pytest.skip("no unshare")
+    target.mkdir()
+    probe = subprocess.run(["unshare", "-m", "sh", "-c", f"mount --bind '{source}' '{target}' && "
+                            f"mount -o remount,bind,ro '{target}' && ! touch '{target}/x' 2>/dev/null"],
+                           capture_output=True)
+    if probe.returncode != 0:
+        pytest.skip("cannot make a read-only bind mount here")
+    return ("unshare", "-m", "sh", "-c", f"mount --bind '{source}' '{target}' && mount -o remount,bind,ro '{target}' "
+            f"&& exec \"$@\"", "sh")
+
+
+def test_row10_a_store_on_read_only_media_is_readable(tmp_path):
+    media = tmp_path / "media"
+    media.mkdir()
+    _store(media)
+    before = sorted(os.listdir(media))
+    prefix = _read_only_mount(media, tmp_path / "ro")
+    store = tmp_path / "ro" / "st.sqlite"
+    run = plev("txx", "show", "--store", store, "--format", "json", prefix=prefix)
+    assert_ok(run)
+    action = json.loads(run.out)["actions"][0]
+    assert (action["op"], action["stored"], action["mean"]) == ("!MOVE", 2, 2)   # (1.5 + 2.5) / 2
+    run = plev("txx", "export", "--store", store, prefix=prefix)
+    assert_ok(run)
+    assert run.out == EXPORT
+    assert_ok(plev("evaluate", "--problem", "door", "--store", store, prefix=prefix))
+    assert sorted(os.listdir(media)) == before
