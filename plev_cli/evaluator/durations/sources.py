@@ -110,7 +110,7 @@ def load_csv(path: str | Path) -> DurationTable:
             raise DataError(f"action {format_action(key)} already given on line {_first_line(path, key)}",
                             row.cells["operator"].loc)
         entries[key] = est
-    return DurationTable(entries)
+    return DurationTable.adopt(entries)   # keys made upper case (and interned) by parse_operator/parse_arguments
 
 
 def _first_line(path: str | Path, key: Key) -> int:

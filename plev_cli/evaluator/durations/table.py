@@ -73,6 +73,14 @@ class DurationTable:
         frozen = MappingProxyType({make_key(op, args): est for (op, args), est in self.entries.items()})
         object.__setattr__(self, "entries", frozen)
 
+    @classmethod
+    def adopt(cls, entries: dict[Key, Estimate]) -> DurationTable:
+        """A table over ``entries`` itself, not a copy: for a reader that built the dict with keys
+        already made by :func:`make_key` and hands it over (a million rows: one dict, not two)."""
+        table = cls()
+        object.__setattr__(table, "entries", MappingProxyType(entries))
+        return table
+
     def get(self, op: str, args: Iterable[object]) -> Estimate:
         """The estimate for an action; ``UNKNOWN`` (0 s, source "unknown") when no source has it."""
         return self.entries.get(make_key(op, args), UNKNOWN)
