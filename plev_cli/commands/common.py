@@ -50,6 +50,15 @@ def warn(line: str) -> None:
         click.echo(escape(line), err=True)
 
 
+def note_plan_limit(evaluation: object, plan_limit: int | None) -> None:
+    """The line saying ``--plan-limit`` ended the enumeration: the choice is among the plans found."""
+    search = getattr(evaluation, "search", None)
+    if plan_limit is None or search is None or search.method == "optimise" or search.plans < plan_limit:
+        return
+    warn(f"plev: note: stopped after {plan_limit:,} plan(s) (--plan-limit); the choice is among those, the list "
+         f"may be incomplete")
+
+
 def note_default_problem(problem: str | None) -> None:
     """With -v: which problem a command without --problem runs."""
     if problem is None:
@@ -86,9 +95,22 @@ def error_text(error: PlevError) -> str:
     return str(error)
 
 
+ERROR_LINE_LIMIT = 1_000   # characters of an error line; its start (the position) is always kept
+
+
+def cap(line: str, limit: int = ERROR_LINE_LIMIT) -> str:
+    """``line`` cut to about ``limit`` characters: its start (``file:line:col:`` and the message) and its
+    end kept, the middle said in a count."""
+    if len(line) <= limit:
+        return line
+    head, tail = line[:limit * 3 // 4], line[-(limit // 5):]
+    return f"{head} … [{len(line) - len(head) - len(tail):,} characters left out] … {tail}"
+
+
 def print_error(line: str) -> None:
-    """The one error line on stderr, printed as it is (no markup, no emoji), escaped."""
-    sys.stderr.write(escape(line) + "\n")
+    """The one error line on stderr, printed as it is (no markup, no emoji), escaped, at most about
+    ERROR_LINE_LIMIT characters."""
+    sys.stderr.write(cap(escape(line)) + "\n")
     sys.stderr.flush()
 
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import re
 import sys
+import time
 from collections.abc import Callable
 from fractions import Fraction
 from typing import get_args
@@ -13,9 +14,12 @@ import click
 
 from plev_cli import api
 from plev_cli.commands import common
+from plev_cli.commands.options import plan_limit_option, stop_after, time_limit_option
 from plev_cli.errors import LimitReached, Loc
 from plev_cli.render import ipc
 from plev_cli.render import plans as plans_doc
+
+LOADING_GRACE = 1.0   # s past --time-limit before reading, loading or printing is stopped (the search stops itself)
 
 
 def _optimize(text: str | None) -> api.Optimize:
@@ -63,13 +67,11 @@ def _extensions(specs: tuple[str, ...]) -> dict[str, Callable[..., object]]:
                    "(the plans one after another).")
 @click.option("--tree", is_flag=True, help="Each plan's decomposition tree, as SHOP3's :plan-tree gives it "
                                            "(tasks, methods, steps with costs), below the plan or in JSON.")
-@click.option("--plan-limit", type=click.IntRange(min=1), default=None,
-              help=f"Stop after this many plans (with --which all the default is {10_000:,}: the output then says "
-                   f"the list is incomplete).")
+@plan_limit_option(None, f"Stop after this many plans (with --which all the default is {10_000:,}: the output then says "
+                         f"the list is incomplete)")
 @click.option("--depth-limit", type=click.IntRange(min=1), default=api.DEFAULT_DEPTH_LIMIT, show_default=True,
               help="Cut decompositions deeper than this (a domain that recurses forever ends here).")
-@click.option("--time-limit", type=click.FloatRange(min=0, min_open=True), default=None, metavar="SECONDS",
-              help="Stop planning after this many seconds.")
+@time_limit_option(None)
 @click.option("--extensions", "extension_specs", multiple=True, metavar="FILE.py|MODULE[:ATTR]",
               help="Python functions the domain's Lisp may call (docs/lisp.md); repeatable.  Installed "
                    "entry points of the group plev.extensions are loaded too.")
@@ -90,6 +92,14 @@ def find_plans(domain_file: str, problem_file: str, problem_name: str | None, wh
       plev find-plans race_restaurant door --optimize-cost
     """
     optimize = _optimize(optimize_text)
+    with stop_after(time_limit, grace=LOADING_GRACE):   # reading and loading too: a 1M-fact file stops here
+        _find_plans(domain_file, problem_file, problem_name, which, optimize, fmt, tree, plan_limit, depth_limit,
+                    time_limit, extension_specs, time.perf_counter())
+
+
+def _find_plans(domain_file: str, problem_file: str, problem_name: str | None, which: api.Which,
+                optimize: api.Optimize, fmt: str, tree: bool, plan_limit: int | None, depth_limit: int,
+                time_limit: float | None, extension_specs: tuple[str, ...], start: float) -> None:
     extensions = _extensions(extension_specs)
     files = api.read_problems(domain_file, problem_file, problem_name)
     for note in files.notes:
@@ -100,8 +110,9 @@ def find_plans(domain_file: str, problem_file: str, problem_name: str | None, wh
     results = []
     limit = plan_limit if plan_limit is not None else api.DEFAULT_PLAN_LIMIT if which == "all" else None
     for problem in files.problems:
+        left = None if time_limit is None else max(time_limit - (time.perf_counter() - start), 1e-3)
         found = api.search(program, problem, which=which, optimize=optimize, plan_limit=limit,
-                           depth_limit=depth_limit, time_limit=time_limit, tree=tree or fmt == "ipc")
+                           depth_limit=depth_limit, time_limit=left, tree=tree or fmt == "ipc")
         trees = found.trees if tree else None
         stats = found.stats
         common.note(f"{problem.name}: {stats.expansions} search nodes expanded, {stats.reused} replayed from an "
@@ -117,7 +128,7 @@ def find_plans(domain_file: str, problem_file: str, problem_name: str | None, wh
         else:
             for line in plans_doc.report_lines(files.domain.name, problem.name, found.plans, found.elapsed, which,
                                                stats.expansions, optimize, trees):
-                click.echo(line)
+                click.echo(common.escape(line))   # a BEL or ESC in a symbol never reaches the terminal raw
         _report_limits(stats, depth_limit, time_limit, limit, str(files.problem_path), problem, found.plans)
     if fmt == "json":
         out = results[0] if files.set_name is None else {"problem_set": files.set_name, "results": results}

@@ -1,5 +1,5 @@
 """Reading and writing plev's data files: UTF-8 text, headed CSV files whose every cell keeps its
-``file:line:col``, numbers written so they read back, and the one atomic write (fsync, then rename).
+``file:line:col``, numbers written so they read back, and the one output writer (atomic for a regular file: fsync, then rename; in place for a device or FIFO).
 
 Lines end only at ``\\n`` or ``\\r\\n``: U+2028, U+0085 or a form feed inside a cell stay in the cell,
 and a quoted cell may hold a newline (RFC 4180).  Parsing is the stdlib ``csv`` module's; this module
@@ -9,18 +9,21 @@ only adds the positions, so that every complaint can point at the cell it is abo
 from __future__ import annotations
 
 import csv
+import errno
 import io
 import math
 import os
 import re
+import stat
 import tempfile
-from collections.abc import Callable, Iterator, Mapping
+from collections.abc import Callable, Iterable, Iterator, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from types import MappingProxyType
 from typing import IO, Any
 
 from plev_cli.errors import DataError, Loc
+from plev_cli.shop2.inputs import InputRefused, open_input, read_input_text
 
 MEASUREMENT_DIGITS = 12  # significant digits kept of a measured value (float noise sits near the 16th)
 
@@ -34,8 +37,9 @@ def read_text(path: str | Path) -> str:
     ``file:1:1`` saying why it cannot be read."""
     where = Loc(str(path), 1, 1)
     try:
-        with open(path, encoding="utf-8", newline="") as stream:
-            return stream.read()
+        return read_input_text(path)
+    except InputRefused as e:
+        raise DataError(str(e), where) from None
     except FileNotFoundError:
         raise DataError("no such file", where) from None
     except IsADirectoryError:
@@ -81,8 +85,8 @@ class _Record:
 class _LineFeeder:
     """The physical lines of a text, ending only at ``\\n``, remembered as ``csv`` pulls them."""
 
-    def __init__(self, text: str) -> None:
-        self._lines = iter(io.StringIO(text, newline="\n"))
+    def __init__(self, lines: Iterable[str]) -> None:
+        self._lines = iter(lines)
         self.taken: list[str] = []
         self.next_line = 1  # number of the next line csv will pull
 
@@ -136,15 +140,17 @@ def _position(name: str, raw: str, first_line: int, offset: int) -> Loc:
     return Loc(name, first_line + newlines, col)
 
 
-def _records(name: str, text: str) -> Iterator[_Record]:
-    """Every record of a CSV text (blank lines skipped), or a positioned DataError."""
-    feeder = _LineFeeder(text)
+def _records(name: str, lines: Iterable[str]) -> Iterator[_Record]:
+    """Every record of a CSV text's lines (blank lines skipped), or a positioned DataError."""
+    feeder = _LineFeeder(lines)
     reader = csv.reader(feeder, strict=True)
     while True:
         try:
             values = next(reader)
         except StopIteration:
             return
+        except UnicodeDecodeError as e:
+            raise DataError(f"not UTF-8 text ({e.reason})", Loc(name, 1, 1)) from None   # as read_text says it
         except csv.Error as e:
             raw, first = feeder.take()
             lone = _lone_carriage_return(raw)
@@ -177,6 +183,8 @@ def _header(name: str, record: _Record, required: tuple[str, ...], optional: tup
 
 
 def _row(name: str, header: list[str], record: _Record) -> CsvRow:
+    if "\x00" in record.raw:
+        raise DataError("a NUL character in a cell", _position(name, record.raw, record.line, record.raw.index("\x00")))
     if '"' not in record.raw and record.raw.count("\n") <= 1:  # the common case: cells are the raw text
         starts, col = [], 0
         for value in record.values:
@@ -199,14 +207,42 @@ def read_csv_rows(path: str | Path, required: tuple[str, ...], optional: tuple[s
     A missing, unknown or repeated column, a record with the wrong number of cells or malformed
     quoting is a DataError at its ``file:line:col``.
     """
+    return list(iter_csv_rows(path, required, optional))
+
+
+def iter_csv_rows(path: str | Path, required: tuple[str, ...], optional: tuple[str, ...] = ()) -> Iterator[CsvRow]:
+    """:func:`read_csv_rows`, streamed: the file is read as its rows are taken (a million-row CSV in
+    constant memory); an error in a later row is raised when that row is reached."""
     name = str(path)
-    text = read_text(path)
-    records = _records(name, text[1:] if text.startswith("\ufeff") else text)
-    first = next(records, None)
+    where = Loc(name, 1, 1)
+    try:
+        raw = open_input(path)
+    except InputRefused as e:
+        raise DataError(str(e), where) from None
+    except FileNotFoundError:
+        raise DataError("no such file", where) from None
+    except IsADirectoryError:
+        raise DataError("is a directory, not a file", where) from None
+    except OSError as e:
+        raise DataError(f"cannot read: {e.strerror}", where) from None
+    with io.TextIOWrapper(raw, encoding="utf-8", newline="\n") as stream:   # lines end only at \n
+        records = _records(name, _without_bom(stream))
+        first = next(records, None)
+        if first is None:
+            raise DataError(f"empty file; expected the header {','.join(required)}", where)
+        header = _header(name, first, required, optional)
+        for record in records:
+            yield _row(name, header, record)
+
+
+def _without_bom(lines: Iterable[str]) -> Iterator[str]:
+    """The lines of a text, a byte-order mark at its start dropped."""
+    iterator = iter(lines)
+    first = next(iterator, None)
     if first is None:
-        raise DataError(f"empty file; expected the header {','.join(required)}", Loc(name, 1, 1))
-    header = _header(name, first, required, optional)
-    return [_row(name, header, record) for record in records]
+        return
+    yield first[1:] if first.startswith("\ufeff") else first
+    yield from iterator
 
 
 # --------------------------------------------------------------------------- cells → values
@@ -214,6 +250,8 @@ def read_csv_rows(path: str | Path, required: tuple[str, ...], optional: tuple[s
 
 def finite_number(cell: Cell, what: str) -> float:
     """A cell's finite number, or a DataError at the cell."""
+    if not cell.value.isascii():   # Python's float() also reads full-width and other Unicode digits
+        raise DataError(f"{what} {cell.value!r} is not a number (digits are ASCII 0-9)", cell.loc)
     try:
         value = float(cell.value)
     except ValueError:
@@ -279,16 +317,52 @@ def fsync_directory(directory: Path) -> None:
 
 
 def write_atomically(path: str | Path, write: Callable[[IO[Any]], None], binary: bool = False) -> None:
-    """Write a file whole or not at all: ``write`` fills a temporary file beside ``path`` (UTF-8 text
-    with untranslated newlines, or bytes when ``binary``), which is flushed and fsynced before it is
-    renamed over ``path``.  On any error ``path`` is untouched and the temporary file removed."""
-    target = Path(path)
+    """Write an output file: ``write`` fills a stream (UTF-8 text with untranslated newlines, or bytes
+    when ``binary``).  What ``path`` names decides how (:func:`output_kind`):
+
+    - a regular file or nothing: written whole or not at all, through a temporary file beside it that is
+      flushed and fsynced before it is renamed over the file (on any error the file is untouched);
+    - a symbolic link: followed, its target written by these same rules (the link stays a link);
+    - a character device (``/dev/null``, a terminal) or a FIFO with a reader: written in place, never
+      replaced by a regular file;
+    - a directory, a socket, a block device or a FIFO nobody reads: refused with one line."""
+    given = str(path)
+    target = Path(os.path.realpath(path))
+    kind = output_kind(target, given)
+    if kind == "regular":
+        _write_replacing(target, given, write, binary)
+    else:
+        _write_in_place(target, given, write, binary, fifo=kind == "fifo")
+
+
+def output_kind(target: Path, given: str) -> str:
+    """``regular`` (a regular file or no file), ``device`` (a character device) or ``fifo``; a
+    DataError at ``given`` for anything plev does not write into."""
+    try:
+        mode = os.stat(target).st_mode
+    except FileNotFoundError:
+        return "regular"
+    except OSError as e:
+        raise DataError(f"cannot write: {e.strerror}", Loc(given, 1, 1)) from None
+    if stat.S_ISREG(mode):
+        return "regular"
+    if stat.S_ISCHR(mode):
+        return "device"
+    if stat.S_ISFIFO(mode):
+        return "fifo"
+    what = "a directory" if stat.S_ISDIR(mode) else "a socket" if stat.S_ISSOCK(mode) else \
+        "a block device" if stat.S_ISBLK(mode) else "not a regular file"
+    raise DataError(f"cannot write: {what}, not a regular file", Loc(given, 1, 1))
+
+
+def _write_replacing(target: Path, given: str, write: Callable[[IO[Any]], None], binary: bool) -> None:
     tmp_name: str | None = None
     text_mode: dict[str, Any] = {} if binary else {"encoding": "utf-8", "newline": ""}
     try:
         with tempfile.NamedTemporaryFile("wb" if binary else "w", dir=target.parent, prefix=f".{target.name}.",
                                          suffix=".tmp", delete=False, **text_mode) as tmp:
             tmp_name = tmp.name
+            os.chmod(tmp_name, _new_file_mode(target))
             write(tmp)
             tmp.flush()
             os.fsync(tmp.fileno())
@@ -296,7 +370,43 @@ def write_atomically(path: str | Path, write: Callable[[IO[Any]], None], binary:
         tmp_name = None
         fsync_directory(target.parent)
     except OSError as e:
-        raise DataError(f"cannot write: {e.strerror}", Loc(str(target), 1, 1)) from None
+        raise DataError(f"cannot write: {e.strerror or e}", Loc(given, 1, 1)) from None
     finally:
         if tmp_name is not None and os.path.exists(tmp_name):
             os.unlink(tmp_name)
+
+
+def _new_file_mode(target: Path) -> int:
+    """The permissions the written file gets: those of the file it replaces, else what a new file gets
+    (0666 less the umask), not the temporary file's 0600."""
+    try:
+        return stat.S_IMODE(os.stat(target).st_mode)
+    except OSError:
+        mask = os.umask(0o22)
+        os.umask(mask)
+        return 0o666 & ~mask
+
+
+def _write_in_place(target: Path, given: str, write: Callable[[IO[Any]], None], binary: bool, fifo: bool) -> None:
+    """Write into a device or FIFO as it is: opened for writing, never created, truncated or renamed.  A
+    FIFO is opened without waiting: nobody reading it is an error, not a hang."""
+    where = Loc(given, 1, 1)
+    try:
+        fd = os.open(target, os.O_WRONLY | os.O_NOCTTY | (os.O_NONBLOCK if fifo else 0))
+    except OSError as e:
+        if fifo and e.errno == errno.ENXIO:
+            raise DataError("cannot write: a FIFO that nobody reads", where) from None
+        raise DataError(f"cannot write: {e.strerror or e}", where) from None
+    if fifo:
+        os.set_blocking(fd, True)
+    stream: IO[Any] = os.fdopen(fd, "wb") if binary else os.fdopen(fd, "w", encoding="utf-8", newline="")
+    try:
+        write(stream)
+        stream.flush()
+    except OSError as e:
+        raise DataError(f"cannot write: {e.strerror or e}", where) from None
+    finally:
+        try:
+            stream.close()
+        except OSError:
+            pass   # the error (a full device) was reported by the flush above

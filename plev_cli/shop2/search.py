@@ -29,6 +29,7 @@ from typing import NamedTuple, NoReturn
 from plev_cli.errors import PlanningError
 from plev_cli.shop2 import reuse
 from plev_cli.shop2.compiler import CMethod, Ctx, Program, TaskT, compile_domain, tasklist
+from plev_cli.shop2.lisp.runtime import TimeLimitReached
 from plev_cli.shop2.model import Domain, Problem
 from plev_cli.shop2.operators import (
     Protections,
@@ -57,7 +58,7 @@ from plev_cli.shop2.plans import (
     to_json,
     unlink,
 )
-from plev_cli.shop2.prover import BUILD_STEPS, Prover, TimeLimitReached
+from plev_cli.shop2.prover import BUILD_STEPS, Prover
 from plev_cli.shop2.solvers import MemoKey
 from plev_cli.shop2.tasks import (
     EMPTY,
@@ -202,6 +203,7 @@ class Search:
         self.prover = Prover(self.state, program.axioms, self.deadline, mutable_predicates(program))
         self.state.watched = self.prover.mutable   # the predicates whose order a query can read (reuse.py)
         program.library.state_view = self.state.atoms   # what print-current-state shows
+        program.library.deadline = self.deadline         # read inside long Lisp evaluations
         ctx = Ctx(problem.name)
         template = tasklist(problem.tasks, ctx, problem.loc, program.task_locs)
         if not isinstance(template, (TaskT, tuple)):
