@@ -2,7 +2,9 @@
 
 A behaviour is ``initialise`` (check its preconditions against the robot's symbolic state and plan its
 motion), ``update`` once per physics step (set motor targets; RUNNING, SUCCESS or FAILURE) and ``terminate``
-(on success update the symbolic state; on failure stop its joints).  Motions are sampled on the physics
+(on success update the symbolic state; on failure or cancellation stop its joints where they are and make the
+symbolic state what the joints now are: the world stays consistent, py_trees style).  :meth:`Behaviour.cancel`
+is the cancel a running behaviour gets from outside (``terminate`` follows it, as in py_trees).  Motions are sampled on the physics
 step: a behaviour feeds one sample per step to the motors, then waits until its joints have settled.
 """
 
@@ -16,10 +18,13 @@ from typing import ClassVar
 import numpy as np
 
 from .navigation import NoPath
-from .state import RunContext
+from .state import ARM_SYMBOLS, RunContext, arm_posture, near
+from .urdf import ARM_JOINTS, BASE_JOINTS, TORSO_JOINT
 
 SETTLE_TOLERANCE = 0.05  # rad or m (an arm holding an object sags a little)
 SETTLE_LIMIT = 2.0  # seconds a behaviour may take to settle after its last sample
+POSTURE_TOLERANCE = 0.05  # rad or m: a joint this close to a named posture is in it
+UNKNOWN = "UNKNOWN"  # the symbolic value of a joint group stopped between named postures
 
 
 class Status(enum.Enum):
@@ -116,6 +121,27 @@ class Behaviour:
             positions = self.ctx.scene.positions()
             for name in self.joints:
                 self.ctx.scene.set_target(name, positions[name])
+            self.resync()
+
+    def cancel(self) -> None:
+        """Stop on request (a monitor's Cancel): the caller then calls ``terminate``, which holds the joints
+        where they are and leaves the symbolic state what the robot physically is."""
+        self._fail("cancelled", "cancelled on request")
+
+    def resync(self) -> None:
+        """After a stop: the symbolic state of this behaviour's joints from where they are — the area the
+        base is within 0.1 m of (else none), the named torso or arm posture within 0.05 (else UNKNOWN)."""
+        st, w, q = self.ctx.state, self.ctx.world, self.ctx.scene.positions()
+        if set(BASE_JOINTS) & set(self.joints):
+            st.area = next((a for a in sorted(w.areas) if near(w, q[BASE_JOINTS[0]], q[BASE_JOINTS[1]], a)), None)
+        if TORSO_JOINT in self.joints:
+            st.torso = next((n for n, v in sorted(w.robot.torso.postures.items())
+                             if abs(q[TORSO_JOINT] - v) <= POSTURE_TOLERANCE), UNKNOWN)
+        for side in ARM_SYMBOLS.values():
+            if set(ARM_JOINTS[side]) & set(self.joints):
+                st.arms[side] = next((n for n in ("SIDE", "TUCKED", "CARRY") if all(
+                    abs(q[j] - v) <= 2 * POSTURE_TOLERANCE for j, v in zip(ARM_JOINTS[side],
+                                                                            arm_posture(w, side, n)))), UNKNOWN)
 
     def abort(self, outcome: str, message: str) -> None:
         """Stopped from outside (a collision, another action's failure)."""

@@ -229,6 +229,11 @@ class Scene:
         pos, orn = p.multiplyTransforms(state[4], state[5], list(offset), [0, 0, 0, 1])
         p.resetBasePositionAndOrientation(body, pos, orn, physicsClientId=c)
 
+    def detach(self, name: str) -> None:
+        """Let object ``name`` go (it falls): whatever held it holds it no more."""
+        if name in self.constraints:
+            p.removeConstraint(self.constraints.pop(name), physicsClientId=self.client)
+
     def gripper_offset_of(self, name: str, side: str) -> tuple[float, float, float]:
         """Where object ``name`` is in the frame of gripper ``side`` right now."""
         c = self.client
