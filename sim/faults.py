@@ -417,7 +417,7 @@ class FaultySim:
     def _doors_beside(self) -> set[str]:
         """The doors the robot can see: the door of the near-door area it is in."""
         area = self.ctx.state.area
-        door = self.ctx.world.areas[area].door if area in self.ctx.world.areas else None
+        door = self.ctx.world.areas[area].door if area is not None and area in self.ctx.world.areas else None
         return {door} if door else set()
 
     def _events(self) -> None:

@@ -132,7 +132,11 @@ def prepare(sources: Sources, settings: Settings = Settings()) -> Planned | Expl
     follows: the search graph kept when it would be optimised (a space of more than ``settings.large``
     decompositions, or ``settings.prune``), else every plan read off it once.  A domain the graph cannot
     hold is enumerated (without ``--prune``'s branch and bound: the choices are the same)."""
-    loaded = load_problem(sources)
+    return prepare_loaded(load_problem(sources), settings)
+
+
+def prepare_loaded(loaded: Loaded, settings: Settings = Settings()) -> Planned | Explored:
+    """``prepare`` for a problem already read (say, one whose state and tasks a replan replaced)."""
     explored = _explore(loaded, settings)
     if explored is None:
         return _plan_loaded(loaded)

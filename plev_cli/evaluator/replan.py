@@ -1,0 +1,353 @@
+"""Replanning from the observed state: execute the chosen plan under a monitor, and when an action fails or
+stalls, plan what is left of the task network from what happened, choose again, continue
+(docs/replanning.md).
+
+The state a replan starts from is
+
+1. the problem's initial facts,
+2. changed by the planner's own effects (``StepEffects``: the SHOP2 operators' adds and deletes) of every
+   action that *succeeded*, in plan order,
+3. corrected by what the executor observed (``Done.facts``), mapped to the domain's facts by
+   :func:`apply_observations` — the robot's area, torso and arm postures, where the objects are, a door's
+   state.
+
+What is left of the task network: the problem's top-level tasks from the first one whose actions have not
+all succeeded (a top-level task of the RACE domain is a goal — ``drive_to``, ``serve_object`` — its
+methods reach from any state, so a task half done is planned again from where the robot is).  The plans of
+that (state, tasks) problem are evaluated with the durations measured so far in the run overlaid on the
+table, and the same metric chooses.  Every decision, every plan considered and the state of each replan go
+into the :class:`Mission` (the run's record).
+
+The executor is any :class:`~plev_cli.evaluator.protocol.StepExecutor`: the simulator with faults, or a
+robot behind ``--executor CMD``.  Where no plan from the observed state exists the mission stops there,
+with nothing running (every running action has finished or was cancelled) and every Done recorded.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field, replace
+from typing import cast
+
+from plev_cli.errors import PlanningError
+from plev_cli.evaluator.choice.evaluation import Evaluation, PlanResult, Settings
+from plev_cli.evaluator.choice.metrics import ThesisLike, ThesisMetric
+from plev_cli.evaluator.durations.table import DurationTable, Estimate, make_key
+from plev_cli.evaluator.loop import choose_plan
+from plev_cli.evaluator.monitor import Decision, Monitor, Prediction
+from plev_cli.evaluator.parallel.schedule import predecessors
+from plev_cli.evaluator.pipeline import Loaded, Sources, evaluate_problem, prepare_loaded
+from plev_cli.evaluator.protocol import Answer, Done, Fact, Start, Started, StepExecutor
+from plev_cli.shop2 import search
+from plev_cli.shop2.reader import SList
+
+Atom = tuple[str, ...]
+MAX_REPLANS = 8
+ARM_CLASS = {"ARMTUCKEDPOSTURE": "TUCKED", "ARMUNTUCKEDPOSTURE": "SIDE", "ARMTOSIDEPOSTURE": "SIDE",
+             "ARMCARRYPOSTURE": "CARRY"}  # the domain's arm postures, by what the robot can observe
+ARM_CANONICAL = {"TUCKED": "ARMTUCKEDPOSTURE", "SIDE": "ARMTOSIDEPOSTURE", "CARRY": "ARMCARRYPOSTURE"}
+
+
+# --------------------------------------------------------------------------- the record
+
+
+@dataclass(frozen=True, slots=True)
+class Executed:
+    """One attempted action: which segment (0: the first plan) and step, times on the executor's clock."""
+
+    segment: int
+    step: int
+    action: str
+    start: float
+    end: float
+    outcome: str
+    predicted: float
+    std: float | None
+    message: str = ""
+
+
+@dataclass(frozen=True, slots=True)
+class Segment:
+    """One plan chosen and executed: from which tasks and state, the plans considered, the latency."""
+
+    start: float  # executor clock when the plan was chosen
+    tasks: tuple[Atom, ...]
+    state: tuple[Atom, ...]  # the facts planned from
+    plan: PlanResult
+    considered: tuple[tuple[int | None, float], ...]  # (plan number, predicted value) of every plan evaluated
+    latency: float | None  # seconds from the detection that caused it to this plan (None: the first plan)
+    trigger: Decision | None = None
+
+
+@dataclass(slots=True)
+class Mission:
+    problem: str
+    metric: str
+    segments: list[Segment] = field(default_factory=list)
+    executed: list[Executed] = field(default_factory=list)
+    decisions: list[Decision] = field(default_factory=list)
+    log: list[tuple[float, str]] = field(default_factory=list)
+    succeeded: bool = False
+    reason: str = ""
+    end: float = 0.0
+
+    @property
+    def replans(self) -> int:
+        return max(0, len(self.segments) - 1)
+
+    @property
+    def latencies(self) -> list[float]:
+        return [s.latency for s in self.segments if s.latency is not None]
+
+
+# --------------------------------------------------------------------------- observations → domain facts
+
+
+def apply_observations(facts: Sequence[Atom], observed: Iterable[Fact], initial: Sequence[Atom]) -> list[Atom]:
+    """The facts with the executor's observations applied (the vocabulary of docs/replanning.md):
+    ``(ROBOT-AT area|NONE)``, ``(TORSO posture|UNKNOWN)``, ``(ARM arm SIDE|TUCKED|CARRY|UNKNOWN)``,
+    ``(OBJECT obj TRAY area|GRIPPER arm|LOST)``, ``(DOOR door OPEN|CLOSED)``; an unknown observation is
+    ignored."""
+    state = list(facts)
+    for obs in observed:
+        kind, args = obs[0].upper(), tuple(a.upper() for a in obs[1:])
+        if kind == "ROBOT-AT" and len(args) == 1:
+            state = _robot_at(state, args[0])
+        elif kind == "TORSO" and len(args) == 1:
+            state = [f for f in state if f[0] != "HASTORSOPOSTURE"] + \
+                [("HASTORSOPOSTURE", t, args[0]) for t in _torsos(facts) if args[0] != "UNKNOWN"]
+        elif kind == "ARM" and len(args) == 2:
+            state = _arm(state, *args)
+        elif kind == "DOOR" and len(args) == 2:
+            state = _door(state, args[0], args[1], initial)
+        elif kind == "OBJECT" and len(args) >= 2 and args[1] == "LOST":
+            state = _lost(state, args[0])
+    return state
+
+
+def _robot_at(state: list[Atom], area: str) -> list[Atom]:
+    holders = {f[1] for f in state if f[:2] == ("INSTANCE", "ROBOTAT") and len(f) == 3}
+    kept = [f for f in state if not (f[0] == "HASAREA" and len(f) == 3 and f[1] in holders)]
+    return kept + ([("HASAREA", h, area) for h in sorted(holders)] if area != "NONE" else [])
+
+
+def _torsos(facts: Sequence[Atom]) -> list[str]:
+    return sorted({f[1] for f in facts if f[0] == "HASTORSOPOSTURE" and len(f) == 3}) or ["TORSO1"]
+
+
+def _arm(state: list[Atom], arm: str, seen: str) -> list[Atom]:
+    now = [f for f in state if f[0] == "HASARMPOSTURE" and len(f) == 3 and f[1] == arm]
+    if seen != "UNKNOWN" and now and all(ARM_CLASS.get(f[2]) == seen for f in now):
+        return state  # the domain's posture is the one observed
+    kept = [f for f in state if f not in now]
+    return kept + ([("HASARMPOSTURE", arm, ARM_CANONICAL[seen])] if seen in ARM_CANONICAL else [])
+
+
+def _door(state: list[Atom], door: str, seen: str, initial: Sequence[Atom]) -> list[Atom]:
+    fact = ("INSTANCE", "DOOR", door)
+    if seen == "CLOSED":
+        return [f for f in state if f != fact]  # a closed door is no passage
+    if seen == "OPEN" and fact in initial and fact not in state:
+        return state + [fact]
+    return state
+
+
+def _lost(state: list[Atom], obj: str) -> list[Atom]:
+    """An object the robot no longer has: the tray placement or grasp that named it goes."""
+    holders = {f[1] for f in state if len(f) == 3 and f[0] in ("HASPHYSICALENTITY", "HASPASSIVEOBJECT")
+               and f[2] == obj}
+    return [f for f in state if not (len(f) >= 2 and f[1] in holders)
+            and not (len(f) == 3 and f[0] == "INSTANCE" and f[2] in holders)]
+
+
+def replay(facts: Sequence[Atom], effects: Sequence[search.StepEffects], done: Iterable[int]) -> list[Atom]:
+    """The facts after the steps ``done`` (plan positions), their effects applied in plan order."""
+    state = list(facts)
+    for i in sorted(done):
+        e = effects[i]
+        dels = {_atom(a) for a in e.dels}
+        state = [f for f in state if f not in dels] + [a for a in map(_atom, e.adds) if a not in state]
+    return state
+
+
+def _atom(a: Iterable[object]) -> Atom:
+    return tuple(str(x).upper() for x in a)
+
+
+# --------------------------------------------------------------------------- planning from a state
+
+
+def problem_at(loaded: Loaded, state: Sequence[Atom], tasks: Sequence[Atom]) -> Loaded:
+    """The loaded problem with its initial state and task list replaced."""
+    problem = replace(loaded.problem, state=tuple(SList(f) for f in state), tasks=SList(SList(t) for t in tasks))
+    return replace(loaded, problem=problem)
+
+
+def choose_from(loaded: Loaded, table: DurationTable, settings: Settings, metric: ThesisLike
+                ) -> tuple[Evaluation, PlanResult]:
+    """Plans of the loaded problem, evaluated with ``table``; the metric's choice (PlanningError: none)."""
+    prepared = prepare_loaded(loaded, settings)
+    ev = evaluate_problem(Sources(str(loaded.problem_path)), settings, table=table, planned=prepared)
+    return ev, choose_plan(ev, metric)
+
+
+def task_spans(loaded: Loaded, tasks: Sequence[Atom], steps: Sequence[tuple[str, ...]]) -> list[range]:
+    """For each top-level task, the positions of ``steps`` that are its actions: task by task, the plan of it
+    alone (from the state the earlier ones left) that ``steps`` continues with.  In a total-order SHOP2
+    domain a task's actions are contiguous and follow the earlier tasks'."""
+    spans: list[range] = []
+    at = 0
+    state = [tuple(str(x).upper() for x in f) for f in loaded.problem.state]
+    for k, task in enumerate(tasks):
+        one = problem_at(loaded, state, [task])
+        best: tuple[int, list[search.StepEffects]] | None = None
+        rest = [tasks[j] for j in range(k + 1, len(tasks))]
+        options = search.SearchOptions(which="all", effects=True, plan_limit=5000)
+        for plan in search.find_plans(one.program, one.problem, options):
+            got = tuple(tuple(str(x).upper() for x in s) for s in plan.steps if not str(s[0]).startswith("!!"))
+            if tuple(steps[at:at + len(got)]) == got and (best is None or (len(got) > best[0] and not rest)):
+                best = (len(got), [e for e in plan.effects if isinstance(e, search.StepEffects)])
+                if rest:
+                    break
+        if best is None:
+            spans.extend(range(at, at) for _ in range(len(tasks) - k))
+            return spans
+        spans.append(range(at, at + best[0]))
+        state = replay(state, best[1], range(best[0]))
+        at += best[0]
+    return spans
+
+
+def remaining_tasks(tasks: Sequence[Atom], spans: Sequence[range], succeeded: set[int]) -> list[Atom]:
+    """The top-level tasks from the first one whose actions have not all succeeded."""
+    for k, span in enumerate(spans):
+        if not set(span) <= succeeded:
+            return list(tasks[k:])
+    return []
+
+
+def measured_table(table: DurationTable, executed: Sequence[Executed]) -> DurationTable:
+    """``table`` with the durations measured in this run averaged in (succeeded actions only)."""
+    seen: dict[tuple[str, tuple[str, ...]], list[float]] = {}
+    for e in executed:
+        if e.outcome == "succeeded":
+            parts = e.action.split()
+            seen.setdefault(make_key(parts[0], parts[1:]), []).append(e.end - e.start)
+    top = {}
+    for key, xs in seen.items():
+        prior = table.get(*key)
+        n0 = prior.n if prior.known else 0
+        mean = (prior.mean * n0 + sum(xs)) / (n0 + len(xs))
+        top[key] = Estimate(mean, prior.std, n0 + len(xs), "store")
+    return table.overlay(DurationTable(top)) if top else table
+
+
+# --------------------------------------------------------------------------- executing with a monitor
+
+
+def dispatch(steps: Sequence[tuple[str, ...]], preds: Sequence[frozenset[int]], executor: StepExecutor,
+             monitor: Monitor, log: list[tuple[float, str]]) -> list[Done]:
+    """Start each step when its predecessors are done; after a failure or a cancel start nothing more and
+    wait for what runs (still watched).  Returns the Dones in arrival order."""
+    done: set[int] = set()
+    started: set[int] = set()
+    running: dict[int, float] = {}
+    out: list[Done] = []
+    stop = False
+    while True:
+        if not stop:
+            for i, s in enumerate(steps):
+                if i not in started and preds[i] <= done:
+                    started.add(i)
+                    executor.send(Start(i, s[0], tuple(s[1:]), executor.now()))
+        if not running and (stop or len(started) == len(steps)) and len(out) == len(started):
+            return out
+        answer = executor.receive(monitor.next_wake(executor.now(), running))
+        _note(answer, running, out, done, log)
+        if isinstance(answer, Done) and answer.outcome != "succeeded":
+            stop = True
+        for cancel in monitor.watch(answer, executor.now(), running):
+            executor.send(cancel)
+            stop = True
+        if answer is None and not running and len(out) == len(started):
+            return out
+
+
+def _note(answer: Answer | None, running: dict[int, float], out: list[Done], done: set[int],
+          log: list[tuple[float, str]]) -> None:
+    if isinstance(answer, Started):
+        running[answer.step] = answer.time
+    elif isinstance(answer, Done):
+        running.pop(answer.step, None)
+        out.append(answer)
+        if answer.outcome == "succeeded":
+            done.add(answer.step)
+        log.append((answer.time, f"step {answer.step} {answer.outcome} after {answer.duration:.2f} s"
+                    + (f": {answer.message}" if answer.message else "")))
+    elif answer is not None:
+        log.append((answer.time, answer.text))
+
+
+# --------------------------------------------------------------------------- the mission
+
+
+def fly(loaded: Loaded, table: DurationTable, executor: StepExecutor, settings: Settings = Settings(),
+        metric: ThesisLike = ThesisMetric.PARALLEL, max_replans: int = MAX_REPLANS) -> Mission:
+    """Execute the problem's chosen plan on ``executor``, replanning from the observed state after each
+    failure or stall, until the task network is done or no plan is left."""
+    initial = [tuple(str(x).upper() for x in f) for f in loaded.problem.state]
+    tasks = [_atom(t) for t in cast(Iterable[Iterable[object]], loaded.problem.tasks)]
+    mission = Mission(loaded.problem_name, str(ThesisMetric(metric).value))
+    state, trigger, detected = initial, None, None
+    while True:
+        try:
+            ev, plan = choose_from(problem_at(loaded, state, tasks), measured_table(table, mission.executed),
+                                   settings, metric)
+        except PlanningError as e:
+            return _end(mission, executor, False, f"no plan from the observed state: {e.message}")
+        latency: float | None = None if detected is None else time.perf_counter() - detected
+        mission.segments.append(Segment(executor.now(), tuple(tasks), tuple(state), plan,
+                                        tuple((p.number, p.value(metric, settings.schedule)
+                                               if metric != "steps" else float(p.n_steps)) for p in ev.plans),
+                                        latency, trigger))
+        mission.log.append((executor.now(), f"plan {plan.number} chosen for {len(tasks)} task(s): "
+                            + "; ".join(" ".join(s) for s in plan.steps)))
+        monitor = Monitor([Prediction(" ".join((a.op,) + a.args), a.duration, a.std, a.known) for a in plan.actions],
+                          time.perf_counter)
+        dones = dispatch(plan.steps, _preds(plan, settings), executor, monitor, mission.log)
+        seg = len(mission.segments) - 1
+        for d in dones:
+            a = plan.actions[d.step]
+            mission.executed.append(Executed(seg, d.step, " ".join((a.op,) + a.args), d.time - d.duration, d.time,
+                                             d.outcome, a.duration, a.std, d.message))
+        mission.decisions.extend(monitor.decisions)
+        for dec in monitor.decisions:
+            mission.log.append((dec.time, f"decision: {dec.choice} ({dec.cause} {dec.action}: {dec.reason})"))
+        succeeded = {d.step for d in dones if d.outcome == "succeeded"}
+        if len(succeeded) == len(plan.steps):
+            return _end(mission, executor, True, "")
+        seg_loaded = problem_at(loaded, state, tasks)
+        state = replay(state, seg_loaded.effects(plan.steps), succeeded)
+        state = apply_observations(state, [f for d in dones for f in d.facts], initial)
+        spans = task_spans(seg_loaded, tasks, plan.steps)
+        tasks = remaining_tasks(tasks, spans, succeeded)
+        trigger = next((d for d in monitor.decisions if d.choice in ("replan", "cancel")), None)
+        detected = trigger.wall if trigger is not None else time.perf_counter()
+        if len(mission.segments) > max_replans:
+            return _end(mission, executor, False, f"gave up after {max_replans} replans")
+        mission.log.append((executor.now(), f"replanning {len(tasks)} task(s) from the observed state"))
+
+
+def _preds(plan: PlanResult, settings: Settings) -> list[frozenset[int]]:
+    n = len(plan.actions)
+    if settings.schedule == "earliest":
+        return [frozenset(plan.graph.preds(j)) for j in range(n)]
+    return predecessors(plan.schedule, n)
+
+
+def _end(mission: Mission, executor: StepExecutor, ok: bool, reason: str) -> Mission:
+    mission.succeeded, mission.reason, mission.end = ok, reason, executor.now()
+    mission.log.append((executor.now(), "mission succeeded" if ok else f"mission failed: {reason}"))
+    return mission
+
