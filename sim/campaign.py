@@ -6,10 +6,15 @@ Why the same: an episode's outcome depends only on the episode (its steps, prede
 seed and run): each run starts from a reset scene (robot joints, objects) and draws its noise from
 ``(seed, run, step)``.  The workers only change where an episode runs; the outcomes come back in the
 batch's order.
+
+Campaigns under faults (``plev campaign``): :func:`fault_campaign` runs missions with the replanning loop
+(``plev_cli.evaluator.replan``) on the simulator with faults (:mod:`sim.faults`), each beside the same run
+without faults, and :func:`summary` gives the figures.
 """
 
 from __future__ import annotations
 
+import math
 import multiprocessing
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -17,12 +22,18 @@ from multiprocessing.connection import Connection, wait
 from typing import Literal
 
 from plev_cli.errors import Loc, PlevError
+from plev_cli.evaluator.choice.evaluation import Settings
+from plev_cli.evaluator.choice.metrics import ThesisLike
 from plev_cli.evaluator.durations.sources import LogRow
+from plev_cli.evaluator.durations.table import DurationTable
 from plev_cli.evaluator.loop import Episode
+from plev_cli.evaluator.pipeline import Loaded
+from plev_cli.evaluator.replan import Mission, fly
 from plev_cli.optional import need
 
 from . import log as simlog
 from .executor import DEFAULT_DT, ExecutionResult, Simulator
+from .faults import FaultSpec, FaultySim
 from .scenario import initial_state
 from .world import World, load_world
 
@@ -187,3 +198,84 @@ def _serve(connection: Connection, world_source: str, dt: float) -> None:
                     connection.send(("done", executor.run(episode)))
             except PlevError as e:  # sent as its parts: the exception's pickle would lose the location
                 connection.send(("error", (type(e), e.message, e.loc)))
+
+
+# --------------------------------------------------------------------------- campaigns under faults
+
+
+@dataclass(frozen=True, slots=True)
+class FaultRun:
+    """One mission under faults (``plev campaign``), beside the same problem and seed without faults."""
+
+    problem: str
+    seed: int
+    mission: Mission
+    baseline: float | None  # the fault-free makespan (None: the fault-free run failed too)
+    faults: tuple[tuple[float, str], ...]  # what the simulator made go wrong, when
+    clean: bool  # nothing left running, every Start answered by one Done
+
+    @property
+    def plan_existed(self) -> bool:
+        """False when the mission ended because no plan from the observed state exists."""
+        return self.mission.succeeded or not self.mission.reason.startswith("no plan")
+
+
+def fault_mission(simulator: Simulator, loaded: Loaded, table: DurationTable, spec: FaultSpec, seed: int,
+                  settings: Settings, metric: ThesisLike) -> tuple[Mission, FaultySim]:
+    """One mission of the loaded problem in the simulator under ``spec`` (seed ``seed``, run 0)."""
+    init = initial_state([tuple(f) for f in loaded.problem.state], simulator.world, Loc(str(loaded.problem_path)))
+    executor = FaultySim(simulator, init, spec, seed=seed)
+    mission = fly(loaded, table, executor, settings, metric)
+    executor.close()
+    return mission, executor
+
+
+def fault_campaign(problems: Sequence[Loaded], table: DurationTable, spec: FaultSpec, runs: int, seed: int,
+                   world: World, settings: Settings, metric: ThesisLike, dt: float = DEFAULT_DT,
+                   done: Callable[[int], None] | None = None) -> list[FaultRun]:
+    """``runs`` missions, run k of problem k mod len(problems) under seed ``seed + k``, each beside the
+    same problem and seed without faults (the makespan overhead); reproducible for a seed."""
+    out: list[FaultRun] = []
+    with Simulator(world, dt) as simulator:
+        for k in range(runs):
+            loaded = problems[k % len(problems)]
+            mission, executor = fault_mission(simulator, loaded, table, spec, seed + k, settings, metric)
+            starts = executor.attempts
+            clean = not executor.running and starts == len(mission.executed)
+            faults = tuple(executor.faults)
+            free, _ = fault_mission(simulator, loaded, table, FaultSpec(), seed + k, settings, metric)
+            out.append(FaultRun(loaded.problem_name, seed + k, mission, free.end if free.succeeded else None,
+                                faults, clean))
+            if done is not None:
+                done(1)
+    return out
+
+
+def summary(runs: Sequence[FaultRun]) -> dict[str, object]:
+    """The campaign's figures: success rate (of all runs, and of those where a plan from the observed state
+    existed), replans per run, detection-to-new-plan latency p50/p95 (seconds), makespan overhead."""
+    possible = [r for r in runs if r.plan_existed]
+    latencies = sorted(x for r in runs for x in r.mission.latencies)
+    pairs = [(r.mission.end, r.baseline) for r in runs if r.mission.succeeded and r.baseline]
+    overhead = [end / base - 1.0 for end, base in pairs]
+    return {"runs": len(runs), "succeeded": sum(r.mission.succeeded for r in runs),
+            "success_rate": _ratio(sum(r.mission.succeeded for r in runs), len(runs)),
+            "plan_existed": len(possible),
+            "success_rate_where_a_plan_existed": _ratio(sum(r.mission.succeeded for r in possible), len(possible)),
+            "clean": sum(r.clean for r in runs),
+            "replans_per_run": _ratio(sum(r.mission.replans for r in runs), len(runs)),
+            "replans": len(latencies),
+            "latency_p50": _quantile(latencies, 0.50), "latency_p95": _quantile(latencies, 0.95),
+            "makespan_overhead_mean": _ratio(sum(overhead), len(overhead)),
+            "makespan_faulty": sum(e for e, _ in pairs), "makespan_fault_free": sum(b for _, b in pairs)}
+
+
+def _ratio(a: float, b: int) -> float | None:
+    return a / b if b else None
+
+
+def _quantile(xs: Sequence[float], q: float) -> float | None:
+    """The q-quantile by the nearest-rank rule (the smallest x with at least q of the values at or below)."""
+    if not xs:
+        return None
+    return xs[max(0, math.ceil(q * len(xs)) - 1)]

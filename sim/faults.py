@@ -8,8 +8,9 @@ The spec (``--faults SPEC``: a JSON file, or the JSON text itself; docs/replanni
      "events":    [{"at": 25.0, "close": "DOOR1"}, {"at": 3.0, "move": "PEPPERMILL", "to": "floor"}]}
 
 - a *failure* stops an attempt of the operator (``"*"``: any) with probability ``p`` at a fraction of its
-  motion drawn uniformly from ``at``; the joints stop where they are; a pick or place that fails drops its
-  object (``drop``: back onto its tray area, or to the ``floor``: lost);
+  motion drawn uniformly from ``at``; the joints stop where they are — except a pick or place, whose object
+  slips out (``drop``: back onto its tray area, or to the ``floor``: lost) while the arm completes its
+  motion and comes back without it;
 - a *slowdown* makes an attempt take ``factor`` times as long (every motion sample held ``factor`` times);
 - an *event* changes the world at a time of the run's clock: a door closes (``close``) or opens
   (``open``), an object on the tray moves to another tray area or to the ``floor``.
@@ -41,6 +42,7 @@ from .urdf import ARM_JOINTS, BASE_JOINTS, TORSO_JOINT
 
 POSTURE_TOLERANCE = 0.05  # rad or m: a joint this close to a named posture is in it
 DRIVES = ("!MOVE_BASE_PARAM", "!MOVE_BASE_BLIND")
+GRASPS = ("!PICK_FROM_TRAY", "!PLACE_ON_TRAY")  # their failure: the object slips, the arm comes back without it
 
 
 @dataclass(frozen=True, slots=True)
@@ -358,10 +360,14 @@ class FaultySim:
         for step in sorted(self.running):
             r = self.running[step]
             r.updates += 1
-            if r.fail_tick is not None and r.updates >= r.fail_tick:
+            grasp = r.behaviour.operator in GRASPS
+            if r.fail_tick is not None and r.updates >= r.fail_tick and not grasp:
                 self._fail(step, r)
                 continue
             status = r.behaviour.update()
+            if status is Status.SUCCESS and grasp and r.fail_tick is not None:
+                self._fail(step, r)  # the object slipped: the arm came back without it
+                continue
             if status is not Status.RUNNING:
                 r.behaviour.terminate(status)
                 self._finish(step, "succeeded" if status is Status.SUCCESS else "failed", r.behaviour.message,
@@ -373,7 +379,7 @@ class FaultySim:
     def _fail(self, step: int, r: _Running) -> None:
         b = r.behaviour
         what = " ".join((b.operator,) + b.args)
-        if b.operator in ("!PICK_FROM_TRAY", "!PLACE_ON_TRAY"):
+        if b.operator in GRASPS:
             self._drop(b, r.drop)
             what += f" dropped {b.args[0]}" + (" on the floor" if r.drop == "floor" else " back onto the tray")
         self.faults.append((self.now(), f"{what}: failed"))

@@ -40,6 +40,7 @@ from plev_cli.evaluator.parallel.schedule import predecessors
 from plev_cli.evaluator.pipeline import Loaded, Sources, evaluate_problem, prepare_loaded
 from plev_cli.evaluator.protocol import Answer, Done, Fact, Start, Started, StepExecutor
 from plev_cli.shop2 import search
+from plev_cli.shop2.plans import plan_tree
 from plev_cli.shop2.reader import SList
 
 Atom = tuple[str, ...]
@@ -145,11 +146,13 @@ def _arm(state: list[Atom], arm: str, seen: str) -> list[Atom]:
 
 
 def _door(state: list[Atom], door: str, seen: str, initial: Sequence[Atom]) -> list[Atom]:
-    fact = ("INSTANCE", "DOOR", door)
+    """A closed door is no passage: its (INSTANCE DOOR d) and (HASDOORPROPERTY d p) go (no method can pick it
+    or traverse it); an open one gets back the ones the problem had."""
+    facts = {f for f in initial if f == ("INSTANCE", "DOOR", door) or f[:2] == ("HASDOORPROPERTY", door)}
     if seen == "CLOSED":
-        return [f for f in state if f != fact]  # a closed door is no passage
-    if seen == "OPEN" and fact in initial and fact not in state:
-        return state + [fact]
+        return [f for f in state if f not in facts]
+    if seen == "OPEN":
+        return state + sorted(facts - set(state))
     return state
 
 
@@ -243,6 +246,53 @@ def measured_table(table: DurationTable, executed: Sequence[Executed]) -> Durati
     return table.overlay(DurationTable(top)) if top else table
 
 
+# --------------------------------------------------------------------------- what is left of the task network
+
+
+def plan_tree_of(loaded: Loaded, steps: Sequence[tuple[str, ...]], limit: int = 5000) -> list[dict] | None:
+    """The decomposition tree (``plans.plan_tree``) of the first plan of the loaded problem with exactly
+    these steps (None: not among the first ``limit`` plans)."""
+    options = search.SearchOptions(which="all", tree=True, plan_limit=limit)
+    for plan in search.find_plans(loaded.program, loaded.problem, options):
+        got = tuple(tuple(str(x).upper() for x in s) for s in plan.steps if not str(s[0]).startswith("!!"))
+        if got == tuple(steps):
+            return plan_tree(plan)
+    return None
+
+
+def remainders(tree: Sequence[dict], succeeded: set[int]) -> list[list[Atom]]:
+    """What is left of a decomposition tree, finest first: at depth limit L a task none of whose actions
+    succeeded is kept whole (planned again freely), a partly done one is opened (its done children dropped)
+    down to depth L, a done one dropped.  The list runs from the deepest L that changes anything to L = 0
+    (the top-level tasks from the first not done)."""
+    out: list[list[Atom]] = []
+    depth = _depth(tree)
+    for limit in range(depth, -1, -1):
+        left = [t for node in tree for t in _left(node, succeeded, limit)]
+        if left not in out:
+            out.append(left)
+    return out
+
+
+def _steps_of(node: dict) -> list[int]:
+    if "children" in node:
+        return [i for kid in node["children"] for i in _steps_of(kid)]
+    return [node["step"]] if node.get("step") is not None else []
+
+
+def _depth(tree: Sequence[dict]) -> int:
+    return max((1 + _depth(n["children"]) for n in tree if "children" in n), default=0)
+
+
+def _left(node: dict, succeeded: set[int], limit: int) -> list[Atom]:
+    steps = _steps_of(node)
+    if set(steps) <= succeeded:
+        return []
+    if limit == 0 or "children" not in node or not set(steps) & succeeded:
+        return [_atom(node["task"])]
+    return [t for kid in node["children"] for t in _left(kid, succeeded, limit - 1)]
+
+
 # --------------------------------------------------------------------------- executing with a monitor
 
 
@@ -300,12 +350,12 @@ def fly(loaded: Loaded, table: DurationTable, executor: StepExecutor, settings: 
     tasks = [_atom(t) for t in cast(Iterable[Iterable[object]], loaded.problem.tasks)]
     mission = Mission(loaded.problem_name, str(ThesisMetric(metric).value))
     state, trigger, detected = initial, None, None
+    candidates = [tasks]
     while True:
-        try:
-            ev, plan = choose_from(problem_at(loaded, state, tasks), measured_table(table, mission.executed),
-                                   settings, metric)
-        except PlanningError as e:
-            return _end(mission, executor, False, f"no plan from the observed state: {e.message}")
+        found = _first_plan(loaded, state, candidates, measured_table(table, mission.executed), settings, metric)
+        if isinstance(found, str):
+            return _end(mission, executor, False, f"no plan from the observed state: {found}")
+        tasks, ev, plan = found
         latency: float | None = None if detected is None else time.perf_counter() - detected
         mission.segments.append(Segment(executor.now(), tuple(tasks), tuple(state), plan,
                                         tuple((p.number, p.value(metric, settings.schedule)
@@ -330,13 +380,29 @@ def fly(loaded: Loaded, table: DurationTable, executor: StepExecutor, settings: 
         seg_loaded = problem_at(loaded, state, tasks)
         state = replay(state, seg_loaded.effects(plan.steps), succeeded)
         state = apply_observations(state, [f for d in dones for f in d.facts], initial)
-        spans = task_spans(seg_loaded, tasks, plan.steps)
-        tasks = remaining_tasks(tasks, spans, succeeded)
+        tree = plan_tree_of(seg_loaded, plan.steps)
+        candidates = remainders(tree, succeeded) if tree is not None else \
+            [remaining_tasks(tasks, task_spans(seg_loaded, tasks, plan.steps), succeeded)]
         trigger = next((d for d in monitor.decisions if d.choice in ("replan", "cancel")), None)
         detected = trigger.wall if trigger is not None else time.perf_counter()
         if len(mission.segments) > max_replans:
             return _end(mission, executor, False, f"gave up after {max_replans} replans")
-        mission.log.append((executor.now(), f"replanning {len(tasks)} task(s) from the observed state"))
+        mission.log.append((executor.now(), "replanning from the observed state; what is left: "
+                            + " | ".join(" ".join(" ".join(t) for t in c) or "nothing" for c in candidates)))
+
+
+def _first_plan(loaded: Loaded, state: list[Atom], candidates: Sequence[list[Atom]], table: DurationTable,
+                settings: Settings, metric: ThesisLike) -> tuple[list[Atom], Evaluation, PlanResult] | str:
+    """The first remainder (finest first) that has a plan from ``state``, its evaluation and choice; or why
+    none has."""
+    why = "nothing is left to plan"
+    for tasks in candidates:
+        try:
+            ev, plan = choose_from(problem_at(loaded, state, tasks), table, settings, metric)
+            return tasks, ev, plan
+        except PlanningError as e:
+            why = e.message
+    return why
 
 
 def _preds(plan: PlanResult, settings: Settings) -> list[frozenset[int]]:
