@@ -41,6 +41,7 @@ if TYPE_CHECKING:
         sensitivity,
         sensitivity_plot,
     )
+    from plev_cli.api.missions import Campaign, FaultRun, campaign, write_report
     from plev_cli.api.catalogue import TOUR_STARTS, ShippedProblem, problems, tour
     from plev_cli.api.choosing import (
         DEFAULT_SAMPLES,
@@ -118,6 +119,7 @@ _MODULES: dict[str, tuple[str, ...]] = {
     "analyses": ("Analysis", "Bound", "Chart", "LogRow", "VarySpec", "gantt", "output_format", "parse_range",
                  "parse_vary", "plan_numbers", "read_log", "save_gantt", "sensitivity", "sensitivity_plot"),
     "running": ("DEFAULT_DT", "Executed", "Execution", "Learning", "execute", "learn"),
+    "missions": ("Campaign", "FaultRun", "campaign", "write_report"),
     "store": ("ActionStats", "ImportReport", "Imported", "Key", "Stored", "TxxStore", "WINDOW", "action_key",
               "store_path", "txx_export", "txx_import", "txx_remove", "txx_show"),
     "catalogue": ("ShippedProblem", "TOUR_STARTS", "problems", "tour"),
@@ -125,18 +127,18 @@ _MODULES: dict[str, tuple[str, ...]] = {
 }
 _HOME = {name: module for module, names in _MODULES.items() for name in names}
 
-__all__ = ["ActionStats", "Analysis", "Bound", "Chart", "Choice", "DEFAULT_DEPTH_LIMIT", "DEFAULT_DT",
+__all__ = ["ActionStats", "Analysis", "Bound", "Campaign", "Chart", "Choice", "DEFAULT_DEPTH_LIMIT", "DEFAULT_DT",
            "DEFAULT_PLAN_LIMIT", "DEFAULT_SAMPLES", "Domain", "Evaluation", "Executed", "Execution", "Explore",
-           "ExtensionError", "Found", "Geometry", "ImportReport", "Imported", "Key", "LARGE_SPACE", "Learning",
+           "ExtensionError", "FaultRun", "Found", "Geometry", "ImportReport", "Imported", "Key", "LARGE_SPACE", "Learning",
            "LogRow", "METRICS", "METRIC_NAMES", "Metric", "MetricError", "MetricName", "Plan", "PlanResult",
            "Problem", "ProblemFiles", "Program", "ResourceModel", "Schedule", "SearchStats", "Settings",
            "ShippedProblem", "Shown", "StochasticChoice", "Stored", "TOUR_STARTS", "ThesisMetric", "TreeNode", "TxxStore",
-           "Unknown", "VOCABULARY", "VarySpec", "WINDOW", "Which", "action_key", "choose", "compile_domain",
+           "Unknown", "VOCABULARY", "VarySpec", "WINDOW", "Which", "action_key", "campaign", "choose", "compile_domain",
            "deterministic_name", "evaluate", "execute", "extensions", "find_plans", "gantt", "learn",
            "output_format", "parse_metric", "parse_range", "parse_vary", "plan", "plan_numbers", "problems",
            "read_log", "read_problems", "resource_model", "save_gantt", "search", "sensitivity", "sensitivity_plot",
-           "show", "spelling", "store_path", "tour", "txx_export", "txx_import", "txx_remove", "txx_show", "with_deadline",
-           "world_geometry"]
+           "show", "spelling", "store_path", "tour", "txx_export", "txx_import", "txx_remove", "txx_show",
+           "with_deadline", "world_geometry", "write_report"]
 
 
 def __getattr__(name: str) -> object:

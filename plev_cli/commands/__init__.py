@@ -18,6 +18,8 @@ class Entry:
 
 
 COMMANDS: dict[str, Entry] = {
+    "campaign": Entry("campaign", "campaign_command", "Run seeded faulty missions with monitoring and replanning; "
+                      "print success rate, replans and latency."),
     "evaluate": Entry("evaluate", "evaluate_command",
                       "Choose a plan by a metric; print it as a listing and a table of the metrics' choices."),
     "execute": Entry("execute", "execute_command",

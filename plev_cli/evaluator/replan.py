@@ -28,7 +28,7 @@ from __future__ import annotations
 import time
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field, replace
-from typing import cast
+from typing import Any, cast
 
 from plev_cli.errors import PlanningError
 from plev_cli.evaluator.choice.evaluation import Evaluation, PlanResult, Settings
@@ -79,6 +79,7 @@ class Segment:
     considered: tuple[tuple[int | None, float], ...]  # (plan number, predicted value) of every plan evaluated
     latency: float | None  # seconds from the detection that caused it to this plan (None: the first plan)
     trigger: Decision | None = None
+    evaluation: Evaluation | None = None  # the plans evaluated (for the explanation of the choice)
 
 
 @dataclass(slots=True)
@@ -128,7 +129,7 @@ def apply_observations(facts: Sequence[Atom], observed: Iterable[Fact], initial:
 
 
 def _robot_at(state: list[Atom], area: str) -> list[Atom]:
-    holders = {f[1] for f in state if f[:2] == ("INSTANCE", "ROBOTAT") and len(f) == 3}
+    holders = {f[2] for f in state if f[:2] == ("INSTANCE", "ROBOTAT") and len(f) == 3}
     kept = [f for f in state if not (f[0] == "HASAREA" and len(f) == 3 and f[1] in holders)]
     return kept + ([("HASAREA", h, area) for h in sorted(holders)] if area != "NONE" else [])
 
@@ -249,7 +250,7 @@ def measured_table(table: DurationTable, executed: Sequence[Executed]) -> Durati
 # --------------------------------------------------------------------------- what is left of the task network
 
 
-def plan_tree_of(loaded: Loaded, steps: Sequence[tuple[str, ...]], limit: int = 5000) -> list[dict] | None:
+def plan_tree_of(loaded: Loaded, steps: Sequence[tuple[str, ...]], limit: int = 5000) -> list[dict[str, Any]] | None:
     """The decomposition tree (``plans.plan_tree``) of the first plan of the loaded problem with exactly
     these steps (None: not among the first ``limit`` plans)."""
     options = search.SearchOptions(which="all", tree=True, plan_limit=limit)
@@ -260,7 +261,7 @@ def plan_tree_of(loaded: Loaded, steps: Sequence[tuple[str, ...]], limit: int = 
     return None
 
 
-def remainders(tree: Sequence[dict], succeeded: set[int]) -> list[list[Atom]]:
+def remainders(tree: Sequence[dict[str, Any]], succeeded: set[int]) -> list[list[Atom]]:
     """What is left of a decomposition tree, finest first: at depth limit L a task none of whose actions
     succeeded is kept whole (planned again freely), a partly done one is opened (its done children dropped)
     down to depth L, a done one dropped.  The list runs from the deepest L that changes anything to L = 0
@@ -274,17 +275,17 @@ def remainders(tree: Sequence[dict], succeeded: set[int]) -> list[list[Atom]]:
     return out
 
 
-def _steps_of(node: dict) -> list[int]:
+def _steps_of(node: dict[str, Any]) -> list[int]:
     if "children" in node:
         return [i for kid in node["children"] for i in _steps_of(kid)]
     return [node["step"]] if node.get("step") is not None else []
 
 
-def _depth(tree: Sequence[dict]) -> int:
+def _depth(tree: Sequence[dict[str, Any]]) -> int:
     return max((1 + _depth(n["children"]) for n in tree if "children" in n), default=0)
 
 
-def _left(node: dict, succeeded: set[int], limit: int) -> list[Atom]:
+def _left(node: dict[str, Any], succeeded: set[int], limit: int) -> list[Atom]:
     steps = _steps_of(node)
     if set(steps) <= succeeded:
         return []
@@ -360,7 +361,7 @@ def fly(loaded: Loaded, table: DurationTable, executor: StepExecutor, settings: 
         mission.segments.append(Segment(executor.now(), tuple(tasks), tuple(state), plan,
                                         tuple((p.number, p.value(metric, settings.schedule)
                                                if metric != "steps" else float(p.n_steps)) for p in ev.plans),
-                                        latency, trigger))
+                                        latency, trigger, ev))
         mission.log.append((executor.now(), f"plan {plan.number} chosen for {len(tasks)} task(s): "
                             + "; ".join(" ".join(s) for s in plan.steps)))
         monitor = Monitor([Prediction(" ".join((a.op,) + a.args), a.duration, a.std, a.known) for a in plan.actions],

@@ -1,0 +1,200 @@
+"""Faults, monitoring and replanning (issue 21, docs/replanning.md): each fault kind with a scripted seed
+gives the expected decision and a valid continuation; replans start from the observed state; a cancel
+leaves the world consistent; campaigns are reproducible for a seed."""
+
+from __future__ import annotations
+
+import pytest
+
+from plev_cli.errors import DataError, Loc
+from plev_cli.evaluator.choice.evaluation import Settings
+from plev_cli.evaluator.durations import sources as ds
+from plev_cli.evaluator.monitor import Monitor, Prediction
+from plev_cli.evaluator.pipeline import Sources, load_problem
+from plev_cli.evaluator.protocol import Cancel, Done, Start, Started
+from plev_cli.evaluator.replan import apply_observations, fly, remainders
+from plev_sim.campaign import fault_campaign, fault_mission, summary
+from plev_sim.executor import Simulator
+from plev_sim.faults import FaultSpec, FaultySim, parse_spec
+from plev_sim.scenario import initial_state
+from plev_sim.world import load_world
+
+WORLD = load_world()
+
+
+@pytest.fixture(scope="module")
+def sim():
+    with Simulator(WORLD) as s:
+        yield s
+
+
+def _loaded(name):
+    return load_problem(Sources(name))
+
+
+def _executor(sim, name, spec, seed=0):
+    loaded = _loaded(name)
+    init = initial_state([tuple(f) for f in loaded.problem.state], WORLD, Loc(name))
+    return loaded, FaultySim(sim, init, parse_spec(spec, "spec") if isinstance(spec, str) else spec, seed=seed)
+
+
+# --------------------------------------------------------------------------- the spec
+
+
+@pytest.mark.parametrize("text, what", [
+    ('{"failures": [{"p": 1.5}]}', "probability"),
+    ('{"slowdowns": [{"p": 0.5, "factor": 0.5}]}', "factor"),
+    ('{"events": [{"at": 3}]}', "exactly one of"),
+    ('{"faults": []}', "unknown key"),
+    ('[1]', "JSON object"),
+])
+def test_a_bad_spec_is_a_one_line_error(text, what):
+    with pytest.raises(DataError) as e:
+        parse_spec(text, "spec.json")
+    assert what in e.value.message and "\n" not in e.value.message
+
+
+def test_draws_are_reproducible_and_follow_p():
+    spec = parse_spec('{"failures": [{"operator": "!MOVE_TORSO", "p": 0.5}]}', "s")
+    draws = [spec.draw(7, 0, k, "!MOVE_TORSO").fail_at for k in range(400)]
+    assert draws == [spec.draw(7, 0, k, "!MOVE_TORSO").fail_at for k in range(400)]
+    assert 150 < sum(d is not None for d in draws) < 250  # 400 draws at p = 0.5: 200 ± 5σ (σ = 10)
+    assert all(spec.draw(7, 0, k, "!TUCK_ARMS").fail_at is None for k in range(50))  # another operator
+
+
+# --------------------------------------------------------------------------- the monitor
+
+
+def test_monitor_waits_past_3_sigma_and_cancels_past_8():
+    m = Monitor([Prediction("!MOVE_TORSO TORSODOWNPOSTURE", 10.0, 1.0)])  # σ = max(1, 10 %, 0.25) = 1
+    assert m.watch(None, 12.9, {0: 0.0}) == [] and not m.decisions
+    assert m.watch(None, 13.1, {0: 0.0}) == []  # 10 + 3·1 passed: wait
+    assert [d.choice for d in m.decisions] == ["wait"]
+    assert m.watch(None, 18.1, {0: 0.0}) == [Cancel(0)]  # 10 + 8·1 passed: cancel
+    assert [d.choice for d in m.decisions] == ["wait", "cancel"]
+    fresh = Monitor([Prediction("!MOVE_TORSO TORSODOWNPOSTURE", 10.0, 1.0)])
+    assert fresh.next_wake(0.0, {0: 0.0}) == pytest.approx(13.0)  # woken when the first threshold is crossed
+    unknown = Monitor([Prediction("!X", 0.0, None, known=False)])
+    assert unknown.watch(None, 1e6, {0: 0.0}) == [] and unknown.next_wake(0.0, {0: 0.0}) is None
+
+
+# --------------------------------------------------------------------------- the simulator's faults and cancel
+
+
+def test_cancel_leaves_the_world_consistent(sim):
+    _, ex = _executor(sim, "door", "{}")
+    ex.send(Start(0, "!MOVE_TORSO", ("TORSODOWNPOSTURE",), 0.0))
+    assert isinstance(ex.receive(), Started)
+    assert ex.receive(until=3.0) is None  # still running at 3 s (the torso takes about 19 s)
+    ex.send(Cancel(0))
+    done = ex.receive()
+    assert isinstance(done, Done) and done.outcome == "cancelled" and not ex.running
+    torso = ex.ctx.scene.positions()["torso"]
+    postures = WORLD.robot.torso.postures
+    seen = dict((f[0], f[1]) for f in done.facts if len(f) == 2)["TORSO"]
+    named = [n for n, v in postures.items() if abs(v - torso) <= 0.05]
+    assert seen == (named[0] if named else "UNKNOWN") == ex.ctx.state.torso
+    later = ex.ctx.scene.positions()["torso"]
+    for _ in range(50):  # the motor holds where it stopped
+        ex.ctx.scene.step()
+    assert abs(ex.ctx.scene.positions()["torso"] - later) < 0.01
+
+
+def test_a_slowdown_stretches_the_action(sim):
+    times = []
+    for spec in ("{}", '{"slowdowns": [{"operator": "!MOVE_TORSO", "p": 1, "factor": 2}]}'):
+        _, ex = _executor(sim, "door", spec)
+        ex.send(Start(0, "!MOVE_TORSO", ("TORSODOWNPOSTURE",), 0.0))
+        while not isinstance(done := ex.receive(), Done):
+            pass
+        assert done.outcome == "succeeded"
+        times.append(done.duration)
+    assert 1.9 < times[1] / times[0] < 2.1  # every sample held twice (the settling at the end is not)
+
+
+# --------------------------------------------------------------------------- replanning
+
+
+def test_a_closed_door_replans_through_the_other_door(sim):
+    loaded, ex = _executor(sim, "door", '{"events": [{"at": 5, "close": "DOOR1"}]}')
+    m = fly(loaded, ds.load_table(), ex)
+    assert m.succeeded and m.replans == 1
+    assert [(d.cause, d.choice) for d in m.decisions] == [("failed", "replan")]
+    first, second = m.segments
+    assert any("NEARAREADOORNARROWRESTAURANT" in s for s in first.plan.steps)  # through DOOR1 (Listing 6.3)
+    assert all("NARROW" not in " ".join(s[1:2]) for s in second.plan.steps)  # never to a DOOR1 area again
+    assert ("INSTANCE", "DOOR", "DOOR1") not in second.state and ("INSTANCE", "DOOR", "DOOR2") in second.state
+    failed = next(x for x in ex_done(m) if x.outcome == "failed")
+    # the state planned from is where the simulator's world has the robot when the drive failed
+    robot = [f for f in second.state if f[:2] == ("HASAREA", "ROBOTAT1")]
+    assert robot == [("HASAREA", "ROBOTAT1", failed.action.split()[-1])]
+    assert ex.ctx.state.area == "PREMANIPULATIONAREASOUTHTABLE4" and not ex.running
+
+
+def ex_done(m):
+    return m.executed
+
+
+def _seed_failing(spec: FaultSpec, attempt: int, operator: str) -> int:
+    """The first seed whose draw fails ``attempt`` and not ``attempt + 1`` (the retry)."""
+    return next(s for s in range(200) if spec.draw(s, 0, attempt, operator).fail_at is not None
+                and spec.draw(s, 0, attempt + 1, operator).fail_at is None)
+
+
+def test_a_dropped_pick_is_retried_from_the_observed_state(sim):
+    spec = parse_spec('{"failures": [{"operator": "!PICK_FROM_TRAY", "p": 0.5, "drop": "tray"}]}', "s")
+    seed = _seed_failing(spec, 5, "!PICK_FROM_TRAY")  # the chosen plan's pick is its 5th action
+    loaded, ex = _executor(sim, "serve_pepper_mill4", spec, seed)
+    m = fly(loaded, ds.load_table(), ex)
+    assert m.segments[0].plan.steps[4][0] == "!PICK_FROM_TRAY"
+    assert m.succeeded and m.replans == 1 and m.decisions[0].cause == "failed"
+    assert m.segments[1].plan.steps == (("!PICK_FROM_TRAY", "PEPPERMILL", "LEFTARM1"),)
+    assert ex.ctx.state.holding == {"l": "PEPPERMILL"} and not ex.ctx.state.tray
+
+
+def test_a_lost_object_leaves_no_plan_and_nothing_running(sim):
+    spec = parse_spec('{"failures": [{"operator": "!PICK_FROM_TRAY", "p": 1, "drop": "floor"}]}', "s")
+    loaded, ex = _executor(sim, "serve_pepper_mill4", spec)
+    m = fly(loaded, ds.load_table(), ex)
+    assert not m.succeeded and m.reason.startswith("no plan from the observed state")
+    assert not ex.running and len(m.executed) == ex.attempts  # every Start answered by one Done
+
+
+def test_observations_map_to_domain_facts():
+    facts = [("INSTANCE", "ROBOTAT", "R"), ("HASAREA", "R", "A"), ("HASTORSOPOSTURE", "TORSO1", "TORSOUPPOSTURE"),
+             ("HASARMPOSTURE", "LEFTARM1", "ARMTOSIDEPOSTURE"), ("INSTANCE", "DOOR", "D"), ("HASDOORPROPERTY", "D", "WIDE")]
+    got = apply_observations(facts, [("ROBOT-AT", "B"), ("TORSO", "UNKNOWN"), ("ARM", "LEFTARM1", "SIDE"),
+                                     ("DOOR", "D", "CLOSED")], facts)
+    assert set(got) == {("INSTANCE", "ROBOTAT", "R"), ("HASAREA", "R", "B"), ("HASARMPOSTURE", "LEFTARM1",
+                                                                             "ARMTOSIDEPOSTURE")}
+    assert set(apply_observations(got, [("DOOR", "D", "OPEN")], facts)) >= {("INSTANCE", "DOOR", "D")}
+
+
+def test_remainders_open_partly_done_tasks_finest_first():
+    tree = [{"task": ["T"], "children": [{"task": ["A"], "children": [{"task": ["!a"], "step": 0}]},
+                                         {"task": ["B"], "children": [{"task": ["!b"], "step": 1},
+                                                                      {"task": ["!c"], "step": 2}]}]},
+            {"task": ["U"], "children": [{"task": ["!d"], "step": 3}]}]
+    assert remainders(tree, {0, 1}) == [[("!C",), ("U",)], [("B",), ("U",)], [("T",), ("U",)]]
+    assert remainders(tree, set()) == [[("T",), ("U",)]]
+
+
+def test_a_campaign_is_reproducible_for_a_seed():
+    spec = parse_spec('{"failures": [{"operator": "*", "p": 0.1, "at": [0, 0.1]}], '
+                      '"events": [{"at": 20, "close": "DOOR1"}]}', "s")
+    loaded = [_loaded("door")]
+
+    def once():
+        runs = fault_campaign(loaded, ds.load_table(), spec, 2, 3, WORLD, Settings(), "parallel")
+        return [(r.mission.succeeded, r.mission.replans, r.mission.end, r.faults, r.baseline) for r in runs], runs
+    a, runs = once()
+    b, _ = once()
+    assert a == b
+    figures = summary(runs)
+    assert figures["runs"] == 2 and figures["clean"] == 2
+
+
+def test_fault_mission_without_faults_is_the_plain_run(sim):
+    loaded = _loaded("attend_table1")
+    m, ex = fault_mission(sim, loaded, ds.load_table(), FaultSpec(), 0, Settings(), "parallel")
+    assert m.succeeded and m.replans == 0 and not m.decisions and not ex.faults
