@@ -67,15 +67,15 @@ def test_draws_are_reproducible_and_follow_p():
 
 def test_monitor_waits_past_3_sigma_and_cancels_past_8():
     m = Monitor([Prediction("!MOVE_TORSO TORSODOWNPOSTURE", 10.0, 1.0)])  # σ = max(1, 10 %, 0.25) = 1
-    assert m.watch(None, 12.9, {0: 0.0}) == [] and not m.decisions
-    assert m.watch(None, 13.1, {0: 0.0}) == []  # 10 + 3·1 passed: wait
+    assert m.watch(12.9, None, {0: 0.0}) == [] and not m.decisions
+    assert m.watch(13.1, None, {0: 0.0}) == []  # 10 + 3·1 passed: wait
     assert [d.choice for d in m.decisions] == ["wait"]
-    assert m.watch(None, 18.1, {0: 0.0}) == [Cancel(0)]  # 10 + 8·1 passed: cancel
+    assert m.watch(18.1, None, {0: 0.0}) == [Cancel(0)]  # 10 + 8·1 passed: cancel
     assert [d.choice for d in m.decisions] == ["wait", "cancel"]
     fresh = Monitor([Prediction("!MOVE_TORSO TORSODOWNPOSTURE", 10.0, 1.0)])
     assert fresh.next_wake(0.0, {0: 0.0}) == pytest.approx(13.0)  # woken when the first threshold is crossed
     unknown = Monitor([Prediction("!X", 0.0, None, known=False)])
-    assert unknown.watch(None, 1e6, {0: 0.0}) == [] and unknown.next_wake(0.0, {0: 0.0}) is None
+    assert unknown.watch(1e6, None, {0: 0.0}) == [] and unknown.next_wake(0.0, {0: 0.0}) is None
 
 
 # --------------------------------------------------------------------------- the simulator's faults and cancel

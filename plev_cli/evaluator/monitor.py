@@ -83,9 +83,9 @@ class Monitor:
     def wall(self) -> float:
         return float(self.clock()) if callable(self.clock) else 0.0
 
-    def watch(self, answer: Answer | None, now: float, running: Mapping[int, float]) -> list[Cancel]:
-        """Called with each answer (or None on a wake-up), the clock and {step: start time} of the running
-        steps; returns the steps to cancel."""
+    def watch(self, now: float, answer: Answer | None, running: Mapping[int, float]) -> list[Cancel]:
+        """``dispatch.run_steps``'s watch: called with the clock, each answer (None on a wake-up) and
+        {step: start time} of the running steps; returns the steps to cancel."""
         if isinstance(answer, Done) and answer.outcome == "failed":
             p = self.predictions[answer.step]
             self.decisions.append(Decision(answer.time, answer.step, p.label, "failed", "replan",

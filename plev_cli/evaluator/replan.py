@@ -40,11 +40,12 @@ from plev_cli.evaluator.parallel.schedule import predecessors
 from plev_cli.evaluator.pipeline import Loaded, Sources, evaluate_problem, prepare_loaded
 from plev_cli.evaluator.protocol import Answer, Done, Fact, Start, Started, StepExecutor
 from plev_cli.shop2 import search
-from plev_cli.shop2.plans import plan_tree
+from plev_cli.shop2.plans import Step, plan_tree
 from plev_cli.shop2.reader import SList
 
 Atom = tuple[str, ...]
 MAX_REPLANS = 8
+REPLAN_LARGE = 200  # decompositions above which a replan optimises (the choices only) instead of costing every plan
 ARM_CLASS = {"ARMTUCKEDPOSTURE": "TUCKED", "ARMUNTUCKEDPOSTURE": "SIDE", "ARMTOSIDEPOSTURE": "SIDE",
              "ARMCARRYPOSTURE": "CARRY"}  # the domain's arm postures, by what the robot can observe
 ARM_CANONICAL = {"TUCKED": "ARMTUCKEDPOSTURE", "SIDE": "ARMTOSIDEPOSTURE", "CARRY": "ARMCARRYPOSTURE"}
@@ -190,7 +191,11 @@ def problem_at(loaded: Loaded, state: Sequence[Atom], tasks: Sequence[Atom]) -> 
 
 def choose_from(loaded: Loaded, table: DurationTable, settings: Settings, metric: ThesisLike
                 ) -> tuple[Evaluation, PlanResult]:
-    """Plans of the loaded problem, evaluated with ``table``; the metric's choice (PlanningError: none)."""
+    """Plans of the loaded problem, evaluated with ``table``; the metric's choice (PlanningError: none).  A
+    space of more than ``REPLAN_LARGE`` decompositions is optimised (``evaluate``'s rule, with a lower
+    threshold: the exact optimiser makes the same choice without costing every plan)."""
+    if settings.large is not None and settings.large > REPLAN_LARGE:
+        settings = replace(settings, large=REPLAN_LARGE)
     prepared = prepare_loaded(loaded, settings)
     ev = evaluate_problem(Sources(str(loaded.problem_path)), settings, table=table, planned=prepared)
     return ev, choose_plan(ev, metric)
@@ -252,8 +257,17 @@ def measured_table(table: DurationTable, executed: Sequence[Executed]) -> Durati
 
 def plan_tree_of(loaded: Loaded, steps: Sequence[tuple[str, ...]], limit: int = 5000) -> list[dict[str, Any]] | None:
     """The decomposition tree (``plans.plan_tree``) of the first plan of the loaded problem with exactly
-    these steps (None: not among the first ``limit`` plans)."""
-    options = search.SearchOptions(which="all", tree=True, plan_limit=limit)
+    these steps (None: not among the first ``limit`` plans); the search is cut wherever a partial plan
+    leaves the steps (the branch-and-bound hook), so only the decompositions of this plan are explored."""
+    wanted = tuple(steps)
+
+    def along(read: object, step: Step) -> object:  # prune every partial plan that leaves these steps
+        if str(step[0]).startswith("!!"):
+            return read
+        k = int(read)  # type: ignore[call-overload]
+        return k + 1 if k < len(wanted) and tuple(str(x).upper() for x in step) == wanted[k] else None
+
+    options = search.SearchOptions(which="all", tree=True, plan_limit=limit, extend=along, acc0=0)
     for plan in search.find_plans(loaded.program, loaded.problem, options):
         got = tuple(tuple(str(x).upper() for x in s) for s in plan.steps if not str(s[0]).startswith("!!"))
         if got == tuple(steps):
@@ -318,7 +332,7 @@ def dispatch(steps: Sequence[tuple[str, ...]], preds: Sequence[frozenset[int]], 
         _note(answer, running, out, done, log)
         if isinstance(answer, Done) and answer.outcome != "succeeded":
             stop = True
-        for cancel in monitor.watch(answer, executor.now(), running):
+        for cancel in monitor.watch(executor.now(), answer, running):
             executor.send(cancel)
             stop = True
         if answer is None and not running and len(out) == len(started):
