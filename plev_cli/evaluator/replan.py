@@ -367,7 +367,7 @@ def fly(loaded: Loaded, table: DurationTable, executor: StepExecutor, settings: 
     state, trigger, detected = initial, None, None
     candidates = [tasks]
     while True:
-        found = _first_plan(loaded, state, candidates, measured_table(table, mission.executed), settings, metric)
+        found = first_plan(loaded, state, candidates, measured_table(table, mission.executed), settings, metric)
         if isinstance(found, str):
             return _end(mission, executor, False, f"no plan from the observed state: {found}")
         tasks, ev, plan = found
@@ -392,21 +392,31 @@ def fly(loaded: Loaded, table: DurationTable, executor: StepExecutor, settings: 
         succeeded = {d.step for d in dones if d.outcome == "succeeded"}
         if len(succeeded) == len(plan.steps):
             return _end(mission, executor, True, "")
-        seg_loaded = problem_at(loaded, state, tasks)
-        state = replay(state, seg_loaded.effects(plan.steps), succeeded)
-        state = apply_observations(state, [f for d in dones for f in d.facts], initial)
-        tree = plan_tree_of(seg_loaded, plan.steps)
-        candidates = remainders(tree, succeeded) if tree is not None else \
-            [remaining_tasks(tasks, task_spans(seg_loaded, tasks, plan.steps), succeeded)]
+        detected = time.perf_counter()  # the executor has reported the segment over: replanning starts
+        state, candidates = what_is_left(loaded, initial, state, tasks, plan.steps, dones)
         trigger = next((d for d in monitor.decisions if d.choice in ("replan", "cancel")), None)
-        detected = trigger.wall if trigger is not None else time.perf_counter()
         if len(mission.segments) > max_replans:
             return _end(mission, executor, False, f"gave up after {max_replans} replans")
         mission.log.append((executor.now(), "replanning from the observed state; what is left: "
                             + " | ".join(" ".join(" ".join(t) for t in c) or "nothing" for c in candidates)))
 
 
-def _first_plan(loaded: Loaded, state: list[Atom], candidates: Sequence[list[Atom]], table: DurationTable,
+def what_is_left(loaded: Loaded, initial: Sequence[Atom], state: Sequence[Atom], tasks: Sequence[Atom],
+                 steps: Sequence[tuple[str, ...]], dones: Sequence[Done]) -> tuple[list[Atom], list[list[Atom]]]:
+    """After a segment (``steps`` planned from ``state`` for ``tasks``) ended with ``dones``: the observed
+    state (the succeeded steps' effects, then the observations) and the remainders of the task network,
+    finest first."""
+    succeeded = {d.step for d in dones if d.outcome == "succeeded"}
+    seg_loaded = problem_at(loaded, state, tasks)
+    after = replay(state, seg_loaded.effects(steps), succeeded)
+    after = apply_observations(after, [f for d in dones for f in d.facts], initial)
+    tree = plan_tree_of(seg_loaded, steps)
+    candidates = remainders(tree, succeeded) if tree is not None else \
+        [remaining_tasks(tasks, task_spans(seg_loaded, tasks, steps), succeeded)]
+    return after, candidates
+
+
+def first_plan(loaded: Loaded, state: list[Atom], candidates: Sequence[list[Atom]], table: DurationTable,
                 settings: Settings, metric: ThesisLike) -> tuple[list[Atom], Evaluation, PlanResult] | str:
     """The first remainder (finest first) that has a plan from ``state``, its evaluation and choice; or why
     none has."""
