@@ -41,7 +41,6 @@ if TYPE_CHECKING:
         sensitivity,
         sensitivity_plot,
     )
-    from plev_cli.api.missions import Campaign, FaultRun, campaign, write_report
     from plev_cli.api.catalogue import TOUR_STARTS, ShippedProblem, problems, tour
     from plev_cli.api.choosing import (
         DEFAULT_SAMPLES,
@@ -71,6 +70,7 @@ if TYPE_CHECKING:
         with_deadline,
         world_geometry,
     )
+    from plev_cli.api.missions import Campaign, FaultRun, campaign, write_report
     from plev_cli.api.planning import (
         DEFAULT_DEPTH_LIMIT,
         DEFAULT_PLAN_LIMIT,
