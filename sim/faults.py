@@ -25,14 +25,14 @@ from __future__ import annotations
 
 import json
 from collections import deque
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from plev_cli.errors import DataError, Loc
-from plev_cli.evaluator.protocol import Answer, Cancel, Done, Fact, Request, Start, Started
+from plev_cli.evaluator.protocol import Answer, Cancel, Done, Fact, Outcome, Request, Start, Started
 
 from .behaviour import Behaviour, Phase, Status
 from .behaviours import make_behaviour, validate_step
@@ -220,7 +220,7 @@ def _event(x: object, where: _Where) -> Event:
 # --------------------------------------------------------------------------- observing the world
 
 
-def observe(ctx: RunContext, closed: set[str], seen_doors: set[str] = frozenset()) -> tuple[Fact, ...]:  # type: ignore[assignment]
+def observe(ctx: RunContext, closed: set[str], seen_doors: Iterable[str] = ()) -> tuple[Fact, ...]:
     """What the robot sees of itself and of the doors in ``seen_doors``, in the executor's vocabulary
     (docs/replanning.md): its area (within 0.1 m of one, else NONE), torso and arm postures (a named one
     within 0.05, else UNKNOWN), where each object is, and each seen door's state."""
@@ -333,11 +333,11 @@ class FaultySim:
         self.outbox.append(Started(request.step, self.now()))
         if blocked:
             self.faults.append((self.now(), f"{blocked} is closed: {' '.join(step)} cannot pass"))
-            self.outbox.append(Done(request.step, self.now(), "failed", 0.0, self._observed(b, {blocked}),
+            self.outbox.append(Done(request.step, self.now(), "failed", 0.0, self._observed({blocked}),
                                     f"{blocked} is closed"))
             return
         if status is Status.FAILURE:
-            self.outbox.append(Done(request.step, self.now(), "failed", 0.0, self._observed(b), b.message))
+            self.outbox.append(Done(request.step, self.now(), "failed", 0.0, self._observed(), b.message))
             return
         if fault.factor != 1.0:
             b.phases = [_stretch(ph, fault.factor) for ph in b.phases]
@@ -407,17 +407,17 @@ class FaultySim:
         if obj in self.ctx.scene.objects:
             self.ctx.scene.attach(obj, "base_link", (x, y, top))
 
-    def _finish(self, step: int, outcome: str, message: str, terminated: bool = False) -> None:
+    def _finish(self, step: int, outcome: Outcome, message: str, terminated: bool = False) -> None:
         r = self.running.pop(step)
         if not terminated:
             r.behaviour.terminate(Status.FAILURE)
-        facts = () if outcome == "succeeded" else self._observed(r.behaviour)
+        facts = () if outcome == "succeeded" else self._observed()
         doors = self._doors_beside()
         if outcome == "succeeded" and doors:
             facts = tuple(("DOOR", d, "CLOSED" if d in self.closed else "OPEN") for d in sorted(doors))
-        self.outbox.append(Done(step, self.now(), outcome, round(self.now() - r.start, 9), facts, message))  # type: ignore[arg-type]
+        self.outbox.append(Done(step, self.now(), outcome, round(self.now() - r.start, 9), facts, message))
 
-    def _observed(self, b: Behaviour, doors: set[str] = frozenset()) -> tuple[Fact, ...]:  # type: ignore[assignment]
+    def _observed(self, doors: Iterable[str] = ()) -> tuple[Fact, ...]:
         return observe(self.ctx, self.closed, set(doors) | self._doors_beside())
 
     def _doors_beside(self) -> set[str]:
