@@ -145,8 +145,10 @@ class _Where:
     path: str = ""
 
     def at(self, *keys: object) -> _Where:
-        return _Where(self.source, self.path + "".join(f"[{k!r}]" if isinstance(k, str) else f"[{k}]"
-                                                       for k in keys))
+        path = self.path
+        for k in keys:
+            path += f"[{k}]" if isinstance(k, int) else (f".{k}" if path else str(k))
+        return _Where(self.source, path)
 
     def error(self, what: str) -> DataError:
         return DataError(f"{self.path or 'the spec'}: {what}", Loc(self.source))

@@ -198,3 +198,34 @@ def test_fault_mission_without_faults_is_the_plain_run(sim):
     loaded = _loaded("attend_table1")
     m, ex = fault_mission(sim, loaded, ds.load_table(), FaultSpec(), 0, Settings(), "parallel")
     assert m.succeeded and m.replans == 0 and not m.decisions and not ex.faults
+
+
+# --------------------------------------------------------------------------- plev campaign
+
+
+def test_plev_campaign_prints_json_with_every_attempt(tmp_path):
+    from click.testing import CliRunner
+
+    from plev_cli.cli import main
+    out = tmp_path / "c.json"
+    result = CliRunner().invoke(main, ["campaign", "--problem", "door", "--faults",
+                                       '{"events": [{"at": 5, "close": "DOOR1"}]}', "--runs", "1",
+                                       "--format", "json", "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    import json
+    doc = json.loads(out.read_text())
+    assert doc["figures"]["success_rate"] == 1.0 and doc["figures"]["replans"] == 1
+    run = doc["runs"][0]
+    assert [a["outcome"] for a in run["attempts"]].count("failed") == 1  # the drive DOOR1 stopped
+    assert run["decisions"][0]["choice"] == "replan" and run["clean"]
+
+
+def test_plev_campaign_reports_a_bad_spec_in_one_line(tmp_path):
+    from click.testing import CliRunner
+
+    from plev_cli.cli import main
+    spec = tmp_path / "bad.json"
+    spec.write_text('{"slowdowns": [{"p": 0.5, "factor": 0}]}')
+    result = CliRunner().invoke(main, ["campaign", "--faults", str(spec), "--runs", "1"])
+    assert result.exit_code == 2
+    assert result.output.strip().splitlines() == [f"{spec}:1:1: slowdowns[0].factor: must be a number from 1 to 100"]

@@ -60,7 +60,12 @@ def campaign_command(faults: str, runs: int, problems: tuple[str, ...], out: str
     doc = {"figures": result.figures,
            "runs": [{"problem": r.problem, "seed": r.seed, "succeeded": r.mission.succeeded, "reason": r.mission.reason,
                      "replans": r.mission.replans, "latencies": r.mission.latencies, "makespan": r.mission.end,
-                     "fault_free": r.baseline, "clean": r.clean, "faults": [list(f) for f in r.faults]}
+                     "fault_free": r.baseline, "clean": r.clean, "faults": [list(f) for f in r.faults],
+                     "attempts": [{"segment": x.segment, "step": x.step, "action": x.action, "start": x.start,
+                                   "end": x.end, "outcome": x.outcome, "predicted": x.predicted, "std": x.std}
+                                  for x in r.mission.executed],
+                     "decisions": [{"time": d.time, "step": d.step, "cause": d.cause, "choice": d.choice,
+                                    "reason": d.reason} for d in r.mission.decisions]}
                     for r in result.runs]}
     if out:
         with open(out, "w", encoding="utf-8") as f:
