@@ -55,6 +55,7 @@ def test_the_page_loads_without_console_errors_and_has_its_charts(report, tmp_pa
     bars = re.search(r'id="summary" data-bars="(\d+)"', dom)  # set by the page's script: it ran to its end
     assert bars and int(bars.group(1)) > 0, f"screenshot: {shot}"
     assert dom.count('class="replan"') == 1 and 'class="fault"' in dom and 'id="durations"' in dom
+    assert 'class="bar planned abandoned"' in dom  # the first plan's drives through DOOR1, replaced
     assert dom.count('class="measured"') >= 6  # every succeeded action of the run, measured against predicted
 
 

@@ -1,7 +1,7 @@
 """A mission as one self-contained HTML page (``--record DIR`` → ``report.html``): no network, inline SVG
 and a few lines of our own script.
 
-- the schedule: the first plan as planned and every attempt as executed, one lane per resource (the
+- the schedule: each plan as planned (faded where a replan replaced it) and every attempt as executed, one lane per resource (the
   resource model's lanes) on one time axis, faults (red ticks) and replans (dashed lines) marked;
 - each plan chosen, why (its critical path: the chain of actions that sets its duration), and the plans
   considered at each replan with their predicted values;
@@ -39,10 +39,12 @@ def _planned(segment: Segment) -> list[tuple[str, float, float]]:
 
 def schedule_svg(mission: Mission, model: ResourceModel, faults: Sequence[tuple[float, str]]) -> str:
     rows: list[tuple[str, str, float, float, str, str]] = []  # lane, kind, start, end, label, colour
-    if mission.segments:
-        for action, s, e in _planned(mission.segments[0]):
+    for k, segment in enumerate(mission.segments):
+        until = mission.segments[k + 1].start if k + 1 < len(mission.segments) else float("inf")
+        for action, s, e in _planned(segment):
+            kind = "planned" if s < until else "planned abandoned"  # never started: a replan came first
             for lane in _lanes(model, action):
-                rows.append((lane, "planned", s, e, action, COLOURS["planned"]))
+                rows.append((lane, kind, s, e, f"plan {k + 1}: {action}", COLOURS["planned"]))
     for ran in mission.executed:
         for lane in _lanes(model, ran.action):
             rows.append((lane, "executed", ran.start, ran.end, f"{ran.action} ({ran.outcome})",
@@ -60,9 +62,10 @@ def schedule_svg(mission: Mission, model: ResourceModel, faults: Sequence[tuple[
         for lane2, kind, s, e, label, colour in rows:
             if lane2 != lane:
                 continue
-            yy = y + (0 if kind == "planned" else LANE)
+            yy = y + (0 if kind.startswith("planned") else LANE)
+            faded = ' opacity="0.35"' if "abandoned" in kind else ""
             parts.append(f'<rect class="bar {kind}" x="{LEFT + s * scale:.1f}" y="{yy + 3}" '
-                         f'width="{max(1.0, (e - s) * scale):.1f}" height="{LANE - 6}" fill="{colour}">'
+                         f'width="{max(1.0, (e - s) * scale):.1f}" height="{LANE - 6}" fill="{colour}"{faded}>'
                          f'<title>{_esc(label)}: {s:.1f}–{e:.1f} s</title></rect>')
     bottom = 30 + len(lanes) * 2 * LANE
     for seg in mission.segments[1:]:
@@ -137,8 +140,9 @@ td,th{{border:1px solid #ccc;padding:2px 6px}} .segment{{border-left:3px solid #
 <p id="summary">metric {_esc(mission.metric)}; {mission.replans} replan(s); {len(mission.executed)} attempts;
 ended at {mission.end:.1f} s.</p>
 <h2>Planned and executed schedule</h2>
-<p>Upper row of each resource: the first plan as planned; lower row: what ran (green succeeded, red failed,
-orange cancelled). Red triangles: faults; dashed lines: replans.</p>
+<p>Upper row of each resource: each plan as planned from the moment it was chosen (faded: the part a replan
+replaced); lower row: what ran (green succeeded, red failed, orange cancelled). Red triangles: faults;
+dashed lines: replans.</p>
 {schedule_svg(mission, model, faults)}
 <h2>Plans and why</h2>{segments}
 <h2>Decisions</h2><table id="decisions"><tr><th>time (s)</th><th>cause</th><th>decision</th><th>action</th>
