@@ -131,6 +131,22 @@ def test_a_closed_door_replans_through_the_other_door(sim):
     assert ex.ctx.state.area == "PREMANIPULATIONAREASOUTHTABLE4" and not ex.running
 
 
+def test_a_later_replan_may_undo_an_earlier_replans_commitment(sim):
+    """The torso fails first (replanned at the finest remainder, which names DOOR1), then DOOR1 closes:
+    the second replan reaches back to the mission's drive_robot_through_door, above the first replan."""
+    spec = parse_spec('{"failures": [{"operator": "!MOVE_TORSO", "p": 0.5, "at": [0, 0.05]}], '
+                      '"events": [{"at": 20, "close": "DOOR1"}]}', "s")
+    # attempts: 1 the blind drive, 2 the torso (fails), 3 the tuck; 4 the torso again (must not fail)
+    seed = next(s for s in range(200) if spec.draw(s, 0, 2, "!MOVE_TORSO").fail_at is not None
+                and spec.draw(s, 0, 4, "!MOVE_TORSO").fail_at is None)
+    loaded, ex = _executor(sim, "door", spec, seed)
+    m = fly(loaded, ds.load_table(), ex)
+    assert m.succeeded and m.replans == 2
+    assert any(t[0] == "TRAVERSE_DOOR" and t[2] == "DOOR1" for t in m.segments[1].tasks)
+    assert m.segments[2].tasks == (("DRIVE_ROBOT_THROUGH_DOOR", "PREMANIPULATIONAREASOUTHTABLE4"),)
+    assert any("NEARAREADOORWIDERESTAURANT" in s for s in m.segments[2].plan.steps)
+
+
 def ex_done(m):
     return m.executed
 

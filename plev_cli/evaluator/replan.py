@@ -275,21 +275,49 @@ def plan_tree_of(loaded: Loaded, steps: Sequence[tuple[str, ...]], limit: int = 
     return None
 
 
-def remainders(tree: Sequence[dict[str, Any]], succeeded: set[int]) -> list[list[Atom]]:
+def remainders(tree: Sequence[dict[str, Any]], succeeded: set[Any]) -> list[list[Atom]]:
     """What is left of a decomposition tree, finest first: at depth limit L a task none of whose actions
     succeeded is kept whole (planned again freely), a partly done one is opened (its done children dropped)
     down to depth L, a done one dropped.  The list runs from the deepest L that changes anything to L = 0
     (the top-level tasks from the first not done)."""
-    out: list[list[Atom]] = []
-    depth = _depth(tree)
-    for limit in range(depth, -1, -1):
-        left = [t for node in tree for t in _left(node, succeeded, limit)]
-        if left not in out:
+    return [[_atom(n["task"]) for n in nodes] for nodes in remainder_nodes(tree, succeeded)]
+
+
+def remainder_nodes(tree: Sequence[dict[str, Any]], succeeded: set[Any]) -> list[list[dict[str, Any]]]:
+    """:func:`remainders` as the tree's nodes themselves (so a replan's plan can be grafted in their place)."""
+    out: list[list[dict[str, Any]]] = []
+    seen: list[list[Atom]] = []
+    for limit in range(_depth(tree), -1, -1):
+        left = [kept for node in tree for kept in _left(node, succeeded, limit)]
+        atoms = [_atom(n["task"]) for n in left]
+        if atoms not in seen:
+            seen.append(atoms)
             out.append(left)
     return out
 
 
-def _steps_of(node: dict[str, Any]) -> list[int]:
+def graft(nodes: Sequence[dict[str, Any]], tree: Sequence[dict[str, Any]], segment: int) -> bool:
+    """Put a replan's decomposition ``tree`` (one top-level node per task of the remainder ``nodes``) in
+    place of those nodes, its steps named (segment, step); False when the two do not line up."""
+    if len(nodes) != len(tree) or any(_atom(n["task"]) != _atom(t["task"]) for n, t in zip(nodes, tree)):
+        return False
+    for node, new in zip(nodes, tree):
+        node.clear()
+        node.update(relabel(new, segment))
+    return True
+
+
+def relabel(node: dict[str, Any], segment: int) -> dict[str, Any]:
+    """A copy of a plan_tree node with each step index i as (segment, i)."""
+    out = {k: v for k, v in node.items() if k not in ("children", "step")}
+    if "children" in node:
+        out["children"] = [relabel(kid, segment) for kid in node["children"]]
+    if node.get("step") is not None:
+        out["step"] = (segment, node["step"])
+    return out
+
+
+def _steps_of(node: dict[str, Any]) -> list[Any]:
     if "children" in node:
         return [i for kid in node["children"] for i in _steps_of(kid)]
     return [node["step"]] if node.get("step") is not None else []
@@ -299,13 +327,13 @@ def _depth(tree: Sequence[dict[str, Any]]) -> int:
     return max((1 + _depth(n["children"]) for n in tree if "children" in n), default=0)
 
 
-def _left(node: dict[str, Any], succeeded: set[int], limit: int) -> list[Atom]:
+def _left(node: dict[str, Any], succeeded: set[Any], limit: int) -> list[dict[str, Any]]:
     steps = _steps_of(node)
     if set(steps) <= succeeded:
         return []
     if limit == 0 or "children" not in node or not set(steps) & succeeded:
-        return [_atom(node["task"])]
-    return [t for kid in node["children"] for t in _left(kid, succeeded, limit - 1)]
+        return [node]
+    return [kept for kid in node["children"] for kept in _left(kid, succeeded, limit - 1)]
 
 
 # --------------------------------------------------------------------------- executing with a monitor
@@ -365,23 +393,28 @@ def fly(loaded: Loaded, table: DurationTable, executor: StepExecutor, settings: 
     tasks = [_atom(t) for t in cast(Iterable[Iterable[object]], loaded.problem.tasks)]
     mission = Mission(loaded.problem_name, str(ThesisMetric(metric).value))
     state, trigger, detected = initial, None, None
-    candidates = [tasks]
+    candidates: list[list[Atom]] = [tasks]
+    pending: list[list[dict[str, Any]]] | None = None  # the candidates as nodes of ``tree``
+    tree: list[dict[str, Any]] | None = None  # the mission's decomposition, steps as (segment, step)
+    succeeded: set[tuple[int, int]] = set()
     while True:
         found = first_plan(loaded, state, candidates, measured_table(table, mission.executed), settings, metric)
         if isinstance(found, str):
             return _end(mission, executor, False, f"no plan from the observed state: {found}")
         tasks, ev, plan = found
         latency: float | None = None if detected is None else time.perf_counter() - detected
+        seg = len(mission.segments)
         mission.segments.append(Segment(executor.now(), tuple(tasks), tuple(state), plan,
                                         tuple((p.number, p.value(metric, settings.schedule)
                                                if metric != "steps" else float(p.n_steps)) for p in ev.plans),
                                         latency, trigger, ev))
         mission.log.append((executor.now(), f"plan {plan.number} chosen for {len(tasks)} task(s): "
                             + "; ".join(" ".join(s) for s in plan.steps)))
+        tree = _mission_tree(tree, pending[candidates.index(tasks)] if pending else None,
+                             plan_tree_of(problem_at(loaded, state, tasks), plan.steps), seg)
         monitor = Monitor([Prediction(" ".join((a.op,) + a.args), a.duration, a.std, a.known) for a in plan.actions],
                           time.perf_counter)
         dones = dispatch(plan.steps, _preds(plan, settings), executor, monitor, mission.log)
-        seg = len(mission.segments) - 1
         for d in dones:
             a = plan.actions[d.step]
             mission.executed.append(Executed(seg, d.step, " ".join((a.op,) + a.args), d.time - d.duration, d.time,
@@ -389,11 +422,19 @@ def fly(loaded: Loaded, table: DurationTable, executor: StepExecutor, settings: 
         mission.decisions.extend(monitor.decisions)
         for dec in monitor.decisions:
             mission.log.append((dec.time, f"decision: {dec.choice} ({dec.cause} {dec.action}: {dec.reason})"))
-        succeeded = {d.step for d in dones if d.outcome == "succeeded"}
-        if len(succeeded) == len(plan.steps):
+        done_here = {d.step for d in dones if d.outcome == "succeeded"}
+        if len(done_here) == len(plan.steps):
             return _end(mission, executor, True, "")
         detected = time.perf_counter()  # the executor has reported the segment over: replanning starts
-        state, candidates = what_is_left(loaded, initial, state, tasks, plan.steps, dones)
+        succeeded |= {(seg, i) for i in done_here}
+        state = observed_state(loaded, initial, state, tasks, plan.steps, dones)
+        if tree is not None:
+            pending = remainder_nodes(tree, succeeded)
+            candidates = [[_atom(n["task"]) for n in nodes] for nodes in pending]
+        else:  # no tree (a plan the planner's tree search did not find again): top-level tasks
+            pending = None
+            seg_loaded = problem_at(loaded, state, tasks)
+            candidates = [remaining_tasks(tasks, task_spans(seg_loaded, tasks, plan.steps), done_here)]
         trigger = next((d for d in monitor.decisions if d.choice in ("replan", "cancel")), None)
         if len(mission.segments) > max_replans:
             return _end(mission, executor, False, f"gave up after {max_replans} replans")
@@ -401,19 +442,37 @@ def fly(loaded: Loaded, table: DurationTable, executor: StepExecutor, settings: 
                             + " | ".join(" ".join(" ".join(t) for t in c) or "nothing" for c in candidates)))
 
 
+def _mission_tree(tree: list[dict[str, Any]] | None, replaced: list[dict[str, Any]] | None,
+                  new: list[dict[str, Any]] | None, segment: int) -> list[dict[str, Any]] | None:
+    """The mission's decomposition after segment ``segment`` was planned: the first plan's tree, or the
+    tree so far with the replanned nodes ``replaced`` by the new plan's subtrees (a tree that does not line
+    up starts the mission's tree again from the new plan)."""
+    if new is None:
+        return None
+    if tree is not None and replaced is not None and graft(replaced, new, segment):
+        return tree
+    return [relabel(node, segment) for node in new]
+
+
+def observed_state(loaded: Loaded, initial: Sequence[Atom], state: Sequence[Atom], tasks: Sequence[Atom],
+                   steps: Sequence[tuple[str, ...]], dones: Sequence[Done]) -> list[Atom]:
+    """After a segment (``steps`` planned from ``state`` for ``tasks``) ended with ``dones``: the state
+    with the succeeded steps' effects, then the observations."""
+    succeeded = {d.step for d in dones if d.outcome == "succeeded"}
+    after = replay(state, problem_at(loaded, state, tasks).effects(steps), succeeded)
+    return apply_observations(after, [f for d in dones for f in d.facts], initial)
+
+
 def what_is_left(loaded: Loaded, initial: Sequence[Atom], state: Sequence[Atom], tasks: Sequence[Atom],
                  steps: Sequence[tuple[str, ...]], dones: Sequence[Done]) -> tuple[list[Atom], list[list[Atom]]]:
-    """After a segment (``steps`` planned from ``state`` for ``tasks``) ended with ``dones``: the observed
-    state (the succeeded steps' effects, then the observations) and the remainders of the task network,
-    finest first."""
+    """One segment's replan input (what ``fly`` computes, for a mission of one segment so far): the observed
+    state and the remainders of the task network, finest first."""
     succeeded = {d.step for d in dones if d.outcome == "succeeded"}
     seg_loaded = problem_at(loaded, state, tasks)
-    after = replay(state, seg_loaded.effects(steps), succeeded)
-    after = apply_observations(after, [f for d in dones for f in d.facts], initial)
     tree = plan_tree_of(seg_loaded, steps)
     candidates = remainders(tree, succeeded) if tree is not None else \
         [remaining_tasks(tasks, task_spans(seg_loaded, tasks, steps), succeeded)]
-    return after, candidates
+    return observed_state(loaded, initial, state, tasks, steps, dones), candidates
 
 
 def first_plan(loaded: Loaded, state: list[Atom], candidates: Sequence[list[Atom]], table: DurationTable,
