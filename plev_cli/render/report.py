@@ -1,7 +1,7 @@
 """A mission as one self-contained HTML page (``--record DIR`` → ``report.html``): no network, inline SVG
 and a few lines of our own script.
 
-- the schedule: each plan as planned (faded where a replan replaced it) and every attempt as executed, one lane per resource (the
+- the schedule: each plan as planned (outlined where a replan replaced it) and every attempt as executed, one lane per resource (the
   resource model's lanes) on one time axis, faults (red ticks) and replans (dashed lines) marked;
 - each plan chosen, why (its critical path: the chain of actions that sets its duration), and the plans
   considered at each replan with their predicted values;
@@ -49,6 +49,7 @@ def schedule_svg(mission: Mission, model: ResourceModel, faults: Sequence[tuple[
         for lane in _lanes(model, ran.action):
             rows.append((lane, "executed", ran.start, ran.end, f"{ran.action} ({ran.outcome})",
                          COLOURS.get(ran.outcome, "#888")))
+    rows.sort(key=lambda r: ("abandoned" in r[1], r[5] in (COLOURS["failed"], COLOURS["cancelled"])))  # on top
     lanes = sorted({r[0] for r in rows})
     horizon = max([r[3] for r in rows] + [mission.end, 1.0])
     scale = (WIDTH - LEFT - 20) / horizon
@@ -63,9 +64,11 @@ def schedule_svg(mission: Mission, model: ResourceModel, faults: Sequence[tuple[
             if lane2 != lane:
                 continue
             yy = y + (0 if kind.startswith("planned") else LANE)
-            faded = ' opacity="0.35"' if "abandoned" in kind else ""
+            paint = ('fill="none" stroke="#457b9d" stroke-dasharray="3 2"' if "abandoned" in kind
+                     else f'fill="{colour}" stroke="#ffffff" stroke-width="1"')
+            least = 4.0 if colour in (COLOURS["failed"], COLOURS["cancelled"]) else 1.0  # a failure at once shows
             parts.append(f'<rect class="bar {kind}" x="{LEFT + s * scale:.1f}" y="{yy + 3}" '
-                         f'width="{max(1.0, (e - s) * scale):.1f}" height="{LANE - 6}" fill="{colour}"{faded}>'
+                         f'width="{max(least, (e - s) * scale):.1f}" height="{LANE - 6}" {paint}>'
                          f'<title>{_esc(label)}: {s:.1f}–{e:.1f} s</title></rect>')
     bottom = 30 + len(lanes) * 2 * LANE
     for seg in mission.segments[1:]:
@@ -140,8 +143,8 @@ td,th{{border:1px solid #ccc;padding:2px 6px}} .segment{{border-left:3px solid #
 <p id="summary">metric {_esc(mission.metric)}; {mission.replans} replan(s); {len(mission.executed)} attempts;
 ended at {mission.end:.1f} s.</p>
 <h2>Planned and executed schedule</h2>
-<p>Upper row of each resource: each plan as planned from the moment it was chosen (faded: the part a replan
-replaced); lower row: what ran (green succeeded, red failed, orange cancelled). Red triangles: faults;
+<p>Upper row of each resource: each plan as planned from the moment it was chosen (dashed outline: the part a
+replan replaced); lower row: what ran (green succeeded, red failed, orange cancelled). Red triangles: faults;
 dashed lines: replans.</p>
 {schedule_svg(mission, model, faults)}
 <h2>Plans and why</h2>{segments}
