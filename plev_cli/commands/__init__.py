@@ -25,7 +25,7 @@ COMMANDS: dict[str, Entry] = {
     "execute": Entry("execute", "execute_command",
                      "Execute the chosen plan (or plan N) in simulation; print predicted against measured "
                      "durations."),
-    "find-plans": Entry("find_plans", "find_plans", "Find plans for a SHOP2 problem with SHOP3's semantics and "
+    "find-plans": Entry("find_plans", "find_plans", "Find plans for a SHOP2 or HDDL problem with SHOP3's semantics and "
                         "plan order."),
     "gantt": Entry("analyses", "gantt_command", "Gantt chart of plans (fig. 6.1): one lane per robot resource, a "
                    "bar per action."),
