@@ -6,45 +6,33 @@ Both schedule modes come down to one rule, "an action starts when all its predec
   action of the siblings before it in each enclosing sequence (``plev_cli.evaluator.parallel.schedule.predecessors``);
 - ``earliest`` (the DAG): an action waits for its predecessors in the dependency graph only.
 
-Each physics step: actions whose predecessors are done start (initialise; a violated precondition fails
-them at once), running actions update (set motor targets), then the physics steps and the robot is
-checked against the static world.  A collision or a failure stops the robot and the plan: running actions
-are aborted, later ones never start.  Simulated time is ``ticks * dt``.
+The schedule is dispatched as on a real robot, by ``plev_cli.evaluator.dispatch.run_steps`` over the
+executor protocol; the simulator's side of it is :class:`sim.stepper.SimStepper`: each physics step,
+actions whose predecessors are done start (initialise; a violated precondition fails them at once),
+running actions update (set motor targets), then the physics steps and the robot is checked against the
+static world.  A collision or a failure stops the robot and the plan: running actions are aborted, later
+ones never start.  Simulated time is ``ticks * dt``.
 """
 
 from __future__ import annotations
 
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 from plev_cli.errors import Loc
+from plev_cli.evaluator.dispatch import run_steps
 
-from .behaviours import Behaviour, Status, make_behaviour, validate_step
+from .behaviours import validate_step
 from .navigation import Navigator
 from .physics import Scene
 from .state import InitialState, RobotState, RunContext, joint_targets_for
+from .stepper import MAX_SIM_TIME, ActionRecord, SimStepper
 from .world import World
 
+__all__ = ["DEFAULT_DT", "MAX_SIM_TIME", "ActionRecord", "ExecutionResult", "Simulator", "sequential_predecessors"]
+
 DEFAULT_DT = 0.02
-MAX_SIM_TIME = 3600.0
-
-
-@dataclass(frozen=True, slots=True)
-class ActionRecord:
-    """One executed (or attempted) action, times in seconds on the run's clock."""
-
-    index: int
-    operator: str
-    arguments: tuple[str, ...]
-    start: float
-    end: float
-    outcome: str  # success | failure | collision | precondition
-    message: str = ""
-
-    @property
-    def duration(self) -> float:
-        return self.end - self.start
 
 
 @dataclass(frozen=True, slots=True)
@@ -107,113 +95,9 @@ class Simulator:
         wall0 = time.perf_counter()
         state = self.reset(init)
         ctx = RunContext(self.world, self.scene, self.navigator, state, seed, run, self.dt, noise)
-        loop = _Loop(steps, preds, ctx, self.realtime, on_tick, trace_every)
-        loop.go()
-        records = tuple(sorted(loop.records, key=lambda r: (r.start, r.index)))
-        return ExecutionResult(records, loop.failure is None, loop.failure, loop.tick * self.dt,
-                               time.perf_counter() - wall0, tuple(ctx.driven), tuple(loop.trace))
-
-
-@dataclass(slots=True)
-class _Loop:
-    steps: Sequence[tuple]
-    preds: Sequence[frozenset[int]]
-    ctx: RunContext
-    realtime: bool = False
-    on_tick: Callable[[float], None] | None = None
-    trace_every: int = 0
-    trace: list = field(default_factory=list)
-    tick: int = 0
-    done: set = field(default_factory=set)
-    running: dict = field(default_factory=dict)  # index → (behaviour, start time)
-    records: list = field(default_factory=list)
-    failure: str | None = None
-
-    def now(self) -> float:
-        return round(self.tick * self.ctx.dt, 9)
-
-    def go(self) -> None:
-        n = len(self.steps)
-        started: set[int] = set()
-        limit = int(MAX_SIM_TIME / self.ctx.dt)
-        while self.failure is None:
-            changed = True
-            while changed and self.failure is None:
-                changed = self._start_ready(started) | self._update_running()
-            if self.failure is not None or (len(self.done) == n and not self.running):
-                break
-            if not self.running:  # nothing can start: the schedule is inconsistent
-                self._stop(None, "failure", "no action can start (cyclic or incomplete schedule)")
-                break
-            self.ctx.scene.step()
-            self.tick += 1
-            if self.realtime:
-                time.sleep(self.ctx.dt)
-            if self.on_tick is not None:
-                self.on_tick(self.now())
-            if self.trace_every and self.tick % self.trace_every == 0:
-                q = self.ctx.scene.positions()
-                self.trace.append((self.now(), q["base_x"], q["base_y"]))
-            self._check_collision()
-            if self.tick > limit:
-                self._stop(None, "failure", f"the plan did not finish within {MAX_SIM_TIME:.0f} s")
-
-    def _start_ready(self, started: set[int]) -> bool:
-        changed = False
-        for i in range(len(self.steps)):
-            if i in started or not self.preds[i] <= self.done:
-                continue
-            started.add(i)
-            changed = True
-            b = make_behaviour(self.steps[i], i, self.ctx)
-            if b.initialise() is Status.FAILURE:
-                self._record(b, self.now(), b.outcome, b.message)
-                self._stop(b, b.outcome, f"{_show(b)}: {b.message}")
-                return True
-            self.running[i] = (b, self.now())
-        return changed
-
-    def _update_running(self) -> bool:
-        changed = False
-        for i in sorted(self.running):
-            b, start = self.running[i]
-            status = b.update()
-            if status is Status.RUNNING:
-                continue
-            changed = True
-            del self.running[i]
-            b.terminate(status)
-            self._record(b, start, b.outcome if status is Status.FAILURE else "success", b.message)
-            if status is Status.FAILURE:
-                self._stop(b, b.outcome, f"{_show(b)}: {b.message}")
-                return True
-            self.done.add(i)
-        return changed
-
-    def _check_collision(self) -> None:
-        contacts = self.ctx.scene.contacts()
-        if not contacts:
-            return
-        what = ", ".join(f"{c.robot_link} hit {c.obstacle}" for c in contacts[:3])
-        self._stop(None, "collision", f"collision: {what}")
-
-    def _stop(self, culprit: Behaviour | None, outcome: str, message: str) -> None:
-        """Fail the plan: abort what runs (a collision fails them all as collisions), stop the robot."""
-        self.failure = message
-        for i in sorted(self.running):
-            b, start = self.running[i]
-            b.abort(outcome if outcome == "collision" else "failure",
-                    message if outcome == "collision" else f"aborted: {message}")
-            b.terminate(Status.FAILURE)
-            self._record(b, start, b.outcome, b.message)
-        self.running.clear()
-        self.ctx.scene.hold()
-        self.ctx.state.area = None if outcome == "collision" else self.ctx.state.area
-
-    def _record(self, b: Behaviour, start: float, outcome: str, message: str) -> None:
-        self.records.append(ActionRecord(b.index, str(b.step[0]).upper(),
-                                         b.args, start, self.now(), outcome, message))
-
-
-def _show(b: Behaviour) -> str:
-    return " ".join((str(b.step[0]).upper(),) + b.args)
+        stepper = SimStepper(ctx, self.realtime, on_tick, trace_every)
+        dispatched = run_steps([tuple(str(x) for x in step) for step in steps], preds, stepper)
+        failure = stepper.failure or dispatched.failure
+        records = tuple(sorted(stepper.records, key=lambda r: (r.start, r.index)))
+        return ExecutionResult(records, failure is None, failure, stepper.tick * self.dt,
+                               time.perf_counter() - wall0, tuple(ctx.driven), tuple(stepper.trace))

@@ -92,7 +92,19 @@ if TYPE_CHECKING:
         search,
         spelling,
     )
-    from plev_cli.api.running import DEFAULT_DT, Executed, Execution, Learning, execute, learn
+    from plev_cli.api.running import (
+        DEFAULT_DT,
+        DEFAULT_TIMEOUT,
+        SIM,
+        Executed,
+        Execution,
+        ExecutorFault,
+        Learning,
+        StepExecutor,
+        Stepped,
+        execute,
+        learn,
+    )
     from plev_cli.api.store import (
         WINDOW,
         ActionStats,
@@ -121,7 +133,8 @@ _MODULES: dict[str, tuple[str, ...]] = {
                  "resource_model", "show", "with_deadline", "world_geometry"),
     "analyses": ("Analysis", "Bound", "Chart", "LogRow", "VarySpec", "gantt", "output_format", "parse_range",
                  "parse_vary", "plan_numbers", "read_log", "save_gantt", "sensitivity", "sensitivity_plot"),
-    "running": ("DEFAULT_DT", "Executed", "Execution", "Learning", "execute", "learn"),
+    "running": ("DEFAULT_DT", "DEFAULT_TIMEOUT", "Executed", "Execution", "ExecutorFault", "Learning", "SIM",
+                "StepExecutor", "Stepped", "execute", "learn"),
     "missions": ("Campaign", "FaultRun", "campaign", "write_report"),
     "store": ("ActionStats", "ImportReport", "Imported", "Key", "Stored", "TxxStore", "WINDOW", "action_key",
               "store_path", "txx_export", "txx_import", "txx_remove", "txx_show"),
@@ -131,20 +144,19 @@ _MODULES: dict[str, tuple[str, ...]] = {
 }
 _HOME = {name: module for module, names in _MODULES.items() for name in names}
 
-__all__ = ["ActionStats", "Analysis", "Bound", "Campaign", "Chart", "Choice", "DEFAULT_DEPTH_LIMIT",
-           "DEFAULT_DT", "DEFAULT_PLAN_LIMIT", "DEFAULT_SAMPLES", "Domain", "Evaluation", "Executed",
-           "Execution", "Explore", "ExtensionError", "FaultRun", "Found", "Geometry", "ImportReport",
-           "Imported", "Key", "LARGE_SPACE", "Learning", "LogRow", "METRICS", "METRIC_NAMES", "Metric",
-           "MetricError", "MetricName", "Optimize", "Plan", "PlanResult", "PlanTree", "Problem",
-           "ProblemFiles", "Program", "ResourceModel", "Schedule", "SearchStats", "Settings",
-           "ShippedProblem", "Shown", "StochasticChoice", "Stored", "TOUR_STARTS", "ThesisMetric",
-           "TreeNode", "TxxStore", "Unknown", "VOCABULARY", "VarySpec", "WINDOW", "Which", "action_key",
-           "campaign", "choose", "compile_domain", "deterministic_name", "domain_output_silenced",
-           "evaluate", "execute", "extensions", "find_plans", "gantt", "learn", "output_format",
-           "parse_metric", "parse_range", "parse_vary", "plan", "plan_numbers", "problems", "read_log",
-           "read_problems", "resource_model", "save_gantt", "search", "sensitivity", "sensitivity_plot",
-           "show", "spelling", "store_path", "tour", "txx_export", "txx_import", "txx_remove", "txx_show",
-           "with_deadline", "world_geometry", "write_report"]
+__all__ = ["action_key", "ActionStats", "Analysis", "Bound", "Campaign", "campaign", "Chart", "Choice", "choose",
+           "compile_domain", "DEFAULT_DEPTH_LIMIT", "DEFAULT_DT", "DEFAULT_PLAN_LIMIT", "DEFAULT_SAMPLES",
+           "DEFAULT_TIMEOUT", "deterministic_name", "Domain", "domain_output_silenced", "evaluate", "Evaluation",
+           "execute", "Executed", "Execution", "ExecutorFault", "Explore", "ExtensionError", "extensions",
+           "FaultRun", "find_plans", "Found", "gantt", "Geometry", "Imported", "ImportReport", "Key",
+           "LARGE_SPACE", "learn", "Learning", "LogRow", "Metric", "METRIC_NAMES", "MetricError", "MetricName",
+           "METRICS", "Optimize", "output_format", "parse_metric", "parse_range", "parse_vary", "Plan", "plan",
+           "plan_numbers", "PlanResult", "PlanTree", "Problem", "ProblemFiles", "problems", "Program", "read_log",
+           "read_problems", "resource_model", "ResourceModel", "save_gantt", "Schedule", "search", "SearchStats",
+           "sensitivity", "sensitivity_plot", "Settings", "ShippedProblem", "show", "Shown", "SIM", "spelling",
+           "StepExecutor", "Stepped", "StochasticChoice", "store_path", "Stored", "ThesisMetric", "tour",
+           "TOUR_STARTS", "TreeNode", "txx_export", "txx_import", "txx_remove", "txx_show", "TxxStore", "Unknown",
+           "VarySpec", "VOCABULARY", "Which", "WINDOW", "with_deadline", "world_geometry", "write_report"]
 
 
 def __getattr__(name: str) -> object:

@@ -1,6 +1,6 @@
-"""``plev execute`` and ``plev learn``: run plans in the PyBullet restaurant and learn their durations
-(the closed loop of thesis fig. 5.2, ``plev_cli.api.execute`` / ``api.learn``): parse the options, call
-the library, print."""
+"""``plev execute`` and ``plev learn``: run plans — in the PyBullet restaurant or on your robot through an
+executor command (``--executor``, docs/executor.md) — and learn their durations (the closed loop of thesis
+fig. 5.2, ``plev_cli.api.execute`` / ``api.learn``): parse the options, call the library, print."""
 
 from __future__ import annotations
 
@@ -23,6 +23,7 @@ from plev_cli.commands.options import (
     durations_option,
     format_option,
     problem_option,
+    resources_option,
     schedule_option,
     seed_option,
     store_option,
@@ -36,13 +37,23 @@ dt_option = click.option("--dt", "dt", type=FiniteRange(0.001, 0.2), default=0.0
                          help="Physics step in simulated seconds.")
 noise_option = click.option("--noise/--no-noise", "noise", default=True, show_default=True,
                             help="Seeded noise (planning time, speed jitter) so runs differ like real ones.")
+executor_option = click.option(
+    "--executor", "executor", default="sim", show_default=True, metavar="sim|COMMAND",
+    help="What executes the plan: 'sim', the PyBullet simulator, or a command that speaks plev's executor "
+    "protocol on its stdin/stdout (JSON lines; `plev docs executor`), e.g. 'python3 pretend_robot.py "
+    "durations.csv'. It is started once per plan.")
+executor_timeout_option = click.option(
+    "--executor-timeout", "executor_timeout", type=click.FloatRange(0, min_open=True), default=300.0,
+    show_default=True, metavar="SECONDS",
+    help="An executor command that sends no line for this long while steps run is faulty.")
 log_option = click.option("--log", "log", default=None, type=click.Path(dir_okay=False), metavar="RUN.csv",
                           help="Write the execution log (the CSV `plev txx import` reads).")
 
 
 def _shared(f: F) -> F:
     for option in (noise_option, dt_option, seed_option, world_option, log_option, format_option, schedule_option,
-                   unknown_option, store_option, durations_option, domain_option, prune_option):
+                   unknown_option, resources_option, store_option, durations_option, domain_option, prune_option,
+                   executor_timeout_option, executor_option):
         f = option(f)
     return f
 
@@ -64,8 +75,7 @@ def _progress() -> Progress:
 
 
 @click.command("execute")
-@click.option("--sim/--no-sim", "use_sim", default=True, show_default=True,
-              help="Execute in the PyBullet simulator (the only executor plev has).")
+@click.option("--sim", "use_sim", is_flag=True, help="The same as --executor sim (the default).")
 @click.option("--plan", "plan_no", type=click.IntRange(1), default=None, metavar="N",
               help="Execute plan #N (as `plev plan` numbers them) instead of the metric's choice.")
 @click.option("--gui", is_flag=True, help="Show the PyBullet GUI (runs in real time).")
@@ -75,14 +85,17 @@ def _progress() -> Progress:
 @problem_option
 @_shared
 def execute_command(use_sim: bool, plan_no: int | None, gui: bool, record: str | None, metric: api.Metric | None,
-                    problem: str | None, domain: str | None, durations: str | None, store: str | None, unknown: api.Unknown,
-                    schedule: api.Schedule, fmt: str, log: str | None, world: str | None, seed: int, dt: float, noise: bool,
-                    prune: bool) -> None:
-    """Execute the chosen plan (or plan N) in simulation; print predicted against measured durations.
+                    problem: str | None, domain: str | None, durations: str | None, store: str | None,
+                    resources: str | None, unknown: api.Unknown, schedule: api.Schedule, fmt: str, log: str | None,
+                    world: str | None, seed: int, dt: float, noise: bool, prune: bool, executor: str,
+                    executor_timeout: float) -> None:
+    """Execute the chosen plan (or plan N) in simulation or on your robot; print predicted against measured durations.
 
-    The measured durations go straight into the TXX store (the user's store, or --store; one
-    transaction), so the next evaluate uses them; with --log the same rows are also written as a CSV
-    that `plev txx import` reads.
+    The simulator executes (--executor sim), or a command of yours that speaks plev's executor protocol
+    (--executor 'COMMAND', `plev docs executor`). The measured durations go straight into the TXX store
+    (the user's store, or --store; one transaction), so the next evaluate uses them; with --log the same
+    rows are also written as a CSV that `plev txx import` reads. If the executor breaks, what it
+    measured before is recorded all the same.
 
     A plan space of more than 10,000 decompositions (or --prune) is not enumerated: the exact
     optimiser chooses, as in `plev evaluate`, and only the metrics' choices can be executed.
@@ -92,20 +105,22 @@ def execute_command(use_sim: bool, plan_no: int | None, gui: bool, record: str |
       plev execute --sim --problem door --metric parallel --log run.csv
       plev execute --problem attend_table4 --plan 2 --store exp.sqlite --seed 3
       plev execute --problem door --schedule earliest --record out/
+      plev execute --problem door --executor 'python3 pretend_robot.py durations.csv' --store exp.sqlite
     """
-    if not use_sim:
-        raise click.UsageError("only the simulator can execute plans (use --sim)")
+    if use_sim and executor != api.SIM:
+        raise click.UsageError("--sim and --executor name two executors: give one")
     name = _metric(metric)
     with _progress() as progress:
         task = progress.add_task("executing", total=None)
         done = api.execute(problem, plan=plan_no, metric=name, domain=domain, durations=durations, store=store,
-                           settings=_settings(unknown, schedule, name, prune), world=world, dt=dt, seed=seed,
+                           resources=resources, settings=_settings(unknown, schedule, name, prune),
+                           executor=executor, executor_timeout=executor_timeout, world=world, dt=dt, seed=seed,
                            noise=noise, gui=gui, log=log, record=record,
                            on_tick=lambda t, total: progress.update(task, completed=t, total=max(total, 1.0)))
     if done.pictures and common.verbosity() > common.QUIET:
         click.echo("plev: wrote " + ", ".join(str(p) for p in done.pictures), err=True)
     _report_execution(done, name, schedule, fmt)
-    if not done.executed.succeeded:
+    if not done.succeeded:
         sys.exit(1)
 
 
@@ -126,13 +141,15 @@ def _print_search_note(console: Console, ev: api.Evaluation) -> None:
 
 
 def _report_execution(done: api.Execution, metric: api.MetricName, mode: api.Schedule, fmt: str) -> None:
-    plan, ev, res = done.plan, done.evaluation, done.executed.result
+    plan, ev = done.plan, done.evaluation
     predicted_total = plan.parallel(mode)
-    by_index = {r.index: r for r in res.records}
+    by_index = {r.index: r for r in done.records}
+    sim = done.executed.result if isinstance(done.executed, api.Executed) else None
     if fmt == "json":
         out = {"problem": ev.problem, "plan": plan.number, "metric": metric, "schedule": mode,
-               "succeeded": res.succeeded, "failure": res.failure, "predicted_total": predicted_total,
-               "measured_total": res.total, "sim_time": res.sim_time, "wall_time": res.wall_time,
+               "executor": done.executor, "succeeded": done.succeeded, "failure": done.failure,
+               "predicted_total": predicted_total, "measured_total": done.total,
+               "sim_time": None if sim is None else sim.sim_time, "wall_time": None if sim is None else sim.wall_time,
                "actions": [{"index": i + 1, "op": a.op, "args": list(a.args), "predicted": a.duration,
                             "known": a.known,
                             **({"start": by_index[i].start, "end": by_index[i].end, "measured": by_index[i].duration,
@@ -144,7 +161,8 @@ def _report_execution(done: api.Execution, metric: api.MetricName, mode: api.Sch
     width = Console().width
     console = Console(highlight=False, soft_wrap=True, width=max(width, 150))
     console.print(f"Plan {plan_label(plan)} of {distinct_count(ev)} ({api.METRIC_NAMES[metric]} {metric}), "
-                  f"{mode} schedule, run {done.executed.episode.run_id}")
+                  f"{mode} schedule, run {done.executed.episode.run_id}"
+                  + ("" if done.executor == api.SIM else f", executed by {done.executor}"))
     table = Table(show_edge=False)
     for col in ("#", "action", "predicted", "start", "end", "measured", "outcome"):
         table.add_column(col, justify="right" if col not in ("action", "outcome") else "left")
@@ -157,14 +175,14 @@ def _report_execution(done: api.Execution, metric: api.MetricName, mode: api.Sch
             table.add_row(str(i + 1), " ".join((a.op,) + a.args), pred, f"{r.start:.2f}", f"{r.end:.2f}",
                           f"{r.duration:.2f}", r.outcome)
     console.print(table)
-    diff = (f"{(res.total - predicted_total) / predicted_total * 100:+.1f} %" if predicted_total > 0
+    diff = (f"{(done.total - predicted_total) / predicted_total * 100:+.1f} %" if predicted_total > 0
             else "nothing predicted yet")
     unknown = len(plan.unknown_actions)
     note = f", {unknown} action(s) without a duration counted as 0 s" if unknown else ""
-    console.print(f"Total: predicted {predicted_total:.2f} s{note}, measured {res.total:.2f} s ({diff}); "
-                  f"{res.sim_time / max(res.wall_time, 1e-9):.0f}x real time")
-    if res.failure:
-        console.print(f"FAILED: {res.failure}")
+    speed = "" if sim is None else f"; {sim.sim_time / max(sim.wall_time, 1e-9):.0f}x real time"
+    console.print(f"Total: predicted {predicted_total:.2f} s{note}, measured {done.total:.2f} s ({diff}){speed}")
+    if done.failure:
+        console.print(f"FAILED: {done.failure}")
     _print_search_note(console, ev)
 
 
@@ -189,8 +207,9 @@ def _report_execution(done: api.Execution, metric: api.MetricName, mode: api.Sch
 @_shared
 def learn_command(runs: int, explore: str, seeds: int, workers: int, problems: tuple[str, ...],
                   metric: api.Metric | None, domain: str | None, durations: str | None, store: str | None,
-                  unknown: api.Unknown, schedule: api.Schedule, fmt: str, log: str | None, world: str | None, seed: int, dt: float,
-                  noise: bool, prune: bool) -> None:
+                  resources: str | None, unknown: api.Unknown, schedule: api.Schedule, fmt: str, log: str | None,
+                  world: str | None, seed: int, dt: float, noise: bool, prune: bool, executor: str,
+                  executor_timeout: float) -> None:
     """Repeat plan → execute → import and show how the choice and the predicted totals evolve.
 
     Starts from the store as it is (a missing store is an empty one: every action costs 0 until the
@@ -209,8 +228,9 @@ def learn_command(runs: int, explore: str, seeds: int, workers: int, problems: t
     with _progress() as progress:
         task = progress.add_task("learning", total=None)
         learned = api.learn(problems or (None,), runs=runs, explore="all" if explore == "all" else "chosen",
-                            metric=name, store=store, durations=durations, domain=domain,
-                            settings=_settings(unknown, schedule, name, prune),
+                            metric=name, store=store, durations=durations, domain=domain, resources=resources,
+                            settings=_settings(unknown, schedule, name, prune), executor=executor,
+                            executor_timeout=executor_timeout,
                             world=world, dt=dt, seed=seed, seeds=seeds, noise=noise, workers=workers, log=log,
                             done=lambda k: progress.advance(task, k))
     _report_learning(learned, name, fmt)

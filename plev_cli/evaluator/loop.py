@@ -23,7 +23,7 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Literal, Protocol, get_args
 
-from plev_cli.errors import Loc, PlanningError
+from plev_cli.errors import Loc, PlanningError, PlevError
 from plev_cli.evaluator.choice.evaluation import Evaluation, PlanResult, Settings
 from plev_cli.evaluator.choice.metrics import METRICS, ThesisLike, ThesisMetric
 from plev_cli.evaluator.durations import sources as durations_mod
@@ -49,6 +49,7 @@ class Episode:
     run: int  # the round (noise depends on seed, run and the step, never on timing)
     noise: bool
     run_id: str  # problem/seed/run/plan, the log's ``run`` column
+    predicted: tuple[float, ...] = ()  # per action its predicted duration (the Start messages' planned start)
 
 
 class Outcome(Protocol):
@@ -71,7 +72,9 @@ class Outcome(Protocol):
 
 
 class Executor(Protocol):
-    """Runs independent episodes; ``done(k)`` is called as each finishes (for a progress bar)."""
+    """Runs independent episodes; ``done(k)`` is called as each finishes (for a progress bar).  An executor
+    that breaks mid-batch raises a :class:`PlevError` with an ``outcomes`` attribute: what it measured
+    before (recorded before the error goes on)."""
 
     def execute(self, episodes: Sequence[Episode], done: Callable[[int], None] | None = None
                 ) -> Sequence[Outcome]: ...
@@ -124,7 +127,8 @@ class Problem:
         else:
             preds = tuple(predecessors(plan.schedule, n))
         run_id = f"{self.path.stem}/seed{seed}/run{run}/plan{plan.number}"
-        return Episode(str(self.path), self.facts(), plan.steps, preds, seed, run, noise, run_id)
+        return Episode(str(self.path), self.facts(), plan.steps, preds, seed, run, noise, run_id,
+                       tuple(a.duration for a in plan.actions))
 
 
 def choose_plan(ev: Evaluation, metric: ThesisLike, number: int | None = None) -> PlanResult:
@@ -236,7 +240,15 @@ def learn(problems: Sequence[Problem], executor: Executor, experience: Experienc
     outcomes: list[Outcome] = []
     for run in range(options.runs):
         batch, chosen = _round_plan(problems, experience.table(), run, options)
-        results = list(executor.execute(batch, done))
+        try:
+            results = list(executor.execute(batch, done))
+        except PlevError as e:  # a broken executor: keep what it measured, then report it
+            partial: Sequence[Outcome] | None = getattr(e, "outcomes", None)
+            if partial is None:
+                raise
+            experience.record([row for result in partial for row in result.rows])
+            raise PlevError(f"{e.message} ({sum(len(r.rows) for r in partial)} actions measured before it are "
+                            f"recorded in {experience.store})", e.loc) from None
         experience.record([row for result in results for row in result.rows])  # one transaction per round
         outcomes.extend(results)
         for k, (problem, (choice, at, executed)) in enumerate(zip(problems, chosen)):

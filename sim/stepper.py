@@ -1,0 +1,161 @@
+"""The simulator as a :class:`plev_cli.evaluator.protocol.StepExecutor`: the executor protocol's Python side
+around the physics tick loop, so that the simulator and a real robot are driven by the same code
+(``plev_cli.evaluator.dispatch.run_steps``).
+
+``send(Start)`` creates the step's behaviour and initialises it (a violated precondition fails it at
+once); ``receive(until)`` advances simulated time: it updates the running behaviours and, while none
+finishes, steps the physics (checking the robot against the static world after each step) until one
+does, a collision or failure stops the robot, or the clock reaches ``until``.  A failure or collision
+stops the robot and aborts every running behaviour (each answered with a failed ``done``), as the
+thesis's executor does.  ``send(Cancel)`` aborts that step's behaviour (a ``cancelled`` done).
+
+Every answered step is also kept as an :class:`ActionRecord` with the simulator's own outcome
+(success, failure, collision, precondition), which the protocol's three outcomes cannot tell apart.
+"""
+
+from __future__ import annotations
+
+import time
+from collections import deque
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+from plev_cli.evaluator.protocol import Answer, Cancel, Done, Outcome, Request, Started
+
+from .behaviours import Behaviour, Status, make_behaviour
+from .state import RunContext
+
+MAX_SIM_TIME = 3600.0
+
+
+@dataclass(frozen=True, slots=True)
+class ActionRecord:
+    """One executed (or attempted) action, times in seconds on the run's clock."""
+
+    index: int
+    operator: str
+    arguments: tuple[str, ...]
+    start: float
+    end: float
+    outcome: str  # success | failure | collision | precondition
+    message: str = ""
+
+    @property
+    def duration(self) -> float:
+        return self.end - self.start
+
+
+@dataclass(slots=True)
+class SimStepper:
+    """One run of the simulator (``ctx``: its scene, reset by the caller) as a StepExecutor."""
+
+    ctx: RunContext
+    realtime: bool = False
+    on_tick: Callable[[float], None] | None = None
+    trace_every: int = 0  # sample the base's (t, x, y) every k physics steps (0: never)
+    tick: int = 0
+    trace: list[tuple[float, float, float]] = field(default_factory=list)
+    running: dict[int, tuple[Behaviour, float]] = field(default_factory=dict)  # step → (behaviour, start)
+    records: list[ActionRecord] = field(default_factory=list)
+    answers: deque[Answer] = field(default_factory=deque)
+    failure: str | None = None  # what stopped the robot
+
+    def now(self) -> float:
+        return round(self.tick * self.ctx.dt, 9)
+
+    def close(self) -> None:
+        """Nothing to release: the caller owns the scene."""
+
+    def send(self, request: Request) -> None:
+        if isinstance(request, Cancel):
+            self._cancel(request.step)
+            return
+        if self.failure is not None:  # the robot has stopped: the step never starts (and is not recorded)
+            self.answers.append(Done(request.step, self.now(), "failed", 0.0, message=f"not started: {self.failure}"))
+            return
+        b = make_behaviour((request.action, *request.arguments), request.step, self.ctx)
+        if b.initialise() is Status.FAILURE:
+            self._answer(b, self.now(), "failed")
+            self._stop(b.outcome, f"{_show(b)}: {b.message}")
+            return
+        self.running[request.step] = (b, self.now())
+        self.answers.append(Started(request.step, self.now()))
+
+    def receive(self, until: float | None = None) -> Answer | None:
+        limit = round(MAX_SIM_TIME / self.ctx.dt)
+        while True:
+            if self.answers:
+                return self.answers.popleft()
+            self._update_running()
+            if self.answers:
+                return self.answers.popleft()
+            if not self.running or (until is not None and self.now() >= until):
+                return None
+            self._step()
+            if self.tick > limit:
+                self._stop("failure", f"the plan did not finish within {MAX_SIM_TIME:.0f} s")
+
+    # ------------------------------------------------------------------ the tick loop
+
+    def _step(self) -> None:
+        self.ctx.scene.step()
+        self.tick += 1
+        if self.realtime:
+            time.sleep(self.ctx.dt)
+        if self.on_tick is not None:
+            self.on_tick(self.now())
+        if self.trace_every and self.tick % self.trace_every == 0:
+            q = self.ctx.scene.positions()
+            self.trace.append((self.now(), q["base_x"], q["base_y"]))
+        contacts = self.ctx.scene.contacts()
+        if contacts:
+            what = ", ".join(f"{c.robot_link} hit {c.obstacle}" for c in contacts[:3])
+            self._stop("collision", f"collision: {what}")
+
+    def _update_running(self) -> None:
+        for i in sorted(self.running):
+            if i not in self.running:  # aborted by a failure earlier in this pass
+                continue
+            b, start = self.running[i]
+            status = b.update()
+            if status is Status.RUNNING:
+                continue
+            del self.running[i]
+            b.terminate(status)
+            self._answer(b, start, "succeeded" if status is Status.SUCCESS else "failed")
+            if status is Status.FAILURE:
+                self._stop(b.outcome, f"{_show(b)}: {b.message}")
+                return
+
+    def _cancel(self, step: int) -> None:
+        if step not in self.running:
+            return
+        b, start = self.running.pop(step)
+        b.abort("failure", "cancelled")
+        b.terminate(Status.FAILURE)
+        self._answer(b, start, "cancelled")
+
+    def _stop(self, outcome: str, message: str) -> None:
+        """Fail the plan: abort what runs (a collision fails them all as collisions), stop the robot."""
+        self.failure = message
+        for i in sorted(self.running):
+            b, start = self.running[i]
+            b.abort(outcome if outcome == "collision" else "failure",
+                    message if outcome == "collision" else f"aborted: {message}")
+            b.terminate(Status.FAILURE)
+            self._answer(b, start, "failed")
+        self.running.clear()
+        self.ctx.scene.hold()
+        self.ctx.state.area = None if outcome == "collision" else self.ctx.state.area
+
+    def _answer(self, b: Behaviour, start: float, outcome: Outcome) -> None:
+        """Record the step and queue its done answer."""
+        now = self.now()
+        sim_outcome = "success" if outcome == "succeeded" else b.outcome
+        self.records.append(ActionRecord(b.index, str(b.step[0]).upper(), b.args, start, now, sim_outcome,
+                                         b.message))
+        self.answers.append(Done(b.index, now, outcome, now - start, message=b.message))
+
+
+def _show(b: Behaviour) -> str:
+    return " ".join((str(b.step[0]).upper(),) + b.args)
