@@ -59,6 +59,8 @@ class SimStepper:
     records: list[ActionRecord] = field(default_factory=list)
     answers: deque[Answer] = field(default_factory=deque)
     failure: str | None = None  # what stopped the robot
+    passes: bool = True  # another update pass is due before the physics steps
+    started: bool = False  # a step started since the last update pass
 
     def now(self) -> float:
         return round(self.tick * self.ctx.dt, 9)
@@ -79,19 +81,26 @@ class SimStepper:
             self._stop(b.outcome, f"{_show(b)}: {b.message}")
             return
         self.running[request.step] = (b, self.now())
+        self.started = True
         self.answers.append(Started(request.step, self.now()))
 
     def receive(self, until: float | None = None) -> Answer | None:
+        """Within a physics step, update passes repeat while a pass started or finished a step (every
+        running behaviour is updated again then: the rule the simulator's timings were calibrated with)."""
         limit = round(MAX_SIM_TIME / self.ctx.dt)
         while True:
             if self.answers:
                 return self.answers.popleft()
-            self._update_running()
-            if self.answers:
-                return self.answers.popleft()
+            if self.passes:
+                changed = self.started
+                self.started = False
+                changed = self._update_running() or changed
+                self.passes = changed
+                continue
             if not self.running or (until is not None and self.now() >= until):
                 return None
             self._step()
+            self.passes = True
             if self.tick > limit:
                 self._stop("failure", f"the plan did not finish within {MAX_SIM_TIME:.0f} s")
 
@@ -112,7 +121,9 @@ class SimStepper:
             what = ", ".join(f"{c.robot_link} hit {c.obstacle}" for c in contacts[:3])
             self._stop("collision", f"collision: {what}")
 
-    def _update_running(self) -> None:
+    def _update_running(self) -> bool:
+        """One pass over the running behaviours; whether one finished."""
+        finished = False
         for i in sorted(self.running):
             if i not in self.running:  # aborted by a failure earlier in this pass
                 continue
@@ -121,11 +132,13 @@ class SimStepper:
             if status is Status.RUNNING:
                 continue
             del self.running[i]
+            finished = True
             b.terminate(status)
             self._answer(b, start, "succeeded" if status is Status.SUCCESS else "failed")
             if status is Status.FAILURE:
                 self._stop(b.outcome, f"{_show(b)}: {b.message}")
-                return
+                return True
+        return finished
 
     def _cancel(self, step: int) -> None:
         if step not in self.running:

@@ -66,6 +66,7 @@ if TYPE_CHECKING:
         parse_metric,
         plan,
         resource_model,
+        resource_warning,
         show,
         with_deadline,
         world_geometry,
@@ -92,6 +93,7 @@ if TYPE_CHECKING:
         search,
         spelling,
     )
+    from plev_cli.api.robot import Initialised, OperatorCheck, RobotCheck, check_robot, init_robot
     from plev_cli.api.running import (
         DEFAULT_DT,
         DEFAULT_TIMEOUT,
@@ -130,7 +132,7 @@ _MODULES: dict[str, tuple[str, ...]] = {
     "choosing": ("Choice", "DEFAULT_SAMPLES", "Evaluation", "Geometry", "LARGE_SPACE", "METRICS", "METRIC_NAMES",
                  "Metric", "MetricError", "PlanResult", "ResourceModel", "Settings", "Shown", "StochasticChoice",
                  "ThesisMetric", "TreeNode", "VOCABULARY", "choose", "deterministic_name", "evaluate", "parse_metric", "plan",
-                 "resource_model", "show", "with_deadline", "world_geometry"),
+                 "resource_model", "resource_warning", "show", "with_deadline", "world_geometry"),
     "analyses": ("Analysis", "Bound", "Chart", "LogRow", "VarySpec", "gantt", "output_format", "parse_range",
                  "parse_vary", "plan_numbers", "read_log", "save_gantt", "sensitivity", "sensitivity_plot"),
     "running": ("DEFAULT_DT", "DEFAULT_TIMEOUT", "Executed", "Execution", "ExecutorFault", "Learning", "SIM",
@@ -139,24 +141,27 @@ _MODULES: dict[str, tuple[str, ...]] = {
     "store": ("ActionStats", "ImportReport", "Imported", "Key", "Stored", "TxxStore", "WINDOW", "action_key",
               "store_path", "txx_export", "txx_import", "txx_remove", "txx_show"),
     "catalogue": ("ShippedProblem", "TOUR_STARTS", "problems", "tour"),
+    "robot": ("Initialised", "OperatorCheck", "RobotCheck", "check_robot", "init_robot"),
     "vocabulary": ("Explore", "MetricName", "Schedule", "Unknown", "Which"),
     "output": ("domain_output_silenced",),
 }
 _HOME = {name: module for module, names in _MODULES.items() for name in names}
 
-__all__ = ["action_key", "ActionStats", "Analysis", "Bound", "Campaign", "campaign", "Chart", "Choice", "choose",
-           "compile_domain", "DEFAULT_DEPTH_LIMIT", "DEFAULT_DT", "DEFAULT_PLAN_LIMIT", "DEFAULT_SAMPLES",
-           "DEFAULT_TIMEOUT", "deterministic_name", "Domain", "domain_output_silenced", "evaluate", "Evaluation",
-           "execute", "Executed", "Execution", "ExecutorFault", "Explore", "ExtensionError", "extensions",
-           "FaultRun", "find_plans", "Found", "gantt", "Geometry", "Imported", "ImportReport", "Key",
-           "LARGE_SPACE", "learn", "Learning", "LogRow", "Metric", "METRIC_NAMES", "MetricError", "MetricName",
-           "METRICS", "Optimize", "output_format", "parse_metric", "parse_range", "parse_vary", "Plan", "plan",
-           "plan_numbers", "PlanResult", "PlanTree", "Problem", "ProblemFiles", "problems", "Program", "read_log",
-           "read_problems", "resource_model", "ResourceModel", "save_gantt", "Schedule", "search", "SearchStats",
-           "sensitivity", "sensitivity_plot", "Settings", "ShippedProblem", "show", "Shown", "SIM", "spelling",
-           "StepExecutor", "Stepped", "StochasticChoice", "store_path", "Stored", "ThesisMetric", "tour",
-           "TOUR_STARTS", "TreeNode", "txx_export", "txx_import", "txx_remove", "txx_show", "TxxStore", "Unknown",
-           "VarySpec", "VOCABULARY", "Which", "WINDOW", "with_deadline", "world_geometry", "write_report"]
+__all__ = ["action_key", "ActionStats", "Analysis", "Bound", "Campaign", "campaign", "Chart", "check_robot",
+           "Choice", "choose", "compile_domain", "DEFAULT_DEPTH_LIMIT", "DEFAULT_DT", "DEFAULT_PLAN_LIMIT",
+           "DEFAULT_SAMPLES", "DEFAULT_TIMEOUT", "deterministic_name", "Domain", "domain_output_silenced",
+           "evaluate", "Evaluation", "execute", "Executed", "Execution", "ExecutorFault", "Explore",
+           "ExtensionError", "extensions", "FaultRun", "find_plans", "Found", "gantt", "Geometry", "Imported",
+           "ImportReport", "init_robot", "Initialised", "Key", "LARGE_SPACE", "learn", "Learning", "LogRow",
+           "Metric", "METRIC_NAMES", "MetricError", "MetricName", "METRICS", "OperatorCheck", "Optimize",
+           "output_format", "parse_metric", "parse_range", "parse_vary", "Plan", "plan", "plan_numbers",
+           "PlanResult", "PlanTree", "Problem", "ProblemFiles", "problems", "Program", "read_log",
+           "read_problems", "resource_model", "resource_warning", "ResourceModel", "RobotCheck", "save_gantt",
+           "Schedule", "search", "SearchStats", "sensitivity", "sensitivity_plot", "Settings", "ShippedProblem",
+           "show", "Shown", "SIM", "spelling", "StepExecutor", "Stepped", "StochasticChoice", "store_path",
+           "Stored", "ThesisMetric", "tour", "TOUR_STARTS", "TreeNode", "txx_export", "txx_import", "txx_remove",
+           "txx_show", "TxxStore", "Unknown", "VarySpec", "VOCABULARY", "Which", "WINDOW", "with_deadline",
+           "world_geometry", "write_report"]
 
 
 def __getattr__(name: str) -> object:

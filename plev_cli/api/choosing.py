@@ -21,12 +21,13 @@ from plev_cli.evaluator.choice.metrics import DEFAULT_SAMPLES, METRICS, VOCABULA
 from plev_cli.evaluator.choice.stochastic import StochasticChoice
 from plev_cli.evaluator.durations.estimate import Geometry
 from plev_cli.evaluator.parallel.parallelize import ResourceModel, load_resources
+from plev_cli.evaluator.parallel.resources import fallback_warning
 from plev_cli.evaluator.pipeline import Sources, evaluate_problem, plan_problem
 
 __all__ = ["Choice", "DEFAULT_SAMPLES", "Evaluation", "Geometry", "LARGE_SPACE", "METRICS", "METRIC_NAMES",
            "Metric", "MetricError", "PlanResult", "ResourceModel", "Settings", "Shown",
            "StochasticChoice", "ThesisMetric", "TreeNode", "VOCABULARY", "choose", "deterministic_name", "evaluate",
-           "parse_metric", "plan", "resource_model", "show", "with_deadline", "world_geometry"]
+           "parse_metric", "plan", "resource_model", "resource_warning", "show", "with_deadline", "world_geometry"]
 
 
 METRIC_NAMES: dict[str, str] = {m.value: m.alias for m in METRICS}  # steps → M1, sequential → M2, parallel → M3
@@ -88,6 +89,12 @@ def choose(ev: Evaluation, metric: Metric | str = "parallel", samples: int = DEF
 def resource_model(path: str | Path | None = None) -> ResourceModel:
     """The robot's resource model (``--resources``; default the shipped durations/resources.json)."""
     return load_resources(path)
+
+
+def resource_warning(ev: Evaluation, resources: str | Path | None = None) -> str | None:
+    """One line naming the operators of ``ev``'s plans that hold every resource only because the resource
+    model (``resources``; default the shipped one) does not list them — or None when there are none."""
+    return fallback_warning(load_resources(resources), {a.op for p in ev.plans for a in p.actions})
 
 
 @dataclass(frozen=True, slots=True)

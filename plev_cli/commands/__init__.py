@@ -20,15 +20,19 @@ class Entry:
 COMMANDS: dict[str, Entry] = {
     "campaign": Entry("campaign", "campaign_command", "Run seeded faulty missions with monitoring and replanning; "
                       "print success rate, replans and latency."),
+    "check": Entry("robot", "check_command", "Check a durations CSV and a resource model against a domain: per "
+                   "operator, a duration and resources?"),
     "evaluate": Entry("evaluate", "evaluate_command",
                       "Choose a plan by a metric; print it as a listing and a table of the metrics' choices."),
     "execute": Entry("execute", "execute_command",
-                     "Execute the chosen plan (or plan N) in simulation; print predicted against measured "
-                     "durations."),
+                     "Execute the chosen plan (or plan N) in simulation or on your robot; print predicted "
+                     "against measured durations."),
     "find-plans": Entry("find_plans", "find_plans", "Find plans for a SHOP2 problem with SHOP3's semantics and "
                         "plan order."),
     "gantt": Entry("analyses", "gantt_command", "Gantt chart of plans (fig. 6.1): one lane per robot resource, a "
                    "bar per action."),
+    "init": Entry("robot", "init_command", "Write a resource-model template and a durations CSV template for "
+                  "every operator of a domain."),
     "learn": Entry("execute", "learn_command", "Repeat plan → execute → import and show how the choice and the "
                    "predicted totals evolve."),
     "plan": Entry("evaluate", "plan_command", "Print every distinct plan, sorted by parallel duration, in the "

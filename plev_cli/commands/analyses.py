@@ -50,6 +50,7 @@ def _evaluate(problem: str | None, domain: str | None, durations: str | None, st
                           settings=api.Settings(unknown=unknown, schedule=schedule, plan_limit=plan_limit),
                           geometry=api.world_geometry(world) if estimate_unknown else None)
     common.note_plan_limit(ev, plan_limit)
+    common.warn_resources(api.resource_warning(ev, resources))
     return ev
 
 

@@ -66,6 +66,12 @@ def note_default_problem(problem: str | None) -> None:
              f"({paths.resolve_problem(paths.DEFAULT_PROBLEM)})")
 
 
+def warn_resources(line: str | None) -> None:
+    """The resource model's fallback warning (``api.resource_warning``), when there is one."""
+    if line:
+        warn(line)
+
+
 def inform(line: str) -> None:
     """What a command did besides its output (a file written, where): on stderr unless -q."""
     if verbosity() > QUIET:

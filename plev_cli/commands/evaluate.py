@@ -60,6 +60,7 @@ def _run(problem: str | None, domain: str | None, durations: str | None, store: 
                           settings=api.Settings(unknown=unknown, schedule=schedule, prune=prune, plan_limit=plan_limit),
                           geometry=api.world_geometry(world) if estimate_unknown else None)
     common.note_plan_limit(ev, plan_limit)
+    common.warn_resources(api.resource_warning(ev, resources))
     return ev
 
 

@@ -117,6 +117,7 @@ def execute_command(use_sim: bool, plan_no: int | None, gui: bool, record: str |
                            executor=executor, executor_timeout=executor_timeout, world=world, dt=dt, seed=seed,
                            noise=noise, gui=gui, log=log, record=record,
                            on_tick=lambda t, total: progress.update(task, completed=t, total=max(total, 1.0)))
+    common.warn_resources(api.resource_warning(done.evaluation, resources))
     if done.pictures and common.verbosity() > common.QUIET:
         click.echo("plev: wrote " + ", ".join(str(p) for p in done.pictures), err=True)
     _report_execution(done, name, schedule, fmt)
@@ -233,6 +234,8 @@ def learn_command(runs: int, explore: str, seeds: int, workers: int, problems: t
                             executor_timeout=executor_timeout,
                             world=world, dt=dt, seed=seed, seeds=seeds, noise=noise, workers=workers, log=log,
                             done=lambda k: progress.advance(task, k))
+    for final in learned.final:
+        common.warn_resources(api.resource_warning(final, resources))
     _report_learning(learned, name, fmt)
 
 

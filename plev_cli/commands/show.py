@@ -8,6 +8,7 @@ import click
 from rich.console import Console
 
 from plev_cli import api, paths
+from plev_cli.commands import common
 from plev_cli.commands.options import (
     domain_option,
     durations_option,
@@ -49,6 +50,7 @@ def show_command(problem: str | None, number: int, domain: str | None, durations
     shown = api.show(problem, number, domain=domain, durations=durations, store=store, resources=resources,
                      settings=api.Settings(unknown=unknown, schedule=schedule))
     ev, plan, roots, model = shown.evaluation, shown.plan, shown.roots, shown.model
+    common.warn_resources(api.resource_warning(ev, resources))
     if fmt == "json":
         click.echo(json.dumps(show_json(ev.problem, plan, schedule, roots), indent=2))
         return

@@ -16,6 +16,7 @@ from plev_cli.errors import DataError
 from plev_cli.evaluator.files import Cell
 
 Key = tuple[str, tuple[str, ...]]
+WILDCARD = "*"  # an argument of a durations row that matches any value (every argument of the row must be one)
 
 # Where a duration came from, in precedence order (docs/txx.md, "Which source wins"):
 STORE = "store"  # the TXX experience store (Algorithm 1 over the 50 newest durations)
@@ -82,8 +83,13 @@ class DurationTable:
         return table
 
     def get(self, op: str, args: Iterable[object]) -> Estimate:
-        """The estimate for an action; ``UNKNOWN`` (0 s, source "unknown") when no source has it."""
-        return self.entries.get(make_key(op, args), UNKNOWN)
+        """The estimate for an action; else the operator's row with every argument ``*`` (a wildcard row,
+        as ``plev init`` writes them); ``UNKNOWN`` (0 s, source "unknown") when no source has either."""
+        key = make_key(op, args)
+        found = self.entries.get(key)
+        if found is None:
+            found = self.entries.get((key[0], (WILDCARD,) * len(key[1])), UNKNOWN)
+        return found
 
     def __contains__(self, key: object) -> bool:
         if not isinstance(key, tuple) or len(key) != 2:

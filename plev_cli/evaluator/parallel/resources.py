@@ -5,7 +5,7 @@ file:line:col."""
 from __future__ import annotations
 
 import json
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
@@ -55,6 +55,26 @@ class ResourceModel:
             raise DataError(f"{op}: no resources listed for argument {entry.arg} = {value} "
                             f"(by_arg knows {', '.join(sorted(entry.by_arg)) or 'nothing'})", entry.loc)
         return entry.uses | entry.by_arg[value]
+
+
+def unlisted(model: ResourceModel, operators: Iterable[str]) -> tuple[str, ...]:
+    """The operators (of ``operators``) that hold every resource only because the model does not list
+    them and its ``default`` is every resource: nothing runs beside them.  Internal operators (``!!op``)
+    and operators the model lists, even as ``"all"``, are not among them.  Sorted, upper case."""
+    if model.default != frozenset(model.resources):
+        return ()
+    return tuple(sorted({op.upper() for op in operators}
+                        - set(model.operators) - {op.upper() for op in operators if op.startswith("!!")}))
+
+
+def fallback_warning(model: ResourceModel, operators: Iterable[str]) -> str | None:
+    """The one-line warning for :func:`unlisted` operators (None: there are none)."""
+    missing = unlisted(model, operators)
+    if not missing:
+        return None
+    shown = ", ".join(missing[:8]) + (f" and {len(missing) - 8} more" if len(missing) > 8 else "")
+    return (f"plev: warning: {len(missing)} operator(s) not in the resource model {model.source} hold every "
+            f"resource, so nothing runs beside them: {shown} (declare them there; plev init writes a template)")
 
 
 def _show(step: Step) -> str:
