@@ -127,7 +127,7 @@ def test_quiet_by_default_notes_with_v_nothing_with_q(tmp_path):
     out = tmp_path / "door.svg"
     plain = run("gantt", "--problem", "door", "--out", str(out))
     assert plain.exit_code == 0, plain.output
-    assert plain.stderr == f"Gantt chart written to {out}\n"  # what it did, nothing more
+    assert plain.stderr == f"plev: wrote {out} (Gantt chart)\n"  # what it did, nothing more
     quiet = run("-q", "gantt", "--problem", "door", "--out", str(out))
     assert quiet.exit_code == 0 and quiet.stderr == ""
     verbose = run("-v", "gantt", "--out", str(out))

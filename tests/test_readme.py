@@ -61,7 +61,8 @@ def test_execute_output_is_the_readme_block():
     cut = shown.index("…")
     assert printed[:cut] == shown[:cut]
     speed = re.compile(r"\d+x real time$")
-    assert speed.sub("", printed[-1]) == speed.sub("", shown[-1]) and speed.search(printed[-1])
+    assert speed.sub("", printed[-2]) == speed.sub("", shown[-2]) and speed.search(printed[-2])
+    assert printed[-1] == shown[-1] and printed[-1].startswith("Durations: ")  # which durations chose the plan
 
 
 def test_switch_points():

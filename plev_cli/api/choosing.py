@@ -10,6 +10,8 @@ from pathlib import Path
 from plev_cli import paths
 from plev_cli.analysis.decomposition import TreeNode, first_decomposition
 from plev_cli.analysis.drives import world_geometry
+from plev_cli.analysis.provenance import DurationsUsed
+from plev_cli.analysis.provenance import durations_used as provenance_of
 from plev_cli.analysis.views import plan_number
 from plev_cli.api.vocabulary import MetricName
 from plev_cli.errors import DataError, Loc
@@ -20,6 +22,7 @@ from plev_cli.evaluator.choice.evaluation import LARGE_SPACE, Evaluation, PlanRe
 from plev_cli.evaluator.choice.metrics import DEFAULT_SAMPLES, METRICS, VOCABULARY, Metric, MetricError, ThesisMetric
 from plev_cli.evaluator.choice.stochastic import StochasticChoice
 from plev_cli.evaluator.durations.estimate import Geometry
+from plev_cli.evaluator.durations.sources import prior_path, store_or_none
 from plev_cli.evaluator.parallel.parallelize import ResourceModel, load_resources
 from plev_cli.evaluator.parallel.resources import fallback_warning
 from plev_cli.evaluator.pipeline import Sources, evaluate_problem, plan_problem
@@ -27,7 +30,7 @@ from plev_cli.evaluator.pipeline import Sources, evaluate_problem, plan_problem
 __all__ = ["Choice", "DEFAULT_SAMPLES", "Evaluation", "Geometry", "LARGE_SPACE", "METRICS", "METRIC_NAMES",
            "Metric", "MetricError", "PlanResult", "ResourceModel", "Settings", "Shown",
            "StochasticChoice", "ThesisMetric", "TreeNode", "VOCABULARY", "choose", "deterministic_name", "evaluate",
-           "parse_metric", "plan", "resource_model", "resource_warning", "show", "with_deadline", "world_geometry"]
+           "parse_metric", "plan", "resource_model", "resource_warning", "show", "DurationsUsed", "durations_used", "with_deadline", "world_geometry"]
 
 
 METRIC_NAMES: dict[str, str] = {m.value: m.alias for m in METRICS}  # steps → M1, sequential → M2, parallel → M3
@@ -89,6 +92,13 @@ def choose(ev: Evaluation, metric: Metric | str = "parallel", samples: int = DEF
 def resource_model(path: str | Path | None = None) -> ResourceModel:
     """The robot's resource model (``--resources``; default the shipped durations/resources.json)."""
     return load_resources(path)
+
+
+def durations_used(ev: Evaluation, durations: str | None = None, store: str | None = None) -> DurationsUsed:
+    """Which durations ``ev`` was evaluated with (the ``durations`` and ``store`` given to :func:`evaluate`):
+    the prior CSV (None: ``"none"``), the store (None: ``"none"``) and how many of its plans' distinct
+    actions each supplied."""
+    return provenance_of(ev, prior_path(durations), store_or_none(store))
 
 
 def resource_warning(ev: Evaluation, resources: str | Path | None = None) -> str | None:

@@ -14,6 +14,8 @@ from typing import Any
 
 from plev_cli import paths
 from plev_cli.analysis import gantt as gantt_mod
+from plev_cli.analysis.provenance import DurationsUsed
+from plev_cli.analysis.provenance import durations_used as provenance_of
 from plev_cli.analysis.views import plan_label
 from plev_cli.api.vocabulary import Explore, MetricName
 from plev_cli.errors import Loc, PlevError
@@ -67,6 +69,7 @@ class Execution:
     pictures: tuple[Path, ...]  # the record's pictures written, if asked for
     executor: str = SIM  # what executed it: "sim", the command, or the StepExecutor's class name
     store: Path | None = None  # where the measured rows went (None: --store none)
+    durations: DurationsUsed | None = None  # which durations chose the plan (before the run)
 
     @property
     def records(self) -> tuple[Any, ...]:
@@ -116,9 +119,10 @@ def execute(problem: str | None = None, *, plan: int | None = None, metric: Metr
     if record and not _is_sim(executor):
         raise PlevError("--record draws the simulator's world: it needs --executor sim", Loc("--record", 1, 1))
     planned = Problem.load(_sources(problem, domain, resources), settings)
-    experience = Experience(durations_mod.store_path(store), durations)
+    experience = Experience(durations_mod.store_or_none(store), durations)
     ev = planned.evaluate(experience.table())
     chosen = choose_plan(ev, metric, plan)
+    used = provenance_of(ev, durations_mod.prior_path(durations), experience.store)
     episode = planned.episode(chosen, seed, 0, noise)
     if _is_sim(executor):
         predicted = chosen.parallel(settings.schedule)
@@ -136,10 +140,11 @@ def execute(problem: str | None = None, *, plan: int | None = None, metric: Metr
     if fault is not None:
         kept = f" and {log}" if log else ""
         raise ExecutorFault(f"{fault.message} ({len(done.rows)} actions measured before it are recorded in "
-                            f"{experience.store}{kept})", fault.loc)
+                            f"{experience.where}{kept})", fault.loc)
     pictures = _record(Path(record), the_world, done, ev, chosen, settings.schedule) \
         if record and isinstance(done, Executed) else []
-    return Execution(ev, chosen, done, Path(log) if log else None, tuple(pictures), _name(executor), experience.store)
+    return Execution(ev, chosen, done, Path(log) if log else None, tuple(pictures), _name(executor), experience.store,
+                     used)
 
 
 def _stepped(episode: Episode, executor: ExecutorLike, timeout: float) -> Stepped:
@@ -182,7 +187,7 @@ def learn(problems: Sequence[str | None] = ("door",), *, runs: int = 20, explore
     if workers > 1 and not _is_sim(executor):
         raise PlevError("--workers runs several simulators; another executor runs one plan at a time",
                         Loc("--workers", 1, 1))
-    experience = Experience(durations_mod.store_path(store), durations)
+    experience = Experience(durations_mod.store_or_none(store), durations)
     options = Options(runs, explore, metric, seed, noise, seeds)
     planned = [Problem.load(_sources(p, domain, resources), settings) for p in problems]
     with _executor(executor, executor_timeout, world, dt, workers) as running:

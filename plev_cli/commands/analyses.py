@@ -107,15 +107,18 @@ def sensitivity_command(problem: str | None, domain: str | None, durations: str 
     if out:
         api.sensitivity_plot(a, ev, out)
     if fmt == "json":
-        click.echo(json_doc.dumps(json_doc.analysis_json(a, ev)))
+        doc = json_doc.analysis_json(a, ev)
+        doc["durations"] = api.durations_used(ev, durations, store).to_json()
+        click.echo(json_doc.dumps(doc))
         return
     console = output.console()
     console.print(analysis_heading(a))
     for table in envelope_tables(a, ev):
         console.print(table)
     _note_estimates(ev)
+    common.say_durations(api.durations_used(ev, durations, store))
     if out:
-        common.inform(f"Plot written to {out}")
+        common.wrote(out, "switch-point plot")
 
 
 # --------------------------------------------------------------------------- plev gantt
@@ -162,13 +165,16 @@ def gantt_command(problem: str | None, domain: str | None, durations: str | None
     if out:
         api.save_gantt([c for _, c in drawn], out)
     if fmt == "json":
-        click.echo(json_doc.dumps(json_doc.gantt_json(ev, drawn, choice.index, choice)))
+        doc = json_doc.gantt_json(ev, drawn, choice.index, choice)
+        doc["durations"] = api.durations_used(ev, durations, store).to_json()
+        click.echo(json_doc.dumps(doc))
         return
     console = output.console()
     if choice.scores is not None:
         console.print(scores_table(choice, ev))
     if out:
-        common.inform(f"Gantt chart written to {out}")
+        common.say_durations(api.durations_used(ev, durations, store))
+        common.wrote(out, "Gantt chart")
         return
     horizon = max(chart.horizon for _, chart in drawn)            # one time axis for every panel
     colours = gantt_text.palette([chart for _, chart in drawn])    # an action keeps its colour across panels
@@ -177,4 +183,5 @@ def gantt_command(problem: str | None, domain: str | None, durations: str | None
             console.print(line)
         console.print(gantt_legend(chart))
     _note_estimates(ev)
+    common.say_durations(api.durations_used(ev, durations, store))
 

@@ -10,6 +10,7 @@ import sys
 import unicodedata
 from collections.abc import Iterator
 from contextlib import contextmanager, nullcontext
+from typing import Any
 
 import click
 
@@ -70,6 +71,17 @@ def warn_resources(line: str | None) -> None:
     """The resource model's fallback warning (``api.resource_warning``), when there is one."""
     if line:
         warn(line)
+
+
+def say_durations(used: Any) -> None:
+    """The durations an evaluation used (``api.DurationsUsed``): the line on stdout, the full paths with -v."""
+    click.echo(escape(used.text()))
+    note("plev: " + used.text(full=True))
+
+
+def wrote(path: object, what: str = "") -> None:
+    """The one line for every file a command wrote: ``plev: wrote PATH (what)``, on stderr unless -q."""
+    inform(f"plev: wrote {path}" + (f" ({what})" if what else ""))
 
 
 def inform(line: str) -> None:

@@ -73,10 +73,11 @@ def _print_plan(plan: api.PlanResult, ev: api.Evaluation) -> None:
         click.echo("Not compared: the plan uses actions without a duration (--unknown skip).")
 
 
-def _print_notes(ev: api.Evaluation, shown: Sequence[api.PlanResult]) -> None:
+def _print_notes(ev: api.Evaluation, shown: Sequence[api.PlanResult], used: api.DurationsUsed) -> None:
     for note in (sources_note(shown), estimated_note(ev), search_note(ev)):
         if note:
             click.echo(note)
+    common.say_durations(used)
 
 
 @click.command("plan")
@@ -100,13 +101,15 @@ def plan_command(problem: str | None, domain: str | None, durations: str | None,
     ev = _run(problem, domain, durations, store, unknown, resources, schedule, world, estimate_unknown, plan_limit)
     choice = None if chosen is None or chosen in api.METRICS else api.choose(ev, chosen, samples, seed)
     if fmt == "json":
-        click.echo(json_doc.dumps(json_doc.evaluation_json(ev, choice, chose=False)))
+        doc = json_doc.evaluation_json(ev, choice, chose=False)
+        doc["durations"] = api.durations_used(ev, durations, store).to_json()
+        click.echo(json_doc.dumps(doc))
         return
     for plan in ev.ranking():
         _print_plan(plan, ev)
         click.echo("")
     output.console().print(plans_table(ev, choice))
-    _print_notes(ev, ev.plans)
+    _print_notes(ev, ev.plans, api.durations_used(ev, durations, store))
 
 
 @click.command("evaluate")
@@ -138,6 +141,7 @@ def evaluate_command(problem: str | None, domain: str | None, durations: str | N
     choice = api.choose(ev, chosen, samples, seed)
     if fmt == "json":
         doc = json_doc.evaluation_json(ev, choice)
+        doc["durations"] = api.durations_used(ev, durations, store).to_json()
         if explain:
             doc["explain"] = explain_json(ev, _metric_name(chosen), choice.scores)
         click.echo(json_doc.dumps(doc))
@@ -150,7 +154,7 @@ def evaluate_command(problem: str | None, domain: str | None, durations: str | N
         out.print(scores_table(choice, ev))
     if explain and choice.index is not None:
         click.echo("\n" + explain_text(ev, _metric_name(chosen), choice.scores))
-    _print_notes(ev, [] if choice.index is None else [ev.plans[choice.index]])
+    _print_notes(ev, [] if choice.index is None else [ev.plans[choice.index]], api.durations_used(ev, durations, store))
 
 
 def _metric_name(metric: api.Metric) -> str:

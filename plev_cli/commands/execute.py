@@ -118,9 +118,13 @@ def execute_command(use_sim: bool, plan_no: int | None, gui: bool, record: str |
                            noise=noise, gui=gui, log=log, record=record,
                            on_tick=lambda t, total: progress.update(task, completed=t, total=max(total, 1.0)))
     common.warn_resources(api.resource_warning(done.evaluation, resources))
-    if done.pictures and common.verbosity() > common.QUIET:
-        click.echo("plev: wrote " + ", ".join(str(p) for p in done.pictures), err=True)
-    _report_execution(done, name, schedule, fmt)
+    used = done.durations or api.durations_used(done.evaluation, durations, store)
+    _report_execution(done, name, schedule, fmt, used)
+    for picture in done.pictures:
+        common.wrote(picture, "record")
+    if done.log is not None:
+        common.wrote(done.log, f"execution log, {done.recorded} rows")
+    _say_recorded(done.store, done.recorded)
     if not done.succeeded:
         sys.exit(1)
 
@@ -141,7 +145,16 @@ def _print_search_note(console: Console, ev: api.Evaluation) -> None:
         console.print(note)
 
 
-def _report_execution(done: api.Execution, metric: api.MetricName, mode: api.Schedule, fmt: str) -> None:
+def _say_recorded(store: object, rows: int) -> None:
+    """Where the measured rows went: the store's "wrote" line, or that there is none."""
+    if store is None:
+        common.inform(f"plev: recorded nowhere: --store none ({rows} measured rows not kept)")
+    else:
+        common.wrote(store, f"experience store, {rows} measured rows")
+
+
+def _report_execution(done: api.Execution, metric: api.MetricName, mode: api.Schedule, fmt: str,
+                      used: api.DurationsUsed) -> None:
     plan, ev = done.plan, done.evaluation
     predicted_total = plan.parallel(mode)
     by_index = {r.index: r for r in done.records}
@@ -156,7 +169,9 @@ def _report_execution(done: api.Execution, metric: api.MetricName, mode: api.Sch
                             **({"start": by_index[i].start, "end": by_index[i].end, "measured": by_index[i].duration,
                                 "outcome": by_index[i].outcome} if i in by_index else {"outcome": "not started"})}
                            for i, a in enumerate(plan.actions)],
-               "search": _search_json(ev)}
+               "search": _search_json(ev), "durations": used.to_json(),
+               "recorded": {"store": None if done.store is None else str(done.store), "rows": done.recorded,
+                            "log": None if done.log is None else str(done.log)}}
         click.echo(json.dumps(out, indent=2))
         return
     width = Console().width
@@ -185,6 +200,7 @@ def _report_execution(done: api.Execution, metric: api.MetricName, mode: api.Sch
     if done.failure:
         console.print(f"FAILED: {done.failure}")
     _print_search_note(console, ev)
+    common.say_durations(used)
 
 
 # --------------------------------------------------------------------------- plev learn
@@ -236,18 +252,25 @@ def learn_command(runs: int, explore: str, seeds: int, workers: int, problems: t
                             done=lambda k: progress.advance(task, k))
     for final in learned.final:
         common.warn_resources(api.resource_warning(final, resources))
-    _report_learning(learned, name, fmt)
+    _report_learning(learned, name, fmt, [api.durations_used(f, durations, store) for f in learned.final])
+    rows = sum(len(o.rows) for o in learned.outcomes)
+    if log:
+        common.wrote(log, f"execution log, {rows} rows")
+    _say_recorded(learned.store, rows)
 
 
-def _report_learning(learned: api.Learning, metric: api.MetricName, fmt: str) -> None:
-    docs = [_learning_json(learned, k, metric) for k in range(len(learned.final))]
+def _report_learning(learned: api.Learning, metric: api.MetricName, fmt: str, used: list[api.DurationsUsed]
+                     ) -> None:
+    docs: list[dict[str, Any]] = [_learning_json(learned, k, metric) | {"durations": u.to_json()}
+                                  for k, u in enumerate(used)]
     if fmt == "json":
-        click.echo(json.dumps(docs[0] if len(docs) == 1 else {"store": str(learned.store), "problems": docs},
-                              indent=2))
+        store = None if learned.store is None else str(learned.store)
+        click.echo(json.dumps(docs[0] if len(docs) == 1 else {"store": store, "problems": docs}, indent=2))
         return
     console = Console(highlight=False, soft_wrap=True)
-    for doc, final in zip(docs, learned.final):
-        table = Table(title=f"learning {doc['problem']} ({api.METRIC_NAMES[metric]} {metric}, store {learned.store})",
+    for doc, final, u in zip(docs, learned.final, used):
+        store = "no store" if learned.store is None else f"store {learned.store}"
+        table = Table(title=f"learning {doc['problem']} ({api.METRIC_NAMES[metric]} {metric}, {store})",
                       show_edge=False)
         for col in ("run", "chosen", "predicted", "measured", "unknown actions", "outcome"):
             table.add_column(col, justify="left" if col == "outcome" else "right")
@@ -259,6 +282,7 @@ def _report_learning(learned: api.Learning, metric: api.MetricName, fmt: str) ->
         console.print("Choices now: " + ", ".join(f"{api.METRIC_NAMES[m]} {_final_choice(final, m)}"
                                                   for m in api.METRICS))
         _print_search_note(console, final)
+        common.say_durations(u)
 
 
 def _number(plan: api.PlanResult | None) -> int | None:
@@ -277,7 +301,7 @@ def _learning_json(learned: api.Learning, k: int, metric: api.MetricName) -> dic
     """One problem's rounds and final choices (``plev learn --format json``)."""
     final = learned.final[k]
     choices = {m: _number(final.chosen(m)) for m in api.METRICS}
-    return {"problem": final.problem, "metric": metric, "store": str(learned.store),
+    return {"problem": final.problem, "metric": metric, "store": None if learned.store is None else str(learned.store),
             "rounds": [{"run": r.run, "plan": r.plan, "predicted": r.predicted, "measured": r.measured,
                         "unknown_actions": r.unknown, "outcome": r.outcome, "executed": r.executed}
                        for r in learned.rounds[k]],

@@ -52,7 +52,9 @@ def show_command(problem: str | None, number: int, domain: str | None, durations
     ev, plan, roots, model = shown.evaluation, shown.plan, shown.roots, shown.model
     common.warn_resources(api.resource_warning(ev, resources))
     if fmt == "json":
-        click.echo(json.dumps(show_json(ev.problem, plan, schedule, roots), indent=2))
+        doc = show_json(ev.problem, plan, schedule, roots)
+        doc["durations"] = api.durations_used(ev, durations, store).to_json()
+        click.echo(json.dumps(doc, indent=2))
         return
     console = Console(highlight=False)
     console.print(decomposition_tree(ev.problem, plan, roots))
@@ -62,3 +64,4 @@ def show_command(problem: str | None, number: int, domain: str | None, durations
     console.print(schedule_table(plan, schedule, model.holds, model.resources))
     inputs = {"csv": str(durations or paths.DEFAULT_DURATIONS), **({"store": store} if store else {})}
     click.echo(sources_note(plan, inputs))
+    common.say_durations(api.durations_used(ev, durations, store))

@@ -18,9 +18,11 @@ from plev_cli.render.store import stats_table
 PIPE_WIDTH = 132  # text written to a file or pipe (no terminal to fit, COLUMNS unset): one line per action
 
 output_option = click.option(
-    "-o", "--output", "output", default=None, type=click.Path(dir_okay=False), metavar="FILE",
-    help="Write here instead of standard output (a file is replaced atomically, a device or FIFO written in place).",
+    "--out", "-o", "--output", "output", default=None, type=click.Path(dir_okay=False), metavar="FILE.csv",
+    help="Write here instead of standard output (a file is replaced atomically, a device or FIFO written in "
+    "place; -o and --output: the same).",
 )
+STDIN = "-"  # a log argument that means standard input
 
 
 @click.group("txx")
@@ -44,28 +46,34 @@ def txx() -> None:
 
 
 @txx.command("import")
-@click.argument("log", metavar="LOG.csv")
+@click.argument("logs", metavar="LOG.csv...", nargs=-1, required=True)
 @store_option
 @format_option
-def import_cmd(log: str, store: str | None, fmt: str) -> None:
-    """Import an execution log (operator,arguments,start,end,outcome[,duration][,run]).
+def import_cmd(logs: tuple[str, ...], store: str | None, fmt: str) -> None:
+    """Import execution logs (operator,arguments,start,end,outcome[,duration][,run]).
 
-    One transaction: a bad row anywhere means nothing is imported.  Importing the same
-    log again adds nothing.  A log without an outcome column is taken as completed
-    actions: every row is imported as a success (the summary says so).
+    One transaction per log: a bad row anywhere in a log means nothing of it is imported (and
+    the logs after it are not read).  Importing the same log again adds nothing.  A log without
+    an outcome column is taken as completed actions: every row is imported as a success (the
+    summary says so).  '-' reads a log from standard input.
 
     \b
-    Example:
+    Examples:
       plev txx import runs/door.csv --store exp.sqlite
+      plev txx import runs/*.csv --store exp.sqlite
     """
-    imported = api.txx_import(log, store)
-    report = imported.report
+    docs = []
+    for log in logs:
+        imported = api.txx_import("/dev/stdin" if log == STDIN else log, store)
+        report = imported.report
+        if fmt == "json":
+            docs.append({"store": str(imported.store), **report.to_json()})
+        else:
+            click.echo(_import_summary(report, imported.store))
+        for line in report.notes:   # what plev assumed about the log: on stderr in both formats, unless -q
+            common.warn(line)
     if fmt == "json":
-        click.echo(json.dumps({"store": str(imported.store), **report.to_json()}, indent=2))
-    else:
-        click.echo(_import_summary(report, imported.store))
-    for line in report.notes:   # what plev assumed about the log: on stderr in both formats, unless -q
-        common.warn(line)
+        click.echo(json.dumps(docs[0] if len(docs) == 1 else docs, indent=2))
 
 
 def _import_summary(report: api.ImportReport, store: Path) -> str:
@@ -110,13 +118,13 @@ def export_cmd(store: str | None, output: str | None) -> None:
 
     \b
     Example:
-      plev txx export --store exp.sqlite -o learned.csv
+      plev txx export --store exp.sqlite --out learned.csv
     """
     if output is None:
         api.txx_export(sys.stdout, store)
     else:
         rows = api.txx_export(output, store)
-        click.echo(f"{rows} actions -> {output}", err=True)
+        common.wrote(output, f"durations CSV, {rows} actions")
 
 
 def _action(text: str) -> api.Key:

@@ -168,7 +168,7 @@ class Experience:
     has not seen (None: the thesis's; ``"none"``: nothing, so an action the store has not seen costs 0
     and gets explored, as in the thesis's closed loop)."""
 
-    store: Path
+    store: Path | None  # None: --store none (nothing read, nothing recorded)
     prior: str | None = None
 
     def table(self) -> durations_mod.DurationTable:
@@ -176,8 +176,14 @@ class Experience:
         return durations_mod.lookup_table(self.store, durations_mod.prior_path(self.prior))
 
     def record(self, rows: Sequence[durations_mod.LogRow]) -> None:
-        """One transaction: all the rows or none."""
-        durations_mod.TxxStore(self.store).record(rows)
+        """One transaction: all the rows or none (no store: nothing)."""
+        if self.store is not None:
+            durations_mod.TxxStore(self.store).record(rows)
+
+    @property
+    def where(self) -> str:
+        """Where recorded rows go, for messages."""
+        return "no store (--store none)" if self.store is None else str(self.store)
 
 
 # --------------------------------------------------------------------------- the loop
@@ -223,7 +229,7 @@ class Learning:
     rounds: tuple[tuple[Round, ...], ...]  # rounds[k]: problem k's, in order
     final: tuple[Evaluation, ...]  # final[k]: problem k evaluated with the store at the end
     outcomes: tuple[Outcome, ...]
-    store: Path
+    store: Path | None  # None: --store none
 
 
 def learn(problems: Sequence[Problem], executor: Executor, experience: Experience, options: Options = Options(),
@@ -248,7 +254,7 @@ def learn(problems: Sequence[Problem], executor: Executor, experience: Experienc
                 raise
             experience.record([row for result in partial for row in result.rows])
             raise PlevError(f"{e.message} ({sum(len(r.rows) for r in partial)} actions measured before it are "
-                            f"recorded in {experience.store})", e.loc) from None
+                            f"recorded in {experience.where})", e.loc) from None
         experience.record([row for result in results for row in result.rows])  # one transaction per round
         outcomes.extend(results)
         for k, (problem, (choice, at, executed)) in enumerate(zip(problems, chosen)):

@@ -22,6 +22,7 @@ from plev_cli import paths
 from plev_cli.errors import DataError
 from plev_cli.evaluator.durations.logs import OUTCOMES, LogRow, ParsedLog, check_row, parse_log, read_log, row_digests
 from plev_cli.evaluator.durations.store import (
+    NO_STORE,
     WINDOW,
     ActionStats,
     Filtered,
@@ -31,6 +32,7 @@ from plev_cli.evaluator.durations.store import (
     algorithm1,
     default_store_path,
     pstd,
+    store_or_none,
     store_path,
 )
 from plev_cli.evaluator.durations.table import (
@@ -60,9 +62,9 @@ from plev_cli.evaluator.files import (
 __all__ = [
     "CSV", "DURATION_COLUMNS", "ESTIMATE", "NO_DURATIONS", "OUTCOMES", "SOURCES", "STORE", "UNKNOWN",
     "UNKNOWN_SOURCE", "WINDOW", "ActionStats", "DurationTable", "Estimate", "Filtered", "ImportReport", "Key",
-    "LogRow", "ParsedLog", "Removal", "TxxStore", "algorithm1", "check_row", "default_store_path", "export_csv",
+    "LogRow", "NO_STORE", "ParsedLog", "Removal", "TxxStore", "algorithm1", "check_row", "default_store_path", "export_csv",
     "format_action", "format_number", "load_csv", "load_table", "lookup_table", "make_key", "parse_log",
-    "prior_path", "pstd", "read_log", "read_text", "row_digests", "store_path", "write_csv",
+    "prior_path", "pstd", "read_log", "read_text", "row_digests", "store_or_none", "store_path", "write_csv",
 ]
 
 DURATION_COLUMNS = ("operator", "arguments", "mean", "std", "n")
@@ -181,5 +183,7 @@ def load_table(durations_path: str | Path | None = None, store_path: str | Path 
     directory); a default store that does not exist yet has no experience, a store named explicitly
     must exist (a typo must not silently drop every learned duration).  ``durations_path``: the CSV,
     default the thesis's; ``none``: no prior at all."""
+    if store_path is not None and str(store_path).lower() == NO_STORE:
+        return lookup_table(None, prior_path(durations_path))
     store = Path(store_path) if store_path is not None else default_store_path()
     return lookup_table(store, prior_path(durations_path), require_store=store_path is not None)

@@ -71,6 +71,16 @@ def store_path(option: str | Path | None) -> Path:
     return Path(option) if option else default_store_path()
 
 
+NO_STORE = "none"  # --store none: no experience store (nothing read, nothing recorded)
+
+
+def store_or_none(option: str | Path | None) -> Path | None:
+    """The ``--store`` option of a command that evaluates or executes: ``none`` → None (no store)."""
+    if option is not None and str(option).lower() == NO_STORE:
+        return None
+    return store_path(option)
+
+
 # --------------------------------------------------------------------------- Algorithm 1
 
 
