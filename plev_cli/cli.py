@@ -90,7 +90,7 @@ class LazyCommands(MutableMapping[str, click.Command]):
         if name not in self._loaded:
             entry = COMMANDS[name]  # KeyError: no such command
             module = importlib.import_module(f"plev_cli.commands.{entry.module}")
-            self._loaded[name] = getattr(module, entry.attr)
+            self._loaded[name] = _with_verbosity(getattr(module, entry.attr))
         return self._loaded[name]
 
     def __setitem__(self, name: str, command: click.Command) -> None:
@@ -104,6 +104,30 @@ class LazyCommands(MutableMapping[str, click.Command]):
 
     def __len__(self) -> int:
         return len(COMMANDS)
+
+
+def _set_verbosity(level: int) -> Any:
+    def callback(ctx: click.Context, _param: click.Parameter, given: bool) -> None:
+        if given:
+            obj = ctx.find_object(dict)
+            if obj is not None:
+                if obj.get("verbosity", NORMAL) not in (NORMAL, level):
+                    raise click.UsageError("-v and -q exclude each other")
+                obj["verbosity"] = level
+    return callback
+
+
+def _with_verbosity(command: click.Command) -> click.Command:
+    """-v and -q accepted after the subcommand too (``plev evaluate -v``), as on the group."""
+    commands = [command] + (list(command.commands.values()) if isinstance(command, click.Group) else [])
+    for one in commands:
+        if any(isinstance(p, click.Option) and "--verbose" in p.opts for p in one.params):
+            continue
+        one.params.append(click.Option(["-v", "--verbose"], is_flag=True, expose_value=False, is_eager=True,
+                                       callback=_set_verbosity(VERBOSE), help="The same as plev -v."))
+        one.params.append(click.Option(["-q", "--quiet"], is_flag=True, expose_value=False, is_eager=True,
+                                       callback=_set_verbosity(QUIET), help="The same as plev -q."))
+    return command
 
 
 class PlevGroup(click.Group):

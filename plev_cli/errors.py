@@ -10,14 +10,15 @@ from dataclasses import dataclass
 
 @dataclass(frozen=True, slots=True)
 class Loc:
-    """A position in a source file (1-based line and column)."""
+    """A position in a source file (1-based line and column), or a whole file (line 0: no position, as
+    for a file that does not exist or a world that lacks something)."""
 
     file: str
-    line: int = 1
-    col: int = 1
+    line: int = 0
+    col: int = 0
 
     def __str__(self) -> str:
-        return f"{self.file}:{self.line}:{self.col}"
+        return f"{self.file}:{self.line}:{self.col}" if self.line > 0 else self.file
 
 
 class PlevError(Exception):

@@ -9,6 +9,7 @@ pyproject.toml maps them into the package when a wheel is built.
 
 from __future__ import annotations
 
+import difflib
 import importlib.util
 from pathlib import Path
 
@@ -36,6 +37,8 @@ def _world_file() -> Path:
 DOMAINS = _data_folder("shop2_domains")
 PROBLEMS = _data_folder("problems")
 DURATIONS = _data_folder("durations")
+DOCS = _data_folder("docs")  # the *.md pages `plev docs` prints
+EXAMPLES = _data_folder("examples")  # examples/pretend_robot.py, printed by `plev docs pretend_robot.py`
 WORLD = _world_file()
 
 DEFAULT_DOMAIN = DOMAINS / "race_restaurant.lisp"
@@ -56,8 +59,16 @@ def shipped(name_or_path: str | Path, folder: Path) -> Path:
 
 
 def resolve_problem(name_or_path: str) -> Path:
-    """``door`` → the shipped ``problems/door.lisp``; an existing file is taken as it is."""
-    return shipped(name_or_path, PROBLEMS)
+    """``door`` → the shipped ``problems/door.lisp``; ``basic`` → the shipped domain file that carries its
+    own problem (``shop2_domains/basic.lisp``); an existing file is taken as it is."""
+    found = shipped(name_or_path, PROBLEMS)
+    return found if found.is_file() else shipped(name_or_path, DOMAINS)
+
+
+def did_you_mean(name: str, folder: Path) -> str:
+    """`` (did you mean door?)`` for a mistyped shipped name of ``folder``; empty when nothing is close."""
+    close = difflib.get_close_matches(Path(name).stem, sorted(p.stem for p in folder.glob("*.lisp")), n=1)
+    return f" (did you mean {close[0]}?)" if close else ""
 
 
 def resolve_domain(name_or_path: str) -> Path:

@@ -116,7 +116,7 @@ def test_control_characters_in_an_error_are_escaped():
     assert r.exit_code == 2
     line = r.stderr.rstrip("\n")
     assert "\x1b" not in line and "\u2028" not in line and "\n" not in line
-    assert line.startswith("bad\\x1b[31mname\\u2028x:1:1: no such problem file")
+    assert line.startswith("plev: error: --problem: no such problem or file bad\\x1b[31mname\\u2028x")
     assert escape("a\tb\x00c") == "a\\tb\\x00c"
 
 

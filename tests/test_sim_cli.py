@@ -36,7 +36,7 @@ def learned(tmp_path_factory):
         res = _plev("learn", "--problem", problem, "--runs", "2", "--explore", "all", "--store", str(store), "--durations", "none",
                     "--dt", DT, "--seed", "11", "--format", "json")
         assert res.exit_code == 0, res.output
-        outputs[problem] = json.loads(res.output)
+        outputs[problem] = json.loads(res.stdout)
     return store, outputs
 
 
@@ -95,7 +95,7 @@ def test_execute_door_measured_within_5_percent_of_learned_prediction(learned, t
     res = _plev("execute", "--sim", "--problem", "door", "--store", str(store), "--log", str(log), "--dt", DT,
                 "--seed", "99", "--format", "json")
     assert res.exit_code == 0, res.output
-    out = json.loads(res.output)
+    out = json.loads(res.stdout)
     assert out["succeeded"]
     assert abs(out["measured_total"] - out["predicted_total"]) <= 0.05 * out["predicted_total"]
     acts = out["actions"]
@@ -123,9 +123,9 @@ def test_execute_errors_exit_2():
     assert res.exit_code == 2 and "distinct plans" in res.output
     res = _plev("execute", "--problem", "no_such_problem", "--dt", DT)
     assert res.exit_code == 2
-    assert len(res.output.strip().splitlines()) == 1 and "no such problem file" in res.output
-    res = _plev("execute", "--no-sim", "--problem", "door")
-    assert res.exit_code == 2
+    assert len(res.output.strip().splitlines()) == 1 and "no such problem or file" in res.output
+    res = _plev("execute", "--no-sim", "--problem", "door")  # --no-sim is gone (it only failed)
+    assert res.exit_code == 2 and "No such option: --no-sim" in res.output
     for command, metric in (("execute", "fastest"), ("learn", "quantile:0.9")):
         res = _plev(command, "--problem", "door", "--metric", metric, "--runs" if command == "learn" else "--dt",
                     "1" if command == "learn" else DT)
@@ -156,7 +156,7 @@ def test_earliest_start_schedule_through_the_cli():
     res = _plev("execute", "--problem", "door", "--schedule", "earliest", "--dt", DT, "--format", "json",
                 "--durations", str(paths.DEFAULT_DURATIONS))
     assert res.exit_code == 0, res.output
-    out = json.loads(res.output)
+    out = json.loads(res.stdout)
     assert out["schedule"] == "earliest" and out["succeeded"]
 
 
@@ -165,7 +165,7 @@ def test_learning_the_chosen_plan_explores_unseen_actions_then_settles(tmp_path)
     res = _plev("learn", "--problem", "door", "--runs", "8", "--store", str(store), "--durations", "none",
                 "--dt", DT, "--seed", "5", "--format", "json")
     assert res.exit_code == 0, res.output
-    rounds = json.loads(res.output)["rounds"]
+    rounds = json.loads(res.stdout)["rounds"]
     assert rounds[0]["predicted"] == 0.0 and rounds[0]["unknown_actions"] == 6  # nothing known: all cost 0
     assert all(r["outcome"] == "success" for r in rounds)
     last = rounds[-3:]
@@ -192,7 +192,7 @@ def test_learn_with_two_workers_gives_the_same_store_and_choices_as_one(tmp_path
                     "--store", str(store), "--dt", DT, "--seed", "7", "--format", "json")
         assert res.exit_code == 0, res.output
         stores.append([s.to_json() for s in TxxStore(store).stats()])
-        doc = json.loads(res.output)
+        doc = json.loads(res.stdout)
         outputs.append([{k: v for k, v in p.items() if k != "store"} for p in doc["problems"]])
     assert stores[0] == stores[1] and outputs[0] == outputs[1]
     door, table4 = outputs[0]

@@ -443,7 +443,7 @@ def test_unknown_problem_is_one_line_and_exit_2():
     assert r.exit_code == 2
     assert r.stdout == ""
     assert len(r.stderr.strip().splitlines()) == 1
-    assert r.stderr.startswith("no_such_problem:1:1: no such problem file")
+    assert r.stderr.startswith("plev: error: --problem: no such problem or file no_such_problem")
 
 
 def test_bad_resource_model_is_one_line_and_exit_2(tmp_path):

@@ -75,6 +75,7 @@ if TYPE_CHECKING:
     )
     from plev_cli.api.missions import Campaign, FaultRun, campaign, write_report
     from plev_cli.api.output import domain_output_silenced
+    from plev_cli.api.docs import doc_text, doc_topics
     from plev_cli.api.planning import (
         DEFAULT_DEPTH_LIMIT,
         DEFAULT_PLAN_LIMIT,
@@ -144,6 +145,7 @@ _MODULES: dict[str, tuple[str, ...]] = {
     "store": ("ActionStats", "ImportReport", "Imported", "Key", "Stored", "TxxStore", "WINDOW", "action_key",
               "store_path", "txx_export", "txx_import", "txx_remove", "txx_show"),
     "catalogue": ("ShippedProblem", "TOUR_STARTS", "problems", "tour"),
+    "docs": ("doc_text", "doc_topics"),
     "robot": ("Initialised", "OperatorCheck", "RobotCheck", "check_robot", "init_robot"),
     "vocabulary": ("Explore", "MetricName", "Schedule", "Unknown", "Which"),
     "output": ("domain_output_silenced",),
@@ -152,19 +154,19 @@ _HOME = {name: module for module, names in _MODULES.items() for name in names}
 
 __all__ = ["action_key", "ActionStats", "Analysis", "Bound", "Campaign", "campaign", "Chart", "check_robot",
            "Choice", "choose", "compile_domain", "DEFAULT_DEPTH_LIMIT", "DEFAULT_DT", "DEFAULT_PLAN_LIMIT",
-           "DEFAULT_SAMPLES", "DEFAULT_TIMEOUT", "deterministic_name", "Domain", "domain_output_silenced",
-           "durations_used", "DurationsUsed", "evaluate", "Evaluation", "execute", "Executed", "Execution",
-           "ExecutorFault", "Explore", "ExtensionError", "extensions", "FaultRun", "find_plans", "Found", "gantt",
-           "Geometry", "Imported", "ImportReport", "init_robot", "Initialised", "Key", "LARGE_SPACE", "learn",
-           "Learning", "LogRow", "Metric", "METRIC_NAMES", "MetricError", "MetricName", "METRICS",
-           "OperatorCheck", "Optimize", "output_format", "parse_metric", "parse_range", "parse_vary", "Plan",
-           "plan", "plan_numbers", "PlanResult", "PlanTree", "Problem", "ProblemFiles", "problems", "Program",
-           "read_log", "read_problems", "resource_model", "resource_warning", "ResourceModel", "RobotCheck",
-           "save_gantt", "Schedule", "search", "SearchStats", "sensitivity", "sensitivity_plot", "Settings",
-           "ShippedProblem", "show", "Shown", "SIM", "spelling", "StepExecutor", "Stepped", "StochasticChoice",
-           "store_path", "Stored", "ThesisMetric", "tour", "TOUR_STARTS", "TreeNode", "txx_export", "txx_import",
-           "txx_remove", "txx_show", "TxxStore", "Unknown", "VarySpec", "VOCABULARY", "Which", "WINDOW",
-           "with_deadline", "world_geometry", "write_report"]
+           "DEFAULT_SAMPLES", "DEFAULT_TIMEOUT", "deterministic_name", "doc_text", "doc_topics", "Domain",
+           "domain_output_silenced", "durations_used", "DurationsUsed", "evaluate", "Evaluation", "execute",
+           "Executed", "Execution", "ExecutorFault", "Explore", "ExtensionError", "extensions", "FaultRun",
+           "find_plans", "Found", "gantt", "Geometry", "Imported", "ImportReport", "init_robot", "Initialised",
+           "Key", "LARGE_SPACE", "learn", "Learning", "LogRow", "Metric", "METRIC_NAMES", "MetricError",
+           "MetricName", "METRICS", "OperatorCheck", "Optimize", "output_format", "parse_metric", "parse_range",
+           "parse_vary", "Plan", "plan", "plan_numbers", "PlanResult", "PlanTree", "Problem", "ProblemFiles",
+           "problems", "Program", "read_log", "read_problems", "resource_model", "resource_warning",
+           "ResourceModel", "RobotCheck", "save_gantt", "Schedule", "search", "SearchStats", "sensitivity",
+           "sensitivity_plot", "Settings", "ShippedProblem", "show", "Shown", "SIM", "spelling", "StepExecutor",
+           "Stepped", "StochasticChoice", "store_path", "Stored", "ThesisMetric", "tour", "TOUR_STARTS",
+           "TreeNode", "txx_export", "txx_import", "txx_remove", "txx_show", "TxxStore", "Unknown", "VarySpec",
+           "VOCABULARY", "Which", "WINDOW", "with_deadline", "world_geometry", "write_report"]
 
 
 def __getattr__(name: str) -> object:

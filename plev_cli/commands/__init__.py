@@ -22,6 +22,8 @@ COMMANDS: dict[str, Entry] = {
                       "print success rate, replans and latency."),
     "check": Entry("robot", "check_command", "Check a durations CSV and a resource model against a domain: per "
                    "operator, a duration and resources?"),
+    "docs": Entry("docs", "docs_command", "Print plev's documentation: the list of topics, or one topic "
+                  "(docs/TOPIC.md, an example file)."),
     "evaluate": Entry("evaluate", "evaluate_command",
                       "Choose a plan by a metric; print it as a listing and a table of the metrics' choices."),
     "execute": Entry("execute", "execute_command",

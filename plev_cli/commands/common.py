@@ -7,6 +7,7 @@ from __future__ import annotations
 import os
 import shutil
 import sys
+import textwrap
 import unicodedata
 from collections.abc import Iterator
 from contextlib import contextmanager, nullcontext
@@ -18,6 +19,7 @@ from plev_cli import api, paths
 from plev_cli.errors import PlevError
 
 QUIET, NORMAL, VERBOSE = -1, 0, 1
+PIPE_WIDTH = 120  # columns of text written to a file or pipe (commands/output.py's tables too)
 
 
 def verbosity() -> int:
@@ -75,7 +77,10 @@ def warn_resources(line: str | None) -> None:
 
 def say_durations(used: Any) -> None:
     """The durations an evaluation used (``api.DurationsUsed``): the line on stdout, the full paths with -v."""
-    click.echo(escape(used.text()))
+    fits = sys.stdout.isatty() or os.environ.get("COLUMNS", "").isdigit()
+    width = terminal_width() if fits else PIPE_WIDTH
+    click.echo(textwrap.fill(escape(used.text()), width=max(width, 40), subsequent_indent="  ",
+                             break_long_words=False, break_on_hyphens=False))
     note("plev: " + used.text(full=True))
 
 

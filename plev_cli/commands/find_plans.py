@@ -73,7 +73,7 @@ def _extensions(specs: tuple[str, ...]) -> dict[str, Callable[..., object]]:
               help="Cut decompositions deeper than this (a domain that recurses forever ends here).")
 @time_limit_option(None)
 @click.option("--extensions", "extension_specs", multiple=True, metavar="FILE.py|MODULE[:ATTR]",
-              help="Python functions the domain's Lisp may call (docs/lisp.md); repeatable.  Installed "
+              help="Python functions the domain's Lisp may call (`plev docs lisp`); repeatable.  Installed "
                    "entry points of the group plev.extensions are loaded too.")
 def find_plans(domain_file: str, problem_file: str, problem_name: str | None, which: api.Which,
                optimize_text: str | None, fmt: str, tree: bool, plan_limit: int | None, depth_limit: int,

@@ -36,7 +36,7 @@ domain_option = click.option(
 durations_option = click.option(
     "--durations", "durations", default=None, type=click.Path(dir_okay=False), metavar="FILE.csv|none",
     help="Durations CSV (operator,arguments,mean,std,n): the prior for actions the store has not seen. "
-    "Default: the thesis's durations/thesis.csv; 'none': no prior (docs/txx.md).",
+    "Default: the thesis's durations/thesis.csv; 'none': no prior (`plev docs txx`).",
 )
 store_option = click.option(
     "--store", "store", default=None, type=click.Path(dir_okay=False), metavar="PATH",

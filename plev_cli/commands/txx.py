@@ -33,7 +33,7 @@ def txx() -> None:
     50 newest successful durations after dropping those more than one (population)
     standard deviation from their mean.  Default store: $PLEV_STORE, else
     experience.sqlite in your data directory (~/.local/share/plev on Linux).
-    Log format: docs/txx.md.
+    Log format: `plev docs txx`.
 
     \b
     Examples:

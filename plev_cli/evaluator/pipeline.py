@@ -40,6 +40,7 @@ from plev_cli.evaluator.choice.evaluation import (
 )
 from plev_cli.evaluator.choice.metrics import METRICS, ThesisMetric
 from plev_cli.evaluator.choice.optimise import Incumbent, Partial, bound_extender, optimise
+from plev_cli.evaluator.domain_lookup import domain_for
 from plev_cli.evaluator.durations import estimate as est_mod
 from plev_cli.evaluator.durations import sources as durations_mod
 from plev_cli.evaluator.durations.estimate import Geometry
@@ -47,7 +48,7 @@ from plev_cli.evaluator.durations.table import Lookup
 from plev_cli.evaluator.parallel.parallelize import ResourceModel, load_resources
 from plev_cli.shop2 import loader, search
 from plev_cli.shop2.compiler import Program
-from plev_cli.shop2.model import Domain, Problem
+from plev_cli.shop2.model import Domain, Problem, load_source
 from plev_cli.shop2.plans import Step
 from plev_cli.shop2.space import SpaceError, SpaceGraph, explore
 
@@ -91,12 +92,20 @@ class Loaded:
 
 def load_problem(sources: Sources) -> Loaded:
     """Read the domain and problem files (names resolved as in ``--problem door``)."""
-    domain_path = Path(sources.domain) if sources.domain else paths.DEFAULT_DOMAIN
-    problem_path = paths.resolve_problem(sources.problem or paths.DEFAULT_PROBLEM)
-    for what, p in (("domain", domain_path), ("problem", problem_path)):
-        if not Path(p).is_file():
-            hint = f"; known problems: {', '.join(paths.available_problems())}" if what == "problem" else ""
-            raise DataError(f"no such {what} file{hint}", Loc(str(p)))
+    if sources.domain and not Path(sources.domain).is_file():
+        raise DataError(f"no such domain file {sources.domain}{paths.did_you_mean(sources.domain, paths.DOMAINS)}",
+                        Loc("--domain"))
+    if sources.problem is None and sources.domain:  # a domain of its own: its own problem, or say which
+        if not load_source(sources.domain).problems:
+            raise DataError(f"--domain {sources.domain} without --problem: the default problem "
+                            f"({paths.DEFAULT_PROBLEM}) is for race_restaurant; give --problem", Loc("--problem"))
+        problem_path = Path(sources.domain)
+    else:
+        problem_path = paths.resolve_problem(sources.problem or paths.DEFAULT_PROBLEM)
+    if not problem_path.is_file():
+        raise DataError(f"no such problem or file {sources.problem}{paths.did_you_mean(str(sources.problem), paths.PROBLEMS)}"
+                        f" (plev problems lists the shipped ones)", Loc("--problem"))
+    domain_path = Path(sources.domain) if sources.domain else domain_for(problem_path)
     domain, problem = loader.load(domain_path, problem_path)
     return Loaded(domain_path, problem_path, domain, problem, loader.compile_program(domain))
 
