@@ -197,7 +197,9 @@ def main(ctx: click.Context, verbose: bool, quiet: bool) -> None:
       plev plan --problem door
       plev evaluate --problem door --metric parallel
       plev execute --sim --problem door
-      plev find-plans shop2_domains/basic.lisp shop2_domains/basic.lisp --which all
+      plev find-plans basic basic --which all
+      plev init --domain basic
+      plev docs executor
     """
     if verbose and quiet:
         raise click.UsageError("-v and -q exclude each other")

@@ -125,7 +125,7 @@ def test_execute_errors_exit_2():
     assert res.exit_code == 2
     assert len(res.output.strip().splitlines()) == 1 and "no such problem or file" in res.output
     res = _plev("execute", "--no-sim", "--problem", "door")  # --no-sim is gone (it only failed)
-    assert res.exit_code == 2 and "No such option: --no-sim" in res.output
+    assert res.exit_code == 2 and "No such option '--no-sim'" in res.output
     for command, metric in (("execute", "fastest"), ("learn", "quantile:0.9")):
         res = _plev(command, "--problem", "door", "--metric", metric, "--runs" if command == "learn" else "--dt",
                     "1" if command == "learn" else DT)
@@ -193,7 +193,7 @@ def test_learn_with_two_workers_gives_the_same_store_and_choices_as_one(tmp_path
         assert res.exit_code == 0, res.output
         stores.append([s.to_json() for s in TxxStore(store).stats()])
         doc = json.loads(res.stdout)
-        outputs.append([{k: v for k, v in p.items() if k != "store"} for p in doc["problems"]])
+        outputs.append([{k: v for k, v in p.items() if k not in ("store", "durations")} for p in doc["problems"]])
     assert stores[0] == stores[1] and outputs[0] == outputs[1]
     door, table4 = outputs[0]
     assert [r["run"] for r in door["rounds"]] == list(range(1, 21)) and len(table4["rounds"]) == 20

@@ -14,7 +14,7 @@ from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
 from plev_cli import api
-from plev_cli.commands import common
+from plev_cli.commands import common, output
 from plev_cli.commands.metric_options import metric_option, prune_option
 from plev_cli.commands.options import (
     F,
@@ -105,7 +105,7 @@ def execute_command(use_sim: bool, plan_no: int | None, gui: bool, record: str |
       plev execute --sim --problem door --metric parallel --log run.csv
       plev execute --problem attend_table4 --plan 2 --store exp.sqlite --seed 3
       plev execute --problem door --schedule earliest --record out/
-      plev execute --problem door --executor 'python3 pretend_robot.py durations.csv' --store exp.sqlite
+      plev execute --problem door --executor 'python3 pretend_robot.py pr2.csv --default 10 --scale 50' --store exp.sqlite
     """
     if use_sim and executor != api.SIM:
         raise click.UsageError("--sim and --executor name two executors: give one")
@@ -174,8 +174,7 @@ def _report_execution(done: api.Execution, metric: api.MetricName, mode: api.Sch
                             "log": None if done.log is None else str(done.log)}}
         click.echo(json.dumps(out, indent=2))
         return
-    width = Console().width
-    console = Console(highlight=False, soft_wrap=True, width=max(width, 150))
+    console = output.console()
     console.print(f"Plan {plan_label(plan)} of {distinct_count(ev)} ({api.METRIC_NAMES[metric]} {metric}), "
                   f"{mode} schedule, run {done.executed.episode.run_id}"
                   + ("" if done.executor == api.SIM else f", executed by {done.executor}"))
@@ -267,7 +266,7 @@ def _report_learning(learned: api.Learning, metric: api.MetricName, fmt: str, us
         store = None if learned.store is None else str(learned.store)
         click.echo(json.dumps(docs[0] if len(docs) == 1 else {"store": store, "problems": docs}, indent=2))
         return
-    console = Console(highlight=False, soft_wrap=True)
+    console = output.console()
     for doc, final, u in zip(docs, learned.final, used):
         store = "no store" if learned.store is None else f"store {learned.store}"
         table = Table(title=f"learning {doc['problem']} ({api.METRIC_NAMES[metric]} {metric}, {store})",

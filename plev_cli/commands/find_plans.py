@@ -85,7 +85,7 @@ def find_plans(domain_file: str, problem_file: str, problem_name: str | None, wh
 
     \b
     Examples:
-      plev find-plans shop2_domains/basic.lisp shop2_domains/basic.lisp --which all
+      plev find-plans basic basic --which all
       plev find-plans race_restaurant door --which all --format json
       plev find-plans transport/domain.hddl transport/pfile01.hddl --format ipc
       plev find-plans race_restaurant door --which all-shallowest --tree

@@ -5,10 +5,9 @@ from __future__ import annotations
 import json
 
 import click
-from rich.console import Console
 
 from plev_cli import api, paths
-from plev_cli.commands import common
+from plev_cli.commands import common, output
 from plev_cli.commands.options import (
     domain_option,
     durations_option,
@@ -56,7 +55,7 @@ def show_command(problem: str | None, number: int, domain: str | None, durations
         doc["durations"] = api.durations_used(ev, durations, store).to_json()
         click.echo(json.dumps(doc, indent=2))
         return
-    console = Console(highlight=False)
+    console = output.console()
     console.print(decomposition_tree(ev.problem, plan, roots))
     click.echo("")
     click.echo(listing(plan, schedule))

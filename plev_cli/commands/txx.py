@@ -37,9 +37,9 @@ def txx() -> None:
 
     \b
     Examples:
-      plev txx import runs/door.csv
+      plev txx import run.csv
       plev txx show
-      plev txx export -o learned.csv
+      plev txx export --out learned.csv
       plev txx remove --run door/seed0/run3/plan8
       plev evaluate --problem door --durations learned.csv
     """
@@ -59,8 +59,7 @@ def import_cmd(logs: tuple[str, ...], store: str | None, fmt: str) -> None:
 
     \b
     Examples:
-      plev txx import runs/door.csv --store exp.sqlite
-      plev txx import runs/*.csv --store exp.sqlite
+      plev txx import run.csv --store exp.sqlite
     """
     docs = []
     for log in logs:
