@@ -10,6 +10,7 @@ from __future__ import annotations
 import csv
 import json
 import shlex
+import shutil
 import sys
 from pathlib import Path
 
@@ -44,11 +45,14 @@ MODEL = {"resources": ["left_arm", "right_arm", "kettle"], "default": "all",
 
 @pytest.fixture(scope="module")
 def installed(tmp_path_factory) -> Path:
-    source = tmp_path_factory.mktemp("src")
-    built = _run([sys.executable, "-m", "pip", "wheel", "--no-deps", "--quiet", "-w", str(source),
-                  str(Path(__file__).resolve().parent.parent)], source)
+    """The wheel built from a copy of the checkout (no build/ left in it), installed with its extras."""
+    source = tmp_path_factory.mktemp("src") / "plev"
+    shutil.copytree(Path(__file__).resolve().parent.parent, source, ignore=shutil.ignore_patterns(
+        ".venv", ".git", "build", "dist", "*.egg-info", "__pycache__", ".pytest_cache", "out"))
+    dist = tmp_path_factory.mktemp("dist")
+    built = _run([sys.executable, "-m", "pip", "wheel", "--no-deps", "--quiet", "-w", str(dist), str(source)], source)
     assert built.returncode == 0, built.stderr
-    (wheel,) = source.glob("plev-*.whl")
+    (wheel,) = dist.glob("plev-*.whl")
     return _venv(wheel, "[sim,plots]", tmp_path_factory.mktemp("venv"))
 
 
