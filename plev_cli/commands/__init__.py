@@ -29,8 +29,8 @@ COMMANDS: dict[str, Entry] = {
     "execute": Entry("execute", "execute_command",
                      "Execute the chosen plan (or plan N) in simulation or on your robot; print predicted "
                      "against measured durations."),
-    "find-plans": Entry("find_plans", "find_plans", "Find plans for a SHOP2 problem with SHOP3's semantics and "
-                        "plan order."),
+    "find-plans": Entry("find_plans", "find_plans", "Find plans for a SHOP2 or HDDL problem with SHOP3's "
+                        "semantics and plan order."),
     "gantt": Entry("analyses", "gantt_command", "Gantt chart of plans (fig. 6.1): one lane per robot resource, a "
                    "bar per action."),
     "init": Entry("robot", "init_command", "Write a resource-model template and a durations CSV template for "
