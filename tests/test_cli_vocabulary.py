@@ -116,7 +116,7 @@ def test_control_characters_in_an_error_are_escaped():
     assert r.exit_code == 2
     line = r.stderr.rstrip("\n")
     assert "\x1b" not in line and "\u2028" not in line and "\n" not in line
-    assert line.startswith("bad\\x1b[31mname\\u2028x:1:1: no such problem file")
+    assert line.startswith("plev: error: --problem: no such problem or file bad\\x1b[31mname\\u2028x")
     assert escape("a\tb\x00c") == "a\\tb\\x00c"
 
 
@@ -127,7 +127,7 @@ def test_quiet_by_default_notes_with_v_nothing_with_q(tmp_path):
     out = tmp_path / "door.svg"
     plain = run("gantt", "--problem", "door", "--out", str(out))
     assert plain.exit_code == 0, plain.output
-    assert plain.stderr == f"Gantt chart written to {out}\n"  # what it did, nothing more
+    assert plain.stderr == f"plev: wrote {out} (Gantt chart)\n"  # what it did, nothing more
     quiet = run("-q", "gantt", "--problem", "door", "--out", str(out))
     assert quiet.exit_code == 0 and quiet.stderr == ""
     verbose = run("-v", "gantt", "--out", str(out))

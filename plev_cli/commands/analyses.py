@@ -50,6 +50,7 @@ def _evaluate(problem: str | None, domain: str | None, durations: str | None, st
                           settings=api.Settings(unknown=unknown, schedule=schedule, plan_limit=plan_limit),
                           geometry=api.world_geometry(world) if estimate_unknown else None)
     common.note_plan_limit(ev, plan_limit)
+    common.warn_resources(api.resource_warning(ev, resources))
     return ev
 
 
@@ -106,15 +107,18 @@ def sensitivity_command(problem: str | None, domain: str | None, durations: str 
     if out:
         api.sensitivity_plot(a, ev, out)
     if fmt == "json":
-        click.echo(json_doc.dumps(json_doc.analysis_json(a, ev)))
+        doc = json_doc.analysis_json(a, ev)
+        doc["durations"] = api.durations_used(ev, durations, store).to_json()
+        click.echo(json_doc.dumps(doc))
         return
     console = output.console()
     console.print(analysis_heading(a))
     for table in envelope_tables(a, ev):
         console.print(table)
     _note_estimates(ev)
+    common.say_durations(api.durations_used(ev, durations, store))
     if out:
-        common.inform(f"Plot written to {out}")
+        common.wrote(out, "switch-point plot")
 
 
 # --------------------------------------------------------------------------- plev gantt
@@ -161,13 +165,16 @@ def gantt_command(problem: str | None, domain: str | None, durations: str | None
     if out:
         api.save_gantt([c for _, c in drawn], out)
     if fmt == "json":
-        click.echo(json_doc.dumps(json_doc.gantt_json(ev, drawn, choice.index, choice)))
+        doc = json_doc.gantt_json(ev, drawn, choice.index, choice)
+        doc["durations"] = api.durations_used(ev, durations, store).to_json()
+        click.echo(json_doc.dumps(doc))
         return
     console = output.console()
     if choice.scores is not None:
         console.print(scores_table(choice, ev))
     if out:
-        common.inform(f"Gantt chart written to {out}")
+        common.say_durations(api.durations_used(ev, durations, store))
+        common.wrote(out, "Gantt chart")
         return
     horizon = max(chart.horizon for _, chart in drawn)            # one time axis for every panel
     colours = gantt_text.palette([chart for _, chart in drawn])    # an action keeps its colour across panels
@@ -176,4 +183,5 @@ def gantt_command(problem: str | None, domain: str | None, durations: str | None
             console.print(line)
         console.print(gantt_legend(chart))
     _note_estimates(ev)
+    common.say_durations(api.durations_used(ev, durations, store))
 

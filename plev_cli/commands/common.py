@@ -7,9 +7,11 @@ from __future__ import annotations
 import os
 import shutil
 import sys
+import textwrap
 import unicodedata
 from collections.abc import Iterator
 from contextlib import contextmanager, nullcontext
+from typing import Any
 
 import click
 
@@ -17,6 +19,7 @@ from plev_cli import api, paths
 from plev_cli.errors import PlevError
 
 QUIET, NORMAL, VERBOSE = -1, 0, 1
+PIPE_WIDTH = 120  # columns of text written to a file or pipe (commands/output.py's tables too)
 
 
 def verbosity() -> int:
@@ -64,6 +67,26 @@ def note_default_problem(problem: str | None) -> None:
     if problem is None:
         note(f"plev: no --problem given; using the shipped '{paths.DEFAULT_PROBLEM}' scenario "
              f"({paths.resolve_problem(paths.DEFAULT_PROBLEM)})")
+
+
+def warn_resources(line: str | None) -> None:
+    """The resource model's fallback warning (``api.resource_warning``), when there is one."""
+    if line:
+        warn(line)
+
+
+def say_durations(used: Any) -> None:
+    """The durations an evaluation used (``api.DurationsUsed``): the line on stdout, the full paths with -v."""
+    fits = sys.stdout.isatty() or os.environ.get("COLUMNS", "").isdigit()
+    width = terminal_width() if fits else PIPE_WIDTH
+    click.echo(textwrap.fill(escape(used.text()), width=max(width, 40), subsequent_indent="  ",
+                             break_long_words=False, break_on_hyphens=False))
+    note("plev: " + used.text(full=True))
+
+
+def wrote(path: object, what: str = "") -> None:
+    """The one line for every file a command wrote: ``plev: wrote PATH (what)``, on stderr unless -q."""
+    inform(f"plev: wrote {path}" + (f" ({what})" if what else ""))
 
 
 def inform(line: str) -> None:

@@ -5,9 +5,9 @@ from __future__ import annotations
 import json
 
 import click
-from rich.console import Console
 
 from plev_cli import api, paths
+from plev_cli.commands import common, output
 from plev_cli.commands.options import (
     domain_option,
     durations_option,
@@ -49,10 +49,13 @@ def show_command(problem: str | None, number: int, domain: str | None, durations
     shown = api.show(problem, number, domain=domain, durations=durations, store=store, resources=resources,
                      settings=api.Settings(unknown=unknown, schedule=schedule))
     ev, plan, roots, model = shown.evaluation, shown.plan, shown.roots, shown.model
+    common.warn_resources(api.resource_warning(ev, resources))
     if fmt == "json":
-        click.echo(json.dumps(show_json(ev.problem, plan, schedule, roots), indent=2))
+        doc = show_json(ev.problem, plan, schedule, roots)
+        doc["durations"] = api.durations_used(ev, durations, store).to_json()
+        click.echo(json.dumps(doc, indent=2))
         return
-    console = Console(highlight=False)
+    console = output.console()
     console.print(decomposition_tree(ev.problem, plan, roots))
     click.echo("")
     click.echo(listing(plan, schedule))
@@ -60,3 +63,4 @@ def show_command(problem: str | None, number: int, domain: str | None, durations
     console.print(schedule_table(plan, schedule, model.holds, model.resources))
     inputs = {"csv": str(durations or paths.DEFAULT_DURATIONS), **({"store": store} if store else {})}
     click.echo(sources_note(plan, inputs))
+    common.say_durations(api.durations_used(ev, durations, store))
