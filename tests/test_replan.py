@@ -147,6 +147,17 @@ def test_a_later_replan_may_undo_an_earlier_replans_commitment(sim):
     assert any("NEARAREADOORWIDERESTAURANT" in s for s in m.segments[2].plan.steps)
 
 
+def test_an_action_cancelled_as_it_arrived_counts_as_done(sim):
+    """Campaign run door/seed 26 of docs/faults.json: the last drive is stalled (12x) and cancelled when the
+    base is already within 0.1 m of table 4; its effects hold in the observed state, so nothing is left."""
+    from pathlib import Path
+    spec = parse_spec((Path(__file__).resolve().parent.parent / "docs" / "faults.json").read_text(), "faults.json")
+    loaded, ex = _executor(sim, "door", spec, 26)
+    m = fly(loaded, ds.load_table(), ex)
+    assert m.executed[-1].outcome == "cancelled" and ex.ctx.state.area == "PREMANIPULATIONAREASOUTHTABLE4"
+    assert m.succeeded and m.segments[-1].plan.steps == ()
+
+
 def ex_done(m):
     return m.executed
 

@@ -426,8 +426,10 @@ def fly(loaded: Loaded, table: DurationTable, executor: StepExecutor, settings: 
         if len(done_here) == len(plan.steps):
             return _end(mission, executor, True, "")
         detected = time.perf_counter()  # the executor has reported the segment over: replanning starts
-        succeeded |= {(seg, i) for i in done_here}
+        before = state
         state = observed_state(loaded, initial, state, tasks, plan.steps, dones)
+        done_here |= achieved(problem_at(loaded, before, tasks).effects(plan.steps), dones, state)
+        succeeded |= {(seg, i) for i in done_here}
         if tree is not None:
             pending = remainder_nodes(tree, succeeded)
             candidates = [[_atom(n["task"]) for n in nodes] for nodes in pending]
@@ -452,6 +454,15 @@ def _mission_tree(tree: list[dict[str, Any]] | None, replaced: list[dict[str, An
     if tree is not None and replaced is not None and graft(replaced, new, segment):
         return tree
     return [relabel(node, segment) for node in new]
+
+
+def achieved(effects: Sequence[search.StepEffects], dones: Sequence[Done], state: Sequence[Atom]) -> set[int]:
+    """The steps that failed or were cancelled whose effects the observed state shows anyway (a drive
+    cancelled as it arrived): every atom it adds is there, every atom it deletes is gone."""
+    facts = set(state)
+    return {d.step for d in dones if d.outcome != "succeeded" and effects[d.step].adds
+            and {_atom(a) for a in effects[d.step].adds} <= facts
+            and not {_atom(a) for a in effects[d.step].dels} & facts}
 
 
 def observed_state(loaded: Loaded, initial: Sequence[Atom], state: Sequence[Atom], tasks: Sequence[Atom],
