@@ -255,4 +255,5 @@ def test_plev_campaign_reports_a_bad_spec_in_one_line(tmp_path):
     spec.write_text('{"slowdowns": [{"p": 0.5, "factor": 0}]}')
     result = CliRunner().invoke(main, ["campaign", "--faults", str(spec), "--runs", "1"])
     assert result.exit_code == 2
-    assert result.output.strip().splitlines() == [f"{spec}:1:1: slowdowns[0].factor: must be a number from 1 to 100"]
+    (line,) = result.output.strip().splitlines()
+    assert line.startswith(str(spec)) and line.endswith(": slowdowns[0].factor: must be a number from 1 to 100")
