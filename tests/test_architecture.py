@@ -31,6 +31,7 @@ ALLOWED: dict[str, tuple[str, ...]] = {
     # a command parses options, calls the api, prints with render: it reaches nothing behind the api
     "plev_cli.commands": BASE + ("plev_cli.render", "plev_cli.api", "plev_cli"),
     "plev_cli.cli": BASE + ("plev_cli.commands", "plev_cli"),
+    "plev_cli.entry": ("plev_cli",),   # the executable: plev --version, else plev_cli.cli (by name)
     "plev_cli": (),
 }
 # imported inside a function only because they are heavy and optional for most commands: pybullet (the
@@ -41,9 +42,10 @@ ALLOWED: dict[str, tuple[str, ...]] = {
 # may declare an entry point of plev.extensions, which a cheap look at sys.path decides first.
 LAZY_OK = ("pybullet", "matplotlib", "importlib.metadata")
 # the only modules that import by name at run time (importlib.import_module): cli.py loads the command that
-# runs, plev_cli.api loads the module of the attribute asked for, extensions loads the user's --extensions,
+# runs (entry loads cli unless the line is plev --version), plev_cli.api loads the module of the attribute
+# asked for, extensions loads the user's --extensions,
 # optional loads an extra's module (pybullet, matplotlib: the LAZY_OK ones) or says which extra installs it
-DYNAMIC_IMPORTS = ("plev_cli.cli", "plev_cli.api", "plev_cli.shop2.extensions", "plev_cli.optional")
+DYNAMIC_IMPORTS = ("plev_cli.entry", "plev_cli.cli", "plev_cli.api", "plev_cli.shop2.extensions", "plev_cli.optional")
 # modules a start (plev --version, plev --help, plev problems, plev find-plans) must never load
 # (importlib.metadata: loaded only when an installed package may declare plev.extensions; this venv has none)
 HEAVY = ("numpy", "pybullet", "matplotlib", "plev_sim", "plev_sim.world", "importlib.metadata")
