@@ -222,10 +222,6 @@ def _rank(example: str) -> int:
     return best + (len(ORDER) if "--durations learned.csv" in example else 0)
 
 
-# find-plans' HDDL example (added beside this test by the HDDL work) names IPC files the wheel does not ship
-UNSHIPPED = {"plev find-plans transport/domain.hddl transport/pfile01.hddl --format ipc"}
-
-
 def test_every_help_example_runs_from_an_empty_directory(installed, tmp_path):
     user = User(installed, tmp_path)
     (user.cwd / "pretend_robot.py").write_text(user("docs", "pretend_robot.py").stdout)
@@ -235,9 +231,6 @@ def test_every_help_example_runs_from_an_empty_directory(installed, tmp_path):
         argv = shlex.split(example)
         assert argv[0] == "plev"
         done = _run([user.plev, *argv[1:]], user.cwd, user.env)
-        if example in UNSHIPPED:  # names files the wheel does not carry: fails, until the example is changed
-            assert done.returncode == 2 and "no such file" in done.stderr, (example, done.stderr)
-            continue
         if argv[1] == "check":  # the templates are not filled in: check says what is missing, exit 2
             assert done.returncode == 2 and len(done.stderr.strip().splitlines()) == 1, (example, done.stderr)
             continue

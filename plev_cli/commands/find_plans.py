@@ -81,13 +81,14 @@ def find_plans(domain_file: str, problem_file: str, problem_name: str | None, wh
     """Find plans for a SHOP2 or HDDL problem with SHOP3's semantics and plan order.
 
     DOMAIN_FILE and PROBLEM_FILE are files, or the names of shipped ones (race_restaurant,
-    door, ...).
+    door, ...).  HDDL files (DOMAIN.hddl PROBLEM.hddl) are recognised by their content
+    (`plev docs hddl`).
 
     \b
     Examples:
       plev find-plans basic basic --which all
       plev find-plans race_restaurant door --which all --format json
-      plev find-plans transport/domain.hddl transport/pfile01.hddl --format ipc
+      plev find-plans basic basic --format ipc
       plev find-plans race_restaurant door --which all-shallowest --tree
       plev find-plans race_restaurant door --optimize-cost
     """
