@@ -3,7 +3,9 @@
 Each problem runs alone, as a separate process pinned to one core, with a time cap (``--cap``, 60 s by
 default; the IPC's was 1,800 s); the time is the whole process's wall time, start-up included.  Every plan
 is checked with the IPC's verifier (pandaPIparser, ``../shared/tools/pandaPIparser``): a plan it rejects
-scores 0.  The IPC agile score of a solved problem is 1 within 1 s, else 1 - log t / log 1800.  Per domain
+scores 0.  plev's modules are compiled to bytecode first, as an installed wheel's are: with
+PYTHONDONTWRITEBYTECODE set and a source newer than its ``.pyc``, every run would compile them again
+(0.6-0.7 s of CPU a start, measured).  The IPC agile score of a solved problem is 1 within 1 s, else 1 - log t / log 1800.  Per domain
 and in total: problems run, solved, score.
 
 HyperTensioN (a git copy of Maumagnaguagno/HyperTensioN: ``--hype DIR`` or the environment variable
@@ -17,6 +19,8 @@ typredicate pullup dejavu run`` (``-s -IPC``: its IPC plan output), when ruby an
 from __future__ import annotations
 
 import argparse
+import compileall
+import importlib.util
 import math
 import os
 import re
@@ -115,6 +119,17 @@ def respelled(plan: str, domain: Path, problem: Path) -> str:
     return "\n".join(lines)
 
 
+def _load() -> str:
+    return " ".join(f"{x:.1f}" for x in os.getloadavg()) if hasattr(os, "getloadavg") else "unknown"
+
+
+def compile_plev() -> None:
+    """plev's modules as bytecode (what ``pip install`` does for a wheel), so that no run pays for it."""
+    spec = importlib.util.find_spec("plev_cli")
+    for folder in (spec.submodule_search_locations or []) if spec is not None else []:
+        compileall.compile_dir(folder, quiet=1)
+
+
 def plev_cmd(domain: Path, problem: Path, cap: float) -> list[str]:
     plev = Path(sys.executable).with_name("plev")
     return [str(plev), "find-plans", str(domain), str(problem), "--format", "ipc", "--time-limit", str(cap)]
@@ -145,10 +160,11 @@ def main() -> int:
     names = sorted(d.name for d in args.data.iterdir() if d.is_dir())
     if args.domains:
         names = [n for n in names if n in args.domains.split(",")]
+    compile_plev()
     planners = ["plev"] + (["HyperTensioN"] if hype is not None else [])
     print(f"IPC 2020 total order, cap {args.cap:g} s per problem, one core, "
           f"{'all problems' if args.sample is None else f'{args.sample} smallest per domain'}; "
-          f"agile score: 1 within 1 s, else 1 - log t / log {IPC_CAP:g}")
+          f"agile score: 1 within 1 s, else 1 - log t / log {IPC_CAP:g}; load average {_load()}")
     header = f"{'domain':28} {'n':>3}" + "".join(f" {p + ' solved':>20} {p + ' score':>19}" for p in planners)
     print(header)
     totals = {p: [0, 0.0] for p in planners}
@@ -172,6 +188,7 @@ def main() -> int:
         print(f"{name:28} {len(pairs):3d}" + "".join(f" {row[p][0]:20d} {row[p][1]:19.2f}" for p in planners),
               flush=True)
     print(f"{'total':28} {count:3d}" + "".join(f" {totals[p][0]:20d} {totals[p][1]:19.2f}" for p in planners))
+    print(f"load average at the end: {_load()} (wall times grow with it)")
     return 0
 
 
