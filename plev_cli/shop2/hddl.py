@@ -30,7 +30,6 @@ from __future__ import annotations
 import re
 import sys
 from collections.abc import Callable, Iterator
-from dataclasses import dataclass, field
 from pathlib import Path
 
 from plev_cli.errors import DomainError, Loc
@@ -142,12 +141,17 @@ class HddlTypes(pddl.PddlTypes):
 # domains
 
 
-@dataclass
 class _DomainParts:
-    types: HddlTypes = field(default_factory=HddlTypes)
-    actions: set[str] = field(default_factory=set)
-    tasks: dict[str, int] = field(default_factory=dict)
-    action_items: dict[str, SList] = field(default_factory=dict)
+    """What reading a domain's items collects: its types, action and task names, action items.
+    A plain class: a dataclass would compile its methods from source at every start."""
+
+    __slots__ = ("types", "actions", "tasks", "action_items")
+
+    def __init__(self) -> None:
+        self.types = HddlTypes()
+        self.actions: set[str] = set()
+        self.tasks: dict[str, int] = {}
+        self.action_items: dict[str, SList] = {}
 
 
 def read_domain(form: SList) -> Domain:
