@@ -24,20 +24,20 @@ objects, and the state of a door beside it (or in the way of a drive).
 from __future__ import annotations
 
 import json
-from collections import deque
 from collections.abc import Iterable, Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from plev_cli.errors import DataError, Loc
-from plev_cli.evaluator.protocol import Answer, Cancel, Done, Fact, Outcome, Request, Start, Started
+from plev_cli.evaluator.protocol import Fact, Outcome, Start
 
 from .behaviour import Behaviour, Phase, Status
 from .behaviours import make_behaviour, validate_step
 from .executor import Simulator
 from .state import ARM_SYMBOLS, InitialState, RunContext, arm_posture, near
+from .stepper import SimStepper
 from .urdf import ARM_JOINTS, BASE_JOINTS, TORSO_JOINT
 
 POSTURE_TOLERANCE = 0.05  # rad or m: a joint this close to a named posture is in it
@@ -264,90 +264,84 @@ def _where_object(ctx: RunContext, obj: str) -> tuple[str, ...]:
 
 
 @dataclass(slots=True)
-class _Running:
-    behaviour: Behaviour
-    start: float
-    fail_tick: int | None  # the behaviour's update count at which the failure strikes
-    drop: str
+class _Attempt:
+    """One started step's fault (as drawn), the behaviour's update count at which it fails (None: never)."""
+
+    fault: AttemptFault
+    fail_at: int | None = None
     updates: int = 0
+    blocked: str | None = None  # the closed door a drive cannot pass
 
 
-@dataclass(slots=True)
-class FaultySim:
-    """The simulator as a :class:`~plev_cli.evaluator.protocol.StepExecutor`, one run from ``init``, with
-    the faults of ``spec``.  Time advances only inside :meth:`receive` (one physics step at a time)."""
+class FaultySim(SimStepper):
+    """The simulator (``sim.stepper.SimStepper``, its one tick loop) from ``init`` with the faults of
+    ``spec``: the stepper's hooks draw each Start's fault, make it strike, and report what the robot
+    observes; the events happen after the physics steps.  A failed action fails alone (the replanning loop
+    continues on the same executor)."""
 
-    simulator: Simulator
-    init: InitialState
-    spec: FaultSpec = FaultSpec()
-    seed: int = 0
-    run: int = 0
-    noise: bool = True
-    ctx: RunContext = field(init=False)
-    tick: int = 0
-    attempts: int = 0
-    running: dict[int, _Running] = field(default_factory=dict)
-    outbox: deque = field(default_factory=deque)
-    closed: set[str] = field(default_factory=set)
-    events: list[Event] = field(default_factory=list)
-    faults: list[tuple[float, str]] = field(default_factory=list)  # (time, what happened): for the record
-
-    def __post_init__(self) -> None:
-        sim = self.simulator
-        state = sim.reset(self.init)
-        self.ctx = RunContext(sim.world, sim.scene, sim.navigator, state, self.seed, self.run, sim.dt, self.noise)
-        self.events = list(self.spec.events)
-
-    # -- StepExecutor
-    def now(self) -> float:
-        return round(self.tick * self.ctx.dt, 9)
+    def __init__(self, simulator: Simulator, init: InitialState, spec: FaultSpec = FaultSpec(), seed: int = 0,
+                 run: int = 0, noise: bool = True):
+        state = simulator.reset(init)
+        ctx = RunContext(simulator.world, simulator.scene, simulator.navigator, state, seed, run, simulator.dt,
+                         noise)
+        SimStepper.__init__(self, ctx, on_tick=self._events, stop_on_failure=False)
+        self.spec, self.seed, self.run = spec, seed, run
+        self.attempts = 0
+        self.attempt: dict[int, _Attempt] = {}
+        self.closed: set[str] = set()
+        self.events: list[Event] = list(spec.events)
+        self.faults: list[tuple[float, str]] = []  # (time, what happened): for the record
 
     def close(self) -> None:
         for step in sorted(self.running):
-            self._finish(step, "cancelled", "the executor was closed")
+            self.end_step(step, "cancelled", "cancelled", "the executor was closed")
 
-    def send(self, request: Request) -> None:
-        if isinstance(request, Cancel):
-            if request.step in self.running:
-                self.running[request.step].behaviour.cancel()
-                self._finish(request.step, "cancelled", "cancelled")
-            return
-        self._start(request)
-
-    def receive(self, until: float | None = None) -> Answer | None:
-        while not self.outbox:
-            if until is not None and self.now() >= until - 1e-9:
-                return None
-            if not self.running and until is None:
-                return None  # nothing runs: nothing would ever come
-            self._step()
-        return self.outbox.popleft()
-
-    # -- inside
-    def _start(self, request: Start) -> None:
+    # -- the stepper's hooks
+    def behaviour(self, request: Start) -> Behaviour:
         step = (request.action.upper(),) + tuple(a.upper() for a in request.arguments)
         validate_step(self.ctx.world, step, Loc("start"))
         self.attempts += 1
         fault = self.spec.draw(self.seed, self.run, self.attempts, step[0])
-        b = make_behaviour(step, request.step, self.ctx)
-        blocked = self._blocked_door(b)
-        status = Status.FAILURE if blocked else b.initialise()
-        self.outbox.append(Started(request.step, self.now()))
-        if blocked:
-            self.faults.append((self.now(), f"{blocked} is closed: {' '.join(step)} cannot pass"))
-            self.outbox.append(Done(request.step, self.now(), "failed", 0.0, self._observed({blocked}),
-                                    f"{blocked} is closed"))
-            return
-        if status is Status.FAILURE:
-            self.outbox.append(Done(request.step, self.now(), "failed", 0.0, self._observed(), b.message))
-            return
+        self.attempt[request.step] = _Attempt(fault)
+        return make_behaviour(step, request.step, self.ctx)
+
+    def initialise(self, b: Behaviour) -> Status:
+        a = self.attempt[b.index]
+        fault = a.fault
+        a.blocked = self._blocked_door(b)
+        if a.blocked:
+            self.faults.append((self.now(), f"{a.blocked} is closed: {_show(b)} cannot pass"))
+            b.abort("failure", f"{a.blocked} is closed")
+            return Status.FAILURE
+        if b.initialise() is Status.FAILURE:
+            return Status.FAILURE
         if fault.factor != 1.0:
             b.phases = [_stretch(ph, fault.factor) for ph in b.phases]
-            self.faults.append((self.now(), f"{' '.join(step)} runs {fault.factor:g}x slower"))
+            self.faults.append((self.now(), f"{_show(b)} runs {fault.factor:g}x slower"))
         total = sum(len(ph.samples) for ph in b.phases)
-        fail_tick = None if fault.fail_at is None else max(1, int(fault.fail_at * total))
-        self.running[request.step] = _Running(b, self.now(), fail_tick, fault.drop)
+        a.fail_at = None if fault.fail_at is None else max(1, int(fault.fail_at * total))
+        return Status.RUNNING
 
+    def update(self, b: Behaviour) -> Status:
+        a = self.attempt[b.index]
+        a.updates += 1
+        grasp = b.operator in GRASPS
+        if a.fail_at is not None and a.updates >= a.fail_at and not grasp:
+            return self._fail(b, a)
+        status = b.update()
+        if status is Status.SUCCESS and grasp and a.fail_at is not None:
+            return self._fail(b, a)  # the object slipped: the arm came back without it
+        return status
+
+    def observed(self, b: Behaviour, outcome: Outcome) -> tuple[Fact, ...]:
+        """After a failure: everything the robot sees; after a success beside a door: the door's state."""
+        a = self.attempt.get(b.index)
+        doors = self._doors_beside()
+        if outcome != "succeeded":
+            return observe(self.ctx, self.closed, doors | ({a.blocked} if a and a.blocked else set()))
+        return tuple(("DOOR", d, "CLOSED" if d in self.closed else "OPEN") for d in sorted(doors))
+
+    # -- the faults
     def _blocked_door(self, b: Behaviour) -> str | None:
         """A closed door between a drive's two near-door areas (the drive cannot pass it)."""
         if b.operator not in DRIVES:
@@ -358,35 +352,14 @@ class FaultySim:
             return a.door
         return None
 
-    def _step(self) -> None:
-        for step in sorted(self.running):
-            r = self.running[step]
-            r.updates += 1
-            grasp = r.behaviour.operator in GRASPS
-            if r.fail_tick is not None and r.updates >= r.fail_tick and not grasp:
-                self._fail(step, r)
-                continue
-            status = r.behaviour.update()
-            if status is Status.SUCCESS and grasp and r.fail_tick is not None:
-                self._fail(step, r)  # the object slipped: the arm came back without it
-                continue
-            if status is not Status.RUNNING:
-                r.behaviour.terminate(status)
-                self._finish(step, "succeeded" if status is Status.SUCCESS else "failed", r.behaviour.message,
-                             terminated=True)
-        self.ctx.scene.step()
-        self.tick += 1
-        self._events()
-
-    def _fail(self, step: int, r: _Running) -> None:
-        b = r.behaviour
-        what = " ".join((b.operator,) + b.args)
+    def _fail(self, b: Behaviour, a: _Attempt) -> Status:
+        what = _show(b)
         if b.operator in GRASPS:
-            self._drop(b, r.drop)
-            what += f" dropped {b.args[0]}" + (" on the floor" if r.drop == "floor" else " back onto the tray")
+            self._drop(b, a.fault.drop)
+            what += f" dropped {b.args[0]}" + (" on the floor" if a.fault.drop == "floor" else " back onto the tray")
         self.faults.append((self.now(), f"{what}: failed"))
         b.abort("failure", "the action failed (injected fault)")
-        self._finish(step, "failed", b.message)
+        return Status.FAILURE
 
     def _drop(self, b: Behaviour, where: str) -> None:
         """The object of a failing pick or place: back on the tray area it came from (or was headed to), or
@@ -409,45 +382,32 @@ class FaultySim:
         if obj in self.ctx.scene.objects:
             self.ctx.scene.attach(obj, "base_link", (x, y, top))
 
-    def _finish(self, step: int, outcome: Outcome, message: str, terminated: bool = False) -> None:
-        r = self.running.pop(step)
-        if not terminated:
-            r.behaviour.terminate(Status.FAILURE)
-        facts = () if outcome == "succeeded" else self._observed()
-        doors = self._doors_beside()
-        if outcome == "succeeded" and doors:
-            facts = tuple(("DOOR", d, "CLOSED" if d in self.closed else "OPEN") for d in sorted(doors))
-        self.outbox.append(Done(step, self.now(), outcome, round(self.now() - r.start, 9), facts, message))
-
-    def _observed(self, doors: Iterable[str] = ()) -> tuple[Fact, ...]:
-        return observe(self.ctx, self.closed, set(doors) | self._doors_beside())
-
     def _doors_beside(self) -> set[str]:
         """The doors the robot can see: the door of the near-door area it is in."""
         area = self.ctx.state.area
         door = self.ctx.world.areas[area].door if area is not None and area in self.ctx.world.areas else None
         return {door} if door else set()
 
-    def _events(self) -> None:
-        while self.events and self.events[0].at <= self.now() + 1e-9:
+    def _events(self, now: float) -> None:
+        """The stepper's on_tick: the events due by ``now``."""
+        while self.events and self.events[0].at <= now + 1e-9:
             e = self.events.pop(0)
             if e.kind == "close":
                 self.closed.add(e.what)
-                self.faults.append((self.now(), f"{e.what} closes"))
+                self.faults.append((now, f"{e.what} closes"))
                 self._stop_drives_through(e.what)
             elif e.kind == "open":
                 self.closed.discard(e.what)
-                self.faults.append((self.now(), f"{e.what} opens"))
+                self.faults.append((now, f"{e.what} opens"))
             else:
                 self._move(e)
 
     def _stop_drives_through(self, door: str) -> None:
         for step in sorted(self.running):
-            b = self.running[step].behaviour
+            b = self.running[step][0]
             if self._blocked_door(b) == door:
-                b.abort("failure", f"{door} closed in front of the robot")
-                self.faults.append((self.now(), f"{' '.join((b.operator,) + b.args)} stopped at {door}"))
-                self._finish(step, "failed", b.message)
+                self.faults.append((self.now(), f"{_show(b)} stopped at {door}"))
+                self.end_step(step, "failed", "failure", f"{door} closed in front of the robot")
 
     def _move(self, e: Event) -> None:
         st = self.ctx.state
@@ -461,6 +421,10 @@ class FaultySim:
         else:
             self.ctx.scene.detach(e.what)
             self.faults.append((self.now(), f"{e.what} fell to the floor"))
+
+
+def _show(b: Behaviour) -> str:
+    return " ".join((b.operator,) + b.args)
 
 
 def _stretch(ph: Phase, factor: float) -> Phase:

@@ -11,6 +11,12 @@ thesis's executor does.  ``send(Cancel)`` aborts that step's behaviour (a ``canc
 
 Every answered step is also kept as an :class:`ActionRecord` with the simulator's own outcome
 (success, failure, collision, precondition), which the protocol's three outcomes cannot tell apart.
+
+The simulator with faults (``sim.faults.FaultySim``) is this stepper with its hooks overridden: how a
+Start's behaviour is made, initialised and updated (:meth:`SimStepper.behaviour`, ``initialise``,
+``update``), what a Done reports observed (:meth:`SimStepper.observed`), and ``stop_on_failure`` off — a failed action then fails alone (the others
+run on, and later Starts are taken: the replanning loop continues from there); a collision still stops
+the robot.
 """
 
 from __future__ import annotations
@@ -20,7 +26,7 @@ from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
-from plev_cli.evaluator.protocol import Answer, Cancel, Done, Outcome, Request, Started
+from plev_cli.evaluator.protocol import Answer, Cancel, Done, Fact, Outcome, Request, Start, Started
 
 from .behaviours import Behaviour, Status, make_behaviour
 from .state import RunContext
@@ -53,6 +59,7 @@ class SimStepper:
     realtime: bool = False
     on_tick: Callable[[float], None] | None = None
     trace_every: int = 0  # sample the base's (t, x, y) every k physics steps (0: never)
+    stop_on_failure: bool = True  # the thesis's executor: a failure stops the robot and every running action
     tick: int = 0
     trace: list[tuple[float, float, float]] = field(default_factory=list)
     running: dict[int, tuple[Behaviour, float]] = field(default_factory=dict)  # step → (behaviour, start)
@@ -72,13 +79,13 @@ class SimStepper:
         if isinstance(request, Cancel):
             self._cancel(request.step)
             return
-        if self.failure is not None:  # the robot has stopped: the step never starts (and is not recorded)
+        if self.failure is not None and self.stop_on_failure:  # the robot has stopped: the step never starts
             self.answers.append(Done(request.step, self.now(), "failed", 0.0, message=f"not started: {self.failure}"))
             return
-        b = make_behaviour((request.action, *request.arguments), request.step, self.ctx)
-        if b.initialise() is Status.FAILURE:
+        b = self.behaviour(request)
+        if self.initialise(b) is Status.FAILURE:
             self._answer(b, self.now(), "failed")
-            self._stop(b.outcome, f"{_show(b)}: {b.message}")
+            self._failed(b)
             return
         self.running[request.step] = (b, self.now())
         self.started = True
@@ -128,25 +135,49 @@ class SimStepper:
             if i not in self.running:  # aborted by a failure earlier in this pass
                 continue
             b, start = self.running[i]
-            status = b.update()
+            status = self.update(b)
             if status is Status.RUNNING:
                 continue
             del self.running[i]
             finished = True
             b.terminate(status)
             self._answer(b, start, "succeeded" if status is Status.SUCCESS else "failed")
-            if status is Status.FAILURE:
-                self._stop(b.outcome, f"{_show(b)}: {b.message}")
+            if status is Status.FAILURE and self._failed(b):
                 return True
         return finished
 
+    # ------------------------------------------------------------------ the hooks (sim.faults overrides them)
+
+    def behaviour(self, request: Start) -> Behaviour:
+        """The behaviour that executes a Start."""
+        return make_behaviour((request.action, *request.arguments), request.step, self.ctx)
+
+    def initialise(self, b: Behaviour) -> Status:
+        return b.initialise()
+
+    def update(self, b: Behaviour) -> Status:
+        return b.update()
+
+    def observed(self, b: Behaviour, outcome: Outcome) -> tuple[Fact, ...]:
+        """The facts a Done reports observed (the plain simulator: none)."""
+        return ()
+
+    def _failed(self, b: Behaviour) -> bool:
+        """A behaviour failed: stop the robot (whether it did)."""
+        if self.stop_on_failure:
+            self._stop(b.outcome, f"{_show(b)}: {b.message}")
+        return self.stop_on_failure
+
     def _cancel(self, step: int) -> None:
-        if step not in self.running:
-            return
+        if step in self.running:
+            self.end_step(step, "cancelled", "failure", "cancelled")
+
+    def end_step(self, step: int, outcome: Outcome, why: str, message: str) -> None:
+        """Stop a running step from outside (``why``: the simulator's outcome): hold its joints, answer it."""
         b, start = self.running.pop(step)
-        b.abort("failure", "cancelled")
+        b.abort(why, message)
         b.terminate(Status.FAILURE)
-        self._answer(b, start, "cancelled")
+        self._answer(b, start, outcome)
 
     def _stop(self, outcome: str, message: str) -> None:
         """Fail the plan: abort what runs (a collision fails them all as collisions), stop the robot."""
@@ -167,7 +198,7 @@ class SimStepper:
         sim_outcome = "success" if outcome == "succeeded" else b.outcome
         self.records.append(ActionRecord(b.index, str(b.step[0]).upper(), b.args, start, now, sim_outcome,
                                          b.message))
-        self.answers.append(Done(b.index, now, outcome, now - start, message=b.message))
+        self.answers.append(Done(b.index, now, outcome, now - start, self.observed(b, outcome), b.message))
 
 
 def _show(b: Behaviour) -> str:

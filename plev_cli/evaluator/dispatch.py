@@ -22,6 +22,7 @@ from plev_cli.evaluator.protocol import Answer, Cancel, Done, Log, Start, Starte
 WAKE_EVERY = 1.0
 
 Watch = Callable[[float, "Answer | None", Mapping[int, float]], "Sequence[Cancel] | None"]
+Wake = Callable[[float, Mapping[int, float]], "float | None"]  # (now, running) → the next wake-up (None: none)
 
 
 class ExecutorFault(PlevError):
@@ -88,8 +89,8 @@ def planned_starts(predecessors: Sequence[frozenset[int]], durations: Sequence[f
 
 
 def run_steps(steps: Sequence[tuple[str, ...]], predecessors: Sequence[frozenset[int]], executor: StepExecutor,
-              watch: Watch | None = None, *, predicted: Sequence[float] = (), wake_every: float = WAKE_EVERY
-              ) -> Dispatched:
+              watch: Watch | None = None, *, predicted: Sequence[float] = (), wake_every: float = WAKE_EVERY,
+              wake: Wake | None = None) -> Dispatched:
     """Execute the schedule ``steps`` (plan order; ``steps[i]`` = operator and arguments) with
     ``predecessors[i]`` = the steps that must be done before step i starts, on ``executor``.
 
@@ -100,7 +101,8 @@ def run_steps(steps: Sequence[tuple[str, ...]], predecessors: Sequence[frozenset
     - with every answer the executor sends (``Started``, ``Done``, ``Log``), after run_steps has taken
       it into account (a Done step is no longer in ``running``);
     - with ``answer=None`` on every wake-up: while steps run, run_steps waits at most ``wake_every``
-      seconds of the executor's clock for an answer, then calls the watch;
+      seconds of the executor's clock for an answer, then calls the watch; with ``wake`` (e.g. the
+      monitor's ``next_wake``), until the clock time ``wake(now, running)`` instead (None: no wake-up);
 
     ``now`` is ``executor.now()``, ``running`` maps each step started and not yet done to its start time
     (the Started message's time; the Start's send time until it arrives).  The watch returns Cancel
@@ -110,7 +112,7 @@ def run_steps(steps: Sequence[tuple[str, ...]], predecessors: Sequence[frozenset
     receive.  Without a watch, run_steps waits for answers without waking up (the executor's own timeout
     applies).
     """
-    run = _Run(steps, predecessors, executor, watch, planned_starts(predecessors, predicted), wake_every)
+    run = _Run(steps, predecessors, executor, watch, planned_starts(predecessors, predicted), wake_every, wake)
     return run.go()
 
 
@@ -122,6 +124,7 @@ class _Run:
     watch: Watch | None
     planned: Sequence[float]
     wake_every: float
+    wake: Wake | None
     started: set[int] = field(default_factory=set)
     running: dict[int, float] = field(default_factory=dict)  # step → its start time
     done: set[int] = field(default_factory=set)  # steps that succeeded
@@ -151,11 +154,17 @@ class _Run:
                 if self.failure is None and len(self.done) < n:
                     self.failure = "no step can start (cyclic or incomplete schedule)"
                 return
-            until = None if self.watch is None else self.executor.now() + self.wake_every
+            until = self._until()
             answer = self.executor.receive(until)
             if answer is not None:
                 self._take(answer)
             self._ask_watch(answer)
+
+    def _until(self) -> float | None:
+        if self.watch is None:
+            return None
+        now = self.executor.now()
+        return now + self.wake_every if self.wake is None else self.wake(now, dict(self.running))
 
     def _start_ready(self) -> None:
         for i in range(len(self.steps)):

@@ -26,19 +26,20 @@ with nothing running (every running action has finished or was cancelled) and ev
 from __future__ import annotations
 
 import time
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from typing import Any, cast
 
 from plev_cli.errors import PlanningError
 from plev_cli.evaluator.choice.evaluation import Evaluation, PlanResult, Settings
 from plev_cli.evaluator.choice.metrics import ThesisLike, ThesisMetric
+from plev_cli.evaluator.dispatch import Dispatched, run_steps
 from plev_cli.evaluator.durations.table import DurationTable, Estimate, make_key
 from plev_cli.evaluator.loop import choose_plan
 from plev_cli.evaluator.monitor import Decision, Monitor, Prediction
 from plev_cli.evaluator.parallel.schedule import predecessors
 from plev_cli.evaluator.pipeline import Loaded, Sources, evaluate_problem, prepare_loaded
-from plev_cli.evaluator.protocol import Answer, Done, Fact, Start, Started, StepExecutor
+from plev_cli.evaluator.protocol import Answer, Cancel, Done, Fact, Log, Outcome, StepExecutor
 from plev_cli.shop2 import search
 from plev_cli.shop2.plans import Step, plan_tree
 from plev_cli.shop2.reader import SList
@@ -339,47 +340,25 @@ def _left(node: dict[str, Any], succeeded: set[Any], limit: int) -> list[dict[st
 # --------------------------------------------------------------------------- executing with a monitor
 
 
-def dispatch(steps: Sequence[tuple[str, ...]], preds: Sequence[frozenset[int]], executor: StepExecutor,
-             monitor: Monitor, log: list[tuple[float, str]]) -> list[Done]:
-    """Start each step when its predecessors are done; after a failure or a cancel start nothing more and
-    wait for what runs (still watched).  Returns the Dones in arrival order."""
-    done: set[int] = set()
-    started: set[int] = set()
-    running: dict[int, float] = {}
-    out: list[Done] = []
-    stop = False
-    while True:
-        if not stop:
-            for i, s in enumerate(steps):
-                if i not in started and preds[i] <= done:
-                    started.add(i)
-                    executor.send(Start(i, s[0], tuple(s[1:]), executor.now()))
-        if not running and (stop or len(started) == len(steps)) and len(out) == len(started):
-            return out
-        answer = executor.receive(monitor.next_wake(executor.now(), running))
-        _note(answer, running, out, done, log)
-        if isinstance(answer, Done) and answer.outcome != "succeeded":
-            stop = True
-        for cancel in monitor.watch(executor.now(), answer, running):
-            executor.send(cancel)
-            stop = True
-        if answer is None and not running and len(out) == len(started):
-            return out
+def execute(steps: Sequence[tuple[str, ...]], preds: Sequence[frozenset[int]], predicted: Sequence[float],
+            executor: StepExecutor, monitor: Monitor, log: list[tuple[float, str]]) -> Dispatched:
+    """One plan on ``executor`` by ``dispatch.run_steps`` with the monitor as its watch (woken when a
+    threshold is crossed), each Done and log line into ``log``."""
+
+    def watch(now: float, answer: Answer | None, running: Mapping[int, float]) -> list[Cancel]:
+        if isinstance(answer, Done):
+            log.append((answer.time, f"step {answer.step} {answer.outcome} after {answer.duration:.2f} s"
+                        + (f": {answer.message}" if answer.message else "")))
+        elif isinstance(answer, Log):
+            log.append((answer.time, answer.text))
+        return monitor.watch(now, answer, running)
+
+    return run_steps(steps, preds, executor, watch, predicted=predicted, wake=monitor.next_wake)
 
 
-def _note(answer: Answer | None, running: dict[int, float], out: list[Done], done: set[int],
-          log: list[tuple[float, str]]) -> None:
-    if isinstance(answer, Started):
-        running[answer.step] = answer.time
-    elif isinstance(answer, Done):
-        running.pop(answer.step, None)
-        out.append(answer)
-        if answer.outcome == "succeeded":
-            done.add(answer.step)
-        log.append((answer.time, f"step {answer.step} {answer.outcome} after {answer.duration:.2f} s"
-                    + (f": {answer.message}" if answer.message else "")))
-    elif answer is not None:
-        log.append((answer.time, answer.text))
+def _dones(run: Dispatched) -> list[Done]:
+    """What was measured, as the executor's Dones (in arrival order)."""
+    return [Done(m.index, m.end, cast(Outcome, m.outcome), m.duration, m.facts, m.message) for m in run.measured]
 
 
 # --------------------------------------------------------------------------- the mission
@@ -414,14 +393,18 @@ def fly(loaded: Loaded, table: DurationTable, executor: StepExecutor, settings: 
                              plan_tree_of(problem_at(loaded, state, tasks), plan.steps), seg)
         monitor = Monitor([Prediction(" ".join((a.op,) + a.args), a.duration, a.std, a.known) for a in plan.actions],
                           time.perf_counter)
-        dones = dispatch(plan.steps, _preds(plan, settings), executor, monitor, mission.log)
-        for d in dones:
-            a = plan.actions[d.step]
-            mission.executed.append(Executed(seg, d.step, " ".join((a.op,) + a.args), d.time - d.duration, d.time,
-                                             d.outcome, a.duration, a.std, d.message))
+        run = execute(plan.steps, _preds(plan, settings), [a.duration for a in plan.actions], executor, monitor,
+                      mission.log)
+        for m in run.measured:
+            a = plan.actions[m.index]
+            mission.executed.append(Executed(seg, m.index, " ".join((a.op,) + a.args), m.start, m.end, m.outcome,
+                                             a.duration, a.std, m.message))
+        dones = _dones(run)
         mission.decisions.extend(monitor.decisions)
         for dec in monitor.decisions:
             mission.log.append((dec.time, f"decision: {dec.choice} ({dec.cause} {dec.action}: {dec.reason})"))
+        if run.fault is not None:  # the executor broke: what it measured is kept, the mission ends
+            return _end(mission, executor, False, f"the executor failed: {run.fault.message}")
         done_here = {d.step for d in dones if d.outcome == "succeeded"}
         if len(done_here) == len(plan.steps):
             return _end(mission, executor, True, "")
