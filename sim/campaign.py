@@ -251,6 +251,18 @@ def fault_campaign(problems: Sequence[Loaded], table: DurationTable, spec: Fault
     return out
 
 
+def fault_rows(runs: Sequence[FaultRun]) -> list[LogRow]:
+    """Every attempt the missions measured, as rows for the TXX store (times rounded as a log writes them;
+    run ``campaign/PROBLEM/seedS``).  A cancelled attempt did not complete: it is stored as a failure."""
+    return [LogRow(x.action.split()[0], tuple(x.action.split()[1:]), _STORED.get(x.outcome, "failure"),
+                   round(x.start, simlog.DECIMALS), round(x.end, simlog.DECIMALS), None,
+                   f"campaign/{r.problem}/seed{r.seed}")
+            for r in runs for x in r.mission.executed]
+
+
+_STORED = {"succeeded": "success"}  # the protocol's outcomes → the store's
+
+
 def summary(runs: Sequence[FaultRun]) -> dict[str, object]:
     """The campaign's figures: success rate (of all runs, and of those where a plan from the observed state
     existed), replans per run, detection-to-new-plan latency p50/p95 (seconds), makespan overhead."""

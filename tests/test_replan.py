@@ -257,3 +257,30 @@ def test_plev_campaign_reports_a_bad_spec_in_one_line(tmp_path):
     assert result.exit_code == 2
     (line,) = result.output.strip().splitlines()
     assert line.startswith(str(spec)) and line.endswith(": slowdowns[0].factor: must be a number from 1 to 100")
+
+
+def test_plev_campaign_records_every_measured_attempt_into_a_given_store(tmp_path):
+    """Issue 21: no measured duration lost — with --store every attempt of the missions goes into it."""
+    import json
+
+    from click.testing import CliRunner
+
+    from plev_cli.cli import main
+    from plev_cli.evaluator.durations.sources import TxxStore
+    store = tmp_path / "exp.sqlite"
+    TxxStore(store).record([])  # an empty store (one named on the command line must exist)
+    out = tmp_path / "c.json"
+    result = CliRunner().invoke(main, ["campaign", "--problem", "door", "--faults",
+                                       '{"events": [{"at": 5, "close": "DOOR1"}]}', "--runs", "1",
+                                       "--store", str(store), "--out", str(out)])
+    assert result.exit_code == 0, result.output
+    attempts = json.loads(out.read_text())["runs"][0]["attempts"]
+    assert f"wrote {store} (experience store, {len(attempts)} measured rows)" in result.output
+    stats = {(s.operator, s.arguments): s for s in TxxStore(store).stats()}
+    for a in attempts:
+        op, *args = a["action"].split()
+        s = stats[(op, tuple(args))]
+        assert s.stored + sum(n for _, n in s.unsuccessful) >= 1
+    assert sum(s.stored for s in stats.values()) == sum(a["outcome"] == "succeeded" for a in attempts)
+    assert sum(n for s in stats.values() for _, n in s.unsuccessful) == \
+        sum(a["outcome"] != "succeeded" for a in attempts)  # the drive DOOR1 stopped, as a failure

@@ -66,3 +66,28 @@ def test_a_broken_script_would_be_caught(report, tmp_path):
                       encoding="utf-8")
     dumped = _browse(broken, tmp_path / "profile-broken", "--dump-dom")
     assert _console_errors(dumped.stderr) and "data-bars" not in dumped.stdout
+
+
+def test_plev_execute_records_its_run_as_the_same_page(tmp_path):
+    """``plev execute --record DIR`` (issue 21 item 5: "a run") writes report.html beside its pictures: one
+    plan, no replan, every action of the plan measured against predicted, loaded without console errors."""
+    from click.testing import CliRunner
+
+    from plev_cli.cli import main
+    out = tmp_path / "rec"
+    res = CliRunner().invoke(main, ["execute", "--problem", "door", "--dt", "0.1", "--store", "none",
+                                    "--record", str(out)])
+    assert res.exit_code == 0, res.output
+    page = out / "report.html"
+    assert f"wrote {page}" in res.output
+    text = page.read_text(encoding="utf-8")
+    assert not re.search(r"""(src|href)\s*=\s*["']?(https?:)?//""", text) and "<script src" not in text
+    dumped = _browse(page, tmp_path / "profile", "--dump-dom")
+    dom = dumped.stdout
+    assert _console_errors(dumped.stderr) == []
+    bars = re.search(r'id="summary" data-bars="(\d+)"', dom)
+    assert bars and int(bars.group(1)) > 0
+    assert "mission succeeded" in dom and "0 replan(s)" in dom and 'class="replan"' not in dom
+    assert "tasks: DRIVE_TO PREMANIPULATIONAREASOUTHTABLE4" in dom  # problems/door.lisp's one top-level task
+    succeeded = len(re.findall(r"│ success", res.output))  # the execute table's rows
+    assert succeeded > 0 and dom.count('class="measured"') == succeeded

@@ -45,7 +45,9 @@ def campaign_command(faults: str, runs: int, problems: tuple[str, ...], out: str
 
     Each mission executes the parallel metric's choice in the simulator under the faults of SPEC;
     a failed or stalled action is cancelled safely and what is left of the task network is planned
-    again from the observed state.  Each run is compared with the same run without faults.
+    again from the observed state.  Each run is compared with the same run without faults.  With
+    --store FILE every attempt the missions measured goes into that TXX store afterwards (one
+    transaction; the runs choose with the store as it was, so they stay reproducible).
 
     \b
     Examples:
@@ -72,6 +74,8 @@ def campaign_command(faults: str, runs: int, problems: tuple[str, ...], out: str
             json.dump(doc, f, indent=1)
     if result.report is not None and common.verbosity() > common.QUIET:
         click.echo(f"plev: wrote {result.report}", err=True)
+    if result.store is not None:
+        common.wrote(result.store, f"experience store, {result.recorded} measured rows")
     if fmt == "json":
         click.echo(json.dumps(doc, indent=1))
         return

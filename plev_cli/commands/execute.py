@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import sys
+from pathlib import Path
 from typing import Any
 
 import click
@@ -80,7 +81,8 @@ def _progress() -> Progress:
               help="Execute plan #N (as `plev plan` numbers them) instead of the metric's choice.")
 @click.option("--gui", is_flag=True, help="Show the PyBullet GUI (runs in real time).")
 @click.option("--record", "record", default=None, type=click.Path(file_okay=False), metavar="DIR",
-              help="Write a top-down PNG of the driven path and a Gantt chart of the measured schedule.")
+              help="Write a top-down PNG of the driven path, a Gantt chart of the measured schedule, and "
+              "report.html: the run as one self-contained page (planned and executed schedule, why the plan).")
 @metric_option
 @problem_option
 @_shared
@@ -122,6 +124,8 @@ def execute_command(use_sim: bool, plan_no: int | None, gui: bool, record: str |
     _report_execution(done, name, schedule, fmt, used)
     for picture in done.pictures:
         common.wrote(picture, "record")
+    if record:
+        common.wrote(api.write_report(Path(record), done, name, domain), "record")
     if done.log is not None:
         common.wrote(done.log, f"execution log, {done.recorded} rows")
     _say_recorded(done.store, done.recorded)
