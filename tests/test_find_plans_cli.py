@@ -44,7 +44,7 @@ def test_text_output_lists_plans():
 
 
 @pytest.mark.parametrize("content, message", [
-    ("(defdomain x ((:operator (!a) () () ()))", "unbalanced '('"),
+    ("(defdomain x ((:operator (!a) () () ()))", "this ( is never closed"),
     ("(defdomain x ((:oprator (!a) () () ())))\n(defproblem p x () ((!a)))", "unknown domain item keyword"),
     ("(defdomain x ((:operator (!a ?x) () () ())))\n(defproblem p x () ((!a)))", "argument"),
     ("(defdomain x ((:operator (!a) () () ())))\n(defproblem p x () ((b)))", "has no method or operator"),

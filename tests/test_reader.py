@@ -40,7 +40,7 @@ def test_positions_of_lists_and_items():
 
 
 @pytest.mark.parametrize("text, where, what", [
-    ("(a (b c)", "f.lisp:1:1", "unbalanced '('"),
+    ("(a (b c)", "f.lisp:1:1", "this ( is never closed (the file ends while it is open)"),
     ("(a))", "f.lisp:1:4", "unbalanced ')'"),
     ('(a "open)', "f.lisp:1:4", "unterminated string"),
     ("#| never closed", "f.lisp:1:1", "unterminated #| comment"),
@@ -51,6 +51,48 @@ def test_errors_name_file_line_column(text, where, what):
         read_string(text, "f.lisp")
     assert str(e.value).startswith(where + ": ")
     assert what in str(e.value)
+
+
+# One ')' missing inside a deeply nested form: the '(' whose column a later line contradicts is named,
+# not the outermost form (which is what the end of the file finds open, since every later ')' pairs up
+# one level too high).  Lines and columns counted by hand in the texts below.
+MISSING_METHOD_CLOSE = """(defdomain d
+  ((:operator (!a) () () ())
+   (:method (m)
+     ()
+     ((!a))
+   (:operator (!b) () () ())))
+"""
+# line 3 col 4 is "(:method"; line 6 col 4 "(:operator" starts at its column while it is open
+
+MISSING_FORM_CLOSE_BEFORE_TOP_LEVEL = """(defdomain d
+  ((:operator (!a) () () ())
+   (:method (m)
+     ()
+     ((!a)))
+  )
+(defproblem p d () ((m)))
+"""
+# line 1 col 1 "(defdomain" is never closed: line 7's top-level "(defproblem" starts at column 1 while it is open
+
+
+@pytest.mark.parametrize("text, where, contradicted", [
+    (MISSING_METHOD_CLOSE, "f.lisp:3:4", "6:4"),
+    (MISSING_FORM_CLOSE_BEFORE_TOP_LEVEL, "f.lisp:1:1", "7:1"),
+])
+def test_unclosed_paren_is_the_one_indentation_contradicts(text, where, contradicted):
+    with pytest.raises(ReadError) as e:
+        read_string(text, "f.lisp")
+    assert str(e.value) == (f"{where}: this ( is never closed (the form at {contradicted} starts while it "
+                            "is open)")
+
+
+def test_a_form_read_whole_leaves_no_suspect_behind():
+    # the first form is oddly indented ("b" at column 1 inside "(a") but balanced; the second is
+    # unclosed and indented consistently, so the end of the file names its own '(' (line 3, column 1)
+    with pytest.raises(ReadError) as e:
+        read_string("(a\nb)\n(c (d)\n   (e)\n", "f.lisp")
+    assert str(e.value) == "f.lisp:3:1: this ( is never closed (the file ends while it is open)"
 
 
 def test_backquote_comma_and_splice():

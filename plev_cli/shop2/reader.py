@@ -109,7 +109,8 @@ _MORE = object()
 class _Open:
     """A form being read: a list (``head`` None) or a prefix such as ``'`` waiting for its form."""
 
-    __slots__ = ("has_tail", "head", "inner_loc", "item_loc", "items", "locs", "start", "tail", "want_tail")
+    __slots__ = ("bearing", "has_tail", "head", "inner_loc", "item_loc", "items", "locs", "start", "tail",
+                 "want_tail")
 
     def __init__(self, start: Loc, opener: str, inner_loc: Loc | None):
         self.start = start
@@ -121,6 +122,9 @@ class _Open:
         self.want_tail = False
         self.has_tail = False
         self.item_loc = start
+        # whether the list's first item is on the line of its '(' (so its column says where the list
+        # stands and a later line starting left of it, or at it, contradicts it being still open)
+        self.bearing: bool | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -157,6 +161,10 @@ class _Reader:
         self.pos = 0
         self._line_starts = [0, *(m.end() for m in re.finditer("\n", text))]
         self._last_loc = (-1, Loc(filename))
+        self._token_line = 0
+        # the first open '(' that a later line's indentation contradicted, and where: the likely culprit
+        # when the file ends with a '(' never closed
+        self._suspect: tuple[Loc, Loc] | None = None
 
     # -- low level -------------------------------------------------------------------
     def loc(self) -> Loc:
@@ -207,6 +215,7 @@ class _Reader:
         self.skip_ws()
         while self.pos < len(self.text):
             loc = self.loc()
+            self._suspect = None  # a form that was read whole left nothing open, whatever its indentation
             form = self.read_form()
             if form is not _NOTHING:
                 locs.append(loc)
@@ -228,6 +237,10 @@ class _Reader:
                         return result
                     continue
             start = self.loc()
+            if start.line != self._token_line:
+                self._token_line = start.line
+                if stack and self._suspect is None:
+                    self.check_indentation(stack, start)
             opener = self.opener()
             if type(opener) is _Evaluated:
                 result = self.deliver(stack, opener.value)
@@ -247,6 +260,22 @@ class _Reader:
             result = self.deliver(stack, self.read_atom_or_string())
             if result is not _MORE:
                 return result
+
+    def check_indentation(self, stack: list[_Open], start: Loc) -> None:
+        """A line whose first form starts at or left of a still-open list's '(' (a list whose first item
+        is on its own line) contradicts that list being open: remember the innermost such list."""
+        for frame in reversed(stack):
+            if frame.head is None and frame.bearing and frame.start.col >= start.col:
+                self._suspect = (frame.start, start)
+                return
+
+    def unclosed(self, frame: _Open) -> NoReturn:
+        """The end of the file with ``frame`` open: name the '(' the indentation says was left open."""
+        if self._suspect is not None:
+            opened, contradicted = self._suspect
+            self.error(f"this ( is never closed (the form at {contradicted.line}:{contradicted.col} starts "
+                       "while it is open)", opened)
+        self.error("this ( is never closed (the file ends while it is open)", frame.start)
 
     def opener(self) -> object:
         """Consume ``(`` (gives "") or a prefix (gives QUOTE, FUNCTION, ...); None for an atom."""
@@ -341,7 +370,7 @@ class _Reader:
         """At a list's next item: the finished list at ``)``, a dotted tail, or None to read an item."""
         c = self.peek()
         if c == "":
-            self.error("unbalanced '(': no matching ')' before end of file", frame.start)
+            self.unclosed(frame)
         if c == ")":
             self.advance()
             return SList(frame.items, frame.start, frame.locs, frame.tail)
@@ -356,6 +385,8 @@ class _Reader:
             if self.peek() == ")":
                 self.error("a dotted list takes exactly one item after '.'")
         frame.item_loc = self.loc()
+        if frame.bearing is None:
+            frame.bearing = frame.item_loc.line == frame.start.line
         return None
 
     def deliver(self, stack: list[_Open], form: object) -> object:
