@@ -105,3 +105,40 @@ def test_a_plan_number_out_of_range_is_one_line():
     # attend table 4 has three distinct plans A, B, C (thesis §4)
     assert r.exit_code == 2 and r.output.strip() == \
         "plev: error: --plan: attend_table4 has 3 distinct plans; there is no plan #9"
+
+
+def _printed(renderable, width: int) -> list[str]:
+    from rich.console import Console
+
+    console = Console(width=width, color_system=None)
+    with console.capture() as cap:
+        console.print(renderable)
+    return [line.rstrip() for line in cap.get().splitlines()]
+
+
+def test_fitted_table_wraps_between_tokens_never_inside_one():
+    from plev_cli.render.inside_out import FittedTable
+
+    table = FittedTable("T", ("#", "action"), [("1", "AAAA BBBB CCCC")])
+    # boxed: 3 * 2 + 1 = 7 columns of rules and padding, "#" 1 wide, action at least 6 ("action") -> 14;
+    # at 17 the action column gets 17 - 7 - 1 = 9: "AAAA BBBB" then "CCCC"
+    boxed = _printed(table, 17)
+    assert "┃ # ┃ action    ┃" in boxed and "│ 1 │ AAAA BBBB │" in boxed and "│   │ CCCC      │" in boxed
+    # at 12 the boxed layout (14) does not fit; borderless takes 2 between the two columns: 12 - 2 - 1 = 9
+    assert _printed(table, 12) == ["T", "#  action", "1  AAAA BBBB", "   CCCC"]
+    # at 8 not even the borderless one (1 + 2 + 6 = 9) fits: one line per row, wrapped at tokens
+    # ("1. action" is 9 wide and "AAAA BBBB" too, so each word goes on a line of its own)
+    assert _printed(table, 8) == ["T", "1.", "action", "AAAA", "BBBB", "CCCC"]
+
+
+def test_show_at_80_columns_splits_no_name(door):
+    _, ev = door
+    number = ev.choices["parallel"] + 1
+    r = CliRunner().invoke(main, ["show", "--problem", "door", "--plan", str(number)], env={"COLUMNS": "80"})
+    assert r.exit_code == 0, r.output
+    table = r.output[r.output.index("Schedule ("):r.output.index("\nDurations:")].splitlines()
+    assert all(len(line.rstrip()) <= 80 for line in table)
+    words = {w for line in table for w in line.split()}
+    for action in ev.plans[number - 1].actions:
+        for token in (action.op, *action.args):
+            assert str(token) in words, token  # every symbol whole, on one line
