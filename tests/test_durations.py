@@ -319,9 +319,9 @@ def test_record_validates_rows(tmp_path):
 
 def test_not_a_store(tmp_path):
     junk = write(tmp_path / "junk.sqlite", "this is not sqlite" * 100)
-    with pytest.raises(DataError, match=r"junk\.sqlite:1:1: not a plev TXX store"):
+    with pytest.raises(DataError, match=r"junk\.sqlite: not a plev TXX store"):
         TxxStore(junk).stats()
-    with pytest.raises(DataError, match=r"missing\.sqlite:1:1: no such TXX store"):
+    with pytest.raises(DataError, match=r"missing\.sqlite: no such TXX store"):
         TxxStore(tmp_path / "missing.sqlite").stats()
 
 

@@ -432,7 +432,7 @@ def test_row9_a_foreign_sqlite_file_is_refused_and_left_byte_for_byte(tmp_path):
     before, listing = _digest(other), sorted(os.listdir(tmp_path))
     (tmp_path / "log.csv").write_text(LOG)
     run = plev("txx", "import", tmp_path / "log.csv", "--store", other)
-    assert_error(run, f"{other}:1:1: not a plev TXX store (schema version 0, expected 1)")
+    assert_error(run, f"{other}: not a plev TXX store (schema version 0, expected 1)")
     assert _digest(other) == before   # journal mode unchanged (it was switched to WAL)
     assert sorted(os.listdir(tmp_path)) == sorted(listing + ["log.csv"])   # no -journal, -wal, -shm
 
@@ -442,14 +442,14 @@ def test_row9_a_text_file_as_store_is_refused_unchanged(tmp_path):
     text.write_text("my notes\n")
     (tmp_path / "log.csv").write_text(LOG)
     assert_error(plev("txx", "import", tmp_path / "log.csv", "--store", text),
-                 f"{text}:1:1: not a plev TXX store (not an SQLite database)")
+                 f"{text}: not a plev TXX store (not an SQLite database)")
     assert text.read_text() == "my notes\n" and sorted(os.listdir(tmp_path)) == ["log.csv", "notes.txt"]
 
 
 def test_row9_dev_null_as_store_is_refused_and_leaves_nothing_in_dev(tmp_path):
     (tmp_path / "log.csv").write_text(LOG)
     assert_error(plev("txx", "import", tmp_path / "log.csv", "--store", "/dev/null"),
-                 "/dev/null:1:1: not a plev TXX store (not a regular file)")
+                 "/dev/null: not a plev TXX store (not a regular file)")
     assert not os.path.exists("/dev/null-journal") and stat.S_ISCHR(os.stat("/dev/null").st_mode)
 
 

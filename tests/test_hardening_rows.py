@@ -37,7 +37,8 @@ import pytest
 from plev_cli.cli import main
 
 PLEV = [sys.executable, "-c", "import sys; from plev_cli.cli import main; sys.exit(main())"]
-LOCATED = re.compile(r"^(?P<file>.+?):(?P<line>\d+):(?P<col>\d+): \S")
+# file:line:col, or the file alone where nothing in it has a position (a TXX store, a database)
+LOCATED = re.compile(r"^(?P<file>.+?)(?::(?P<line>\d+):(?P<col>\d+))?: \S")
 PY_FLOAT = re.compile(r"(?<![\w.!?-])-?(?:inf|nan)(?:\.0)?(?![\w.-])")   # Lisp symbols print upper case
 MEMORY_MB = 1024   # address space for one plev run, beyond what the forked test process already maps
 FRESH_RECURSION_LIMIT = sys.getrecursionlimit()   # what a new interpreter starts with
@@ -128,7 +129,7 @@ def assert_error_at(run: Run, path: Path, line: int | None = None) -> re.Match:
     match = LOCATED.match(run.err.strip())
     assert match and match.group("file") == str(path), run.err
     if line is not None:
-        assert int(match.group("line")) == line, run.err
+        assert match.group("line") and int(match.group("line")) == line, run.err
     return match
 
 
@@ -465,7 +466,7 @@ def test_t3_hand_edited_bad_duration_is_skipped_or_reported(tmp_path, value):
     """T3: a row whose duration is NULL, text or 9e999 (SQLite's +inf): every reader skips it or stops
     with one line naming the row id (exit 2); ``txx remove --id`` then deletes it.  docs/txx.md
     ("Validation on the way out"): ``show``, ``export`` and every evaluation stop, exit 2, with one line
-    ``exp.sqlite:1:1: row id N: …`` that names ``plev txx remove --id N``."""
+    ``exp.sqlite: row id N: …`` that names ``plev txx remove --id N``."""
     store = tmp_path / "exp.sqlite"
     assert plev("-q", "txx", "import", _log(tmp_path / "log.csv", 3, "r1"), "--store", store).code == 0
     bad_id = _store_rows(store)[1][0]
@@ -478,7 +479,7 @@ def test_t3_hand_edited_bad_duration_is_skipped_or_reported(tmp_path, value):
     for command in (("txx", "show"), ("txx", "show", "--format", "json"), ("txx", "export"),
                     ("evaluate", "--domain", "shop2_domains/basic.lisp", "--problem", "shop2_domains/basic.lisp")):
         run = plev("-q", *command, "--store", store, cwd=Path(__file__).resolve().parent.parent)
-        match = assert_error_at(run, store, line=1)
+        match = assert_error_at(run, store)  # a store has no lines: the file alone
         assert f"row id {bad_id}:" in match.string and f"plev txx remove --id {bad_id}" in match.string, run.err
         assert run.out == "", run.out[:500]
     removed = plev("-q", "txx", "remove", "--id", str(bad_id), "--store", store)

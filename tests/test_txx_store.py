@@ -111,7 +111,7 @@ def test_t3_hand_edited_row_is_one_line_naming_its_id(tmp_path, bad):
     for argv in (["txx", "show"], ["txx", "show", "--format", "json"], ["txx", "export"]):
         result = cli(*argv, "--store", store)
         assert result.exit_code == 2, result.output
-        assert result.stderr.startswith(f"{store}:1:1: row id 2: duration ")
+        assert result.stderr.startswith(f"{store}: row id 2: duration ")
         assert "plev txx remove --id 2" in result.stderr and len(result.stderr.splitlines()) == 1
     with pytest.raises(DataError, match="row id 2"):
         lookup_table(store, None)  # what evaluate reads

@@ -204,7 +204,7 @@ class TxxStore:
         object.__setattr__(self, "path", Path(self.path))
 
     def _loc(self) -> Loc:
-        return Loc(str(self.path), 1, 1)
+        return Loc(str(self.path))  # a store is a database: it has no line to point at
 
     def _missing(self) -> DataError:
         return DataError("no such TXX store (create one with `plev txx import LOG.csv`)", self._loc())
