@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 import random
+import stat
 from pathlib import Path
 
 import pytest
@@ -116,3 +117,15 @@ def test_mutated_csv_files_give_one_positioned_line_or_load(tmp_path):
             where, line, col, _ = str(e).split(":", 3)
             assert where == str(path) and "\n" not in str(e) and "\r" not in str(e), repr(text)
             assert 1 <= int(line) <= text.count("\n") + 1 and int(col) >= 1, (repr(text), str(e))
+
+
+@pytest.mark.parametrize("umask, expected", [(0o022, 0o644), (0o027, 0o640), (0o077, 0o600)])
+def test_a_new_file_gets_the_umasks_mode_not_the_temporary_files_0600(tmp_path, umask, expected):
+    # what open(2) gives a new file: 0666 less the umask (POSIX); the temporary file it is written through is 0600
+    target = tmp_path / "run.csv"
+    old = os.umask(umask)
+    try:
+        write_atomically(target, lambda stream: stream.write("a\n"))
+    finally:
+        os.umask(old)
+    assert stat.S_IMODE(os.stat(target).st_mode) == expected and target.read_text() == "a\n"
