@@ -131,7 +131,7 @@ def test_row1_a_socket_or_directory_is_refused(tmp_path):
         assert stat.S_ISSOCK(os.lstat(sock_path).st_mode)
     finally:
         sock.close()
-    assert_error(plev("txx", "export", "--store", store, "-o", tmp_path), "plev: error: -o: ", contains="is a directory")
+    assert_error(plev("txx", "export", "--store", store, "-o", tmp_path), "plev: error: --out: ", contains="is a directory")
 
 
 def test_row1_gantt_out_to_a_device_and_through_a_symlink(tmp_path):
