@@ -1,6 +1,11 @@
 """The long fuzz run (``make fuzz``): N seeded cases through plev's CLI, then a summary.
 
     PYTHONPATH=tests python -m fuzz.run --cases 10000 --seed 0 --jobs 1
+    PYTHONPATH=tests python -m fuzz.run --generated --cases 10000 --jobs 1
+
+Without ``--generated``: mutated seed files (corpus.py) in worker processes (harness.py).  With it:
+grammar-generated domains (generate.py), each through every command that plans as its own
+``plev`` process under a 1 GB memory cap and ``--time-limit`` (subproc.py).
 
 Prints the number of cases, of failed cases, of tracebacks, and every distinct cause with its
 count, the first case that showed it and a shrunk reproducer (its file and command).  With
@@ -12,8 +17,10 @@ from __future__ import annotations
 import argparse
 import re
 import sys
+import time
 from pathlib import Path
 
+from . import subproc
 from .corpus import Case, make_case
 from .harness import DEFAULT_MEMORY_MB, DEFAULT_TIMEOUT, Cause, Pool, Report, is_traceback
 
@@ -30,6 +37,10 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--memory-mb", type=int, default=DEFAULT_MEMORY_MB, help="address-space limit per worker")
     p.add_argument("--shrink", type=int, default=600, help="runs spent shrinking each cause's reproducer (0: none)")
     p.add_argument("--shrink-seconds", type=float, default=30.0, help="time spent shrinking each cause (default 30)")
+    p.add_argument("--generated", action="store_true",
+                   help="grammar-generated domains through every planning command as plev processes (subproc.py)")
+    p.add_argument("--stop-by", type=float, default=None, metavar="SECONDS",
+                   help="with --generated: start no case after this many seconds (the count run is reported)")
     p.add_argument("--save", type=Path, default=None, help="write each cause's reproducer under this directory")
     return p
 
@@ -76,8 +87,26 @@ def summary(report: Report, out=sys.stdout) -> None:
         _print_cause(cause, out)
 
 
+def generated(options: argparse.Namespace) -> int:
+    """The ``--generated`` run: figures and every failing run, reproducible by seed and index."""
+    def progress(tally: subproc.Tally) -> None:
+        if tally.cases % 100 == 0:
+            print(f"  … {tally.cases} cases, {tally.tracebacks} tracebacks, {tally.over_time} over time, "
+                  f"{tally.over_memory} over memory", file=sys.stderr, flush=True)
+
+    deadline = time.monotonic() + options.stop_by if options.stop_by else None
+    tally = subproc.run_many(options.seed, options.start, options.cases, options.jobs, deadline, progress)
+    subproc.summary(tally, options.seed, sys.stdout)
+    if options.save:
+        wanted = {index for index, _ in tally.failures}   # a run of one case saves it, failing or not
+        subproc.save(options.seed, wanted | ({options.start} if options.cases == 1 else set()), options.save)
+    return 1 if tally.failures else 0
+
+
 def main(argv: list[str] | None = None) -> int:
     options = _parser().parse_args(argv)
+    if options.generated:
+        return generated(options)
     pool = Pool(options.jobs, options.timeout, options.memory_mb)
 
     def progress(report: Report) -> None:
