@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import BinaryIO
 
 MAX_INPUT_BYTES = 128 * 2**20   # 128 MiB: 3 million facts, or a CSV of 2.5 million rows
+READ_CHUNK = 2**20              # bytes read at a time
 
 
 class InputRefused(ValueError):
@@ -43,8 +44,13 @@ def open_input(path: str | Path) -> BinaryIO:
 
 def read_input(path: str | Path, limit: int = MAX_INPUT_BYTES) -> bytes:
     """The bytes of ``path`` (at most ``limit``; more is InputRefused)."""
-    with open_input(path) as stream:
-        data = stream.read(limit + 1)
+    chunks: list[bytes] = []
+    size = 0
+    with open_input(path) as stream:   # in chunks: read(limit + 1) would allocate limit + 1 bytes for any file
+        while size <= limit and (chunk := stream.read(min(READ_CHUNK, limit + 1 - size))):
+            chunks.append(chunk)
+            size += len(chunk)
+    data = b"".join(chunks)
     if len(data) > limit:
         raise InputRefused(f"larger than plev's limit of {limit // 2**20} MiB for one input file")
     return data

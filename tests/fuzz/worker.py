@@ -1,7 +1,8 @@
 """Run fuzz cases through plev's CLI in this process and check what the project promises:
 
 - no Python traceback (an exception escaping the command), exit status 0 or 2;
-- on exit 2, stderr is exactly one line, ``file:line:col: message`` or ``plev: error: message``,
+- on exit 2, stderr is exactly one line, ``file:line:col: message``, ``file: message`` (an error
+  of a whole file, which has no position) or ``plev: error: message``,
   with no raw control characters;
 - on exit 2, nothing written: files a step must not create do not exist, a store a failed import
   touched holds the same rows as before;
@@ -31,7 +32,8 @@ from plev_cli.cli import main
 
 from .corpus import REPO, Case, Step
 
-ERROR_LINE = re.compile(r"^(?:[^\n]*?:\d+:\d+: \S|plev: error: \S)")
+# file:line:col: message; file: message for a whole file (Loc line 0, e.g. "no plan for this problem"); plev: error:
+ERROR_LINE = re.compile(r"^(?:[^\n]*?:\d+:\d+: \S|[^\s:]+\.[A-Za-z]+: \S|plev: error: \S)")
 CONTROL = re.compile(r"[\x00-\x08\x0b-\x1f\x7f\x85\u2028\u2029]")
 TEXT_INF = re.compile(r"(?<![\w.!?-])-?(?:inf|nan)(?:\.0)?(?![\w.-])")   # Lisp symbols print upper case
 OURS = ("plev_cli", "sim")
