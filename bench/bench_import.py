@@ -2,13 +2,15 @@
 what ``--durations`` reads) and a 1,000,000-row execution log imported into a new TXX store (``plev txx
 import``), each in a fresh process; prints rows/s and the process's peak resident memory.
 
-Goal on the 2-core reference machine: under 300 MB peak and at least 100,000 rows/s for each.
+Goal on the 2-core reference machine: under 300 MB peak and at least 100,000 rows/s for each.  The
+machine is shared, so each line also gives rows per CPU second of the child and the load average.
 The data are generated here, deterministically: 12 operators, arguments drawn from 1,000 symbols.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import resource
 import subprocess
 import sys
@@ -41,16 +43,26 @@ def log_csv(path: Path, rows: int) -> None:
                     f"run-{i // 50_000}\n")
 
 
-def measure(code: str, *args: str) -> tuple[float, float, str]:
-    """Wall seconds, peak RSS in MB of a fresh process, and what it printed."""
-    before = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+def measure(code: str, *args: str) -> tuple[float, float, float, str]:
+    """Wall seconds, CPU seconds and peak RSS in MB of a fresh process, and what it printed."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     start = time.perf_counter()
     out = subprocess.run([sys.executable, "-c", code, *args], cwd=REPO, check=True, capture_output=True, text=True)
     wall = time.perf_counter() - start
-    peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
-    if peak <= before:
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    if after.ru_maxrss <= before.ru_maxrss:
         print("note: the peak below is an earlier child's (ru_maxrss is a maximum over children)")
-    return wall, peak / 1024, out.stdout.strip()
+    cpu = (after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime)
+    return wall, cpu, after.ru_maxrss / 1024, out.stdout.strip()
+
+
+def report(what: str, rows: int, size: int, result: tuple[float, float, float, str]) -> None:
+    """One line: rows/s of wall time (what a user waits) and of CPU time (what the machine's load does not
+    change), peak memory, and the load average the figures were taken at."""
+    wall, cpu, peak, printed = result
+    print(f"{what}: {rows:,} rows ({size / 1e6:.0f} MB) in {wall:.1f} s: {rows / wall:,.0f} rows/s "
+          f"({rows / cpu:,.0f} rows per CPU second), peak {peak:.0f} MB ({printed}); "
+          f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
 
 
 def main() -> None:
@@ -63,12 +75,9 @@ def main() -> None:
         durations_csv(csv_path, args.rows)
         log_csv(log_path, args.rows)
         # the durations CSV first: ru_maxrss is the maximum over all children, so the smaller job runs first
-        wall, peak, loaded = measure(LOAD_CSV, str(csv_path))
-        print(f"durations CSV: {args.rows:,} rows ({csv_path.stat().st_size / 1e6:.0f} MB) loaded in {wall:.1f} s: "
-              f"{args.rows / wall:,.0f} rows/s, peak {peak:.0f} MB ({loaded} actions)")
-        wall, peak, added = measure(IMPORT, str(log_path), str(folder / "store.sqlite"))
-        print(f"log import: {args.rows:,} rows ({log_path.stat().st_size / 1e6:.0f} MB) imported in {wall:.1f} s: "
-              f"{args.rows / wall:,.0f} rows/s, peak {peak:.0f} MB ({added} rows added)")
+        report("durations CSV loaded", args.rows, csv_path.stat().st_size, measure(LOAD_CSV, str(csv_path)))
+        report("log imported", args.rows, log_path.stat().st_size,
+               measure(IMPORT, str(log_path), str(folder / "store.sqlite")))
 
 
 if __name__ == "__main__":

@@ -17,6 +17,7 @@ import re
 import stat
 import tempfile
 from collections.abc import Callable, Iterable, Iterator, Mapping
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from types import MappingProxyType
@@ -82,28 +83,11 @@ class _Record:
     line: int
 
 
-class _LineFeeder:
-    """The physical lines of a text, ending only at ``\\n``, remembered as ``csv`` pulls them."""
-
-    def __init__(self, lines: Iterable[str]) -> None:
-        self._lines = iter(lines)
-        self.taken: list[str] = []
-        self.next_line = 1  # number of the next line csv will pull
-
-    def __iter__(self) -> Iterator[str]:
-        return self
-
-    def __next__(self) -> str:
-        line = next(self._lines)
-        self.taken.append(line)
-        self.next_line += 1
-        return line
-
-    def take(self) -> tuple[str, int]:
-        """The raw text pulled since the last call and the number of its first line."""
-        raw, first = "".join(self.taken), self.next_line - len(self.taken)
-        self.taken = []
-        return raw, first
+def _remember(lines: Iterable[str], taken: list[str]) -> Iterator[str]:
+    """The physical lines of a text (ending only at ``\\n``), each also put in ``taken`` as ``csv`` pulls it."""
+    for line in lines:
+        taken.append(line)
+        yield line
 
 
 def _cell_starts(raw: str, count: int) -> list[int]:
@@ -140,29 +124,15 @@ def _position(name: str, raw: str, first_line: int, offset: int) -> Loc:
     return Loc(name, first_line + newlines, col)
 
 
-def _records(name: str, lines: Iterable[str]) -> Iterator[_Record]:
-    """Every record of a CSV text's lines (blank lines skipped), or a positioned DataError."""
-    feeder = _LineFeeder(lines)
-    reader = csv.reader(feeder, strict=True)
-    while True:
-        try:
-            values = next(reader)
-        except StopIteration:
-            return
-        except UnicodeDecodeError as e:
-            raise DataError(f"not UTF-8 text ({e.reason})", Loc(name, 1, 1)) from None   # as read_text says it
-        except csv.Error as e:
-            raw, first = feeder.take()
-            lone = _lone_carriage_return(raw)
-            if lone is not None:
-                raise DataError("a carriage return (\\r) inside an unquoted cell: quote the cell (lines end only "
-                                "at \\n or \\r\\n)", _position(name, raw, first, lone)) from None
-            starts = _cell_starts(raw, raw.count(",") + 1)
-            culprit = next((s for s in reversed(starts) if raw[s:s + 1] == '"'), starts[-1])
-            raise DataError(f"malformed CSV ({e})", _position(name, raw, first, culprit)) from None
-        raw, first = feeder.take()
-        if raw.strip(" \t\r\n"):
-            yield _Record(values, raw, first)
+def _malformed(name: str, raw: str, first: int, error: csv.Error) -> DataError:
+    """The positioned error for a record ``csv`` refused."""
+    lone = _lone_carriage_return(raw)
+    if lone is not None:
+        return DataError("a carriage return (\\r) inside an unquoted cell: quote the cell (lines end only "
+                         "at \\n or \\r\\n)", _position(name, raw, first, lone))
+    starts = _cell_starts(raw, raw.count(",") + 1)
+    culprit = next((s for s in reversed(starts) if raw[s:s + 1] == '"'), starts[-1])
+    return DataError(f"malformed CSV ({error})", _position(name, raw, first, culprit))
 
 
 def _header(name: str, record: _Record, required: tuple[str, ...], optional: tuple[str, ...]) -> list[str]:
@@ -201,18 +171,82 @@ def _row(name: str, header: list[str], record: _Record) -> CsvRow:
     return CsvRow(MappingProxyType(cells), record.line)
 
 
-def read_csv_rows(path: str | Path, required: tuple[str, ...], optional: tuple[str, ...] = ()) -> list[CsvRow]:
-    """Read a headed CSV file (columns in any order, case-insensitive); every cell keeps its position.
+class CsvStream:
+    """A headed CSV file's records as ``csv`` parses them, one at a time: the fast way through a large
+    file.  Iterating yields each record's raw values (a list, surrounding spaces not stripped) when the
+    record is one NUL-free line, else None; :meth:`row` gives the current record with every cell's
+    position (None for a blank line), which is what a reader asks for when the values are not plainly
+    good (a reader that finds a value bad re-derives it there, with its ``file:line:col``).
+    ``reader.line_num`` is the line of a record the iteration yielded values for."""
 
-    A missing, unknown or repeated column, a record with the wrong number of cells or malformed
-    quoting is a DataError at its ``file:line:col``.
+    def __init__(self, name: str, lines: Iterable[str], required: tuple[str, ...], optional: tuple[str, ...]) -> None:
+        self.name = name
+        self._taken: list[str] = []
+        self._values: list[str] = []
+        self.reader = csv.reader(_remember(lines, self._taken), strict=True)
+        first = self._first_record()
+        if first is None:
+            raise DataError(f"empty file; expected the header {','.join(required)}", Loc(name, 1, 1))
+        self.header = _header(name, first, required, optional)
+        self.columns = {column: index for index, column in enumerate(self.header)}
+
+    def _first_record(self) -> _Record | None:
+        """The first record that is not a blank line (the header)."""
+        while True:
+            self._taken.clear()
+            values = self._next()
+            if values is None:
+                return None
+            self._values = values
+            record = self._record()
+            if record.raw.strip(" \t\r\n"):
+                return record
+
+    def _first_line(self) -> int:
+        return self.reader.line_num - len(self._taken) + 1
+
+    def _record(self) -> _Record:
+        return _Record(self._values, "".join(self._taken), self._first_line())
+
+    def __iter__(self) -> Iterator[list[str] | None]:
+        taken, reader = self._taken, self.reader
+        taken.clear()
+        try:
+            for values in reader:
+                self._values = values
+                yield values if len(taken) == 1 and "\x00" not in taken[0] else None
+                taken.clear()
+        except (UnicodeDecodeError, csv.Error) as e:
+            raise self._refused(e) from None
+
+    def _next(self) -> list[str] | None:
+        try:
+            return next(self.reader, None)
+        except (UnicodeDecodeError, csv.Error) as e:
+            raise self._refused(e) from None
+
+    def _refused(self, error: UnicodeDecodeError | csv.Error) -> DataError:
+        if isinstance(error, UnicodeDecodeError):   # as read_text says it
+            return DataError(f"not UTF-8 text ({error.reason})", Loc(self.name, 1, 1))
+        return _malformed(self.name, "".join(self._taken), self._first_line(), error)
+
+    def row(self) -> CsvRow | None:
+        """The current record with its cells' positions; None for a blank line.  A NUL character or the
+        wrong number of cells is a DataError at its position."""
+        record = self._record()
+        if not record.raw.strip(" \t\r\n"):
+            return None
+        return _row(self.name, self.header, record)
+
+
+@contextmanager
+def open_csv(path: str | Path, required: tuple[str, ...], optional: tuple[str, ...] = ()) -> Iterator[CsvStream]:
+    """A headed CSV file (columns in any order, case-insensitive) opened as a :class:`CsvStream`.
+
+    The file is read as its records are taken (a million-row CSV in constant memory).  A missing,
+    unknown or repeated column is a DataError at its ``file:line:col`` here; malformed quoting in a
+    later record when that record is reached.
     """
-    return list(iter_csv_rows(path, required, optional))
-
-
-def iter_csv_rows(path: str | Path, required: tuple[str, ...], optional: tuple[str, ...] = ()) -> Iterator[CsvRow]:
-    """:func:`read_csv_rows`, streamed: the file is read as its rows are taken (a million-row CSV in
-    constant memory); an error in a later row is raised when that row is reached."""
     name = str(path)
     where = Loc(name, 1, 1)
     try:
@@ -226,13 +260,26 @@ def iter_csv_rows(path: str | Path, required: tuple[str, ...], optional: tuple[s
     except OSError as e:
         raise DataError(f"cannot read: {e.strerror}", where) from None
     with io.TextIOWrapper(raw, encoding="utf-8", newline="\n") as stream:   # lines end only at \n
-        records = _records(name, _without_bom(stream))
-        first = next(records, None)
-        if first is None:
-            raise DataError(f"empty file; expected the header {','.join(required)}", where)
-        header = _header(name, first, required, optional)
-        for record in records:
-            yield _row(name, header, record)
+        yield CsvStream(name, _without_bom(stream), required, optional)
+
+
+def read_csv_rows(path: str | Path, required: tuple[str, ...], optional: tuple[str, ...] = ()) -> list[CsvRow]:
+    """Read a headed CSV file (columns in any order, case-insensitive); every cell keeps its position.
+
+    A missing, unknown or repeated column, a record with the wrong number of cells or malformed
+    quoting is a DataError at its ``file:line:col``.
+    """
+    return list(iter_csv_rows(path, required, optional))
+
+
+def iter_csv_rows(path: str | Path, required: tuple[str, ...], optional: tuple[str, ...] = ()) -> Iterator[CsvRow]:
+    """:func:`read_csv_rows`, streamed: the file is read as its rows are taken (a million-row CSV in
+    constant memory); an error in a later row is raised when that row is reached."""
+    with open_csv(path, required, optional) as stream:
+        for _ in stream:
+            row = stream.row()
+            if row is not None:
+                yield row
 
 
 def _without_bom(lines: Iterable[str]) -> Iterator[str]:

@@ -15,8 +15,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from plev_cli.errors import DataError, Loc
-from plev_cli.evaluator.durations.table import make_key, parse_arguments, parse_operator
-from plev_cli.evaluator.files import MAX_SECONDS, Cell, CsvRow, finite_number, iter_csv_rows, read_csv_rows, seconds
+from plev_cli.evaluator.durations.table import OPERATORS_KEPT, make_key, operator_name, parse_arguments, parse_operator
+from plev_cli.evaluator.files import MAX_SECONDS, Cell, CsvRow, finite_number, open_csv, read_csv_rows, seconds
 
 OUTCOMES = ("success", "failure", "collision", "precondition")
 LOG_COLUMNS = ("operator", "arguments")
@@ -107,43 +107,150 @@ def _log_row(row: CsvRow) -> LogRow:
                   start, end, duration, run)
 
 
-def _check_columns(path: str, rows: list[CsvRow]) -> None:
+def _check_columns(path: str, columns: Iterable[str]) -> None:
     """start and end come as a pair of columns; a log without them needs a duration column."""
-    if not rows:
-        return
-    columns = set(rows[0].cells)
+    columns = set(columns)
     if ("start" in columns) != ("end" in columns):
         raise DataError("the columns start and end come together", Loc(path, 1, 1))
     if "start" not in columns and "duration" not in columns:
         raise DataError("missing column 'start' (with 'end') or 'duration': a log needs timing", Loc(path, 1, 1))
 
 
+# What the store keeps of one row: digest, operator, arguments (space-separated), outcome, start, end,
+# seconds, run, source (``file:line``).
+Record = tuple[str, str, str, str, float | None, float | None, float | None, str | None, str]
+
+
 class LogStream:
-    """A log's validated rows with their ``file:line``, read as they are taken (a million-row log in
-    constant memory) and read afresh each time it is iterated.  ``notes`` is known once the first row
-    was read."""
+    """A log's rows as the store's records, validated as they are read (a million-row log in constant
+    memory) and read afresh each time it is iterated.  ``notes`` is known once every row was read."""
 
     def __init__(self, path: str | Path) -> None:
         self.path, self.name = path, str(path)
         self.notes: tuple[str, ...] = ()
 
-    def __iter__(self) -> Iterator[tuple[LogRow, str]]:
-        name, checked, count, outcome_column = self.name, False, 0, True
-        for row in iter_csv_rows(self.path, LOG_COLUMNS, LOG_OPTIONAL):
-            if not checked:
-                _check_columns(name, [row])
-                checked, outcome_column = True, "outcome" in row.cells
-            count += 1
-            yield _log_row(row), f"{name}:{row.line}"
-        if not outcome_column:
-            self.notes = (f"{name}:1:1: note: no outcome column: all {count} rows imported as successes",)
+    def __iter__(self) -> Iterator[Record]:
+        name, checked, count = self.name, False, 0
+        seen: dict[str, int] = {}
+        with open_csv(self.path, LOG_COLUMNS, LOG_OPTIONAL) as stream:
+            plain, width, reader = _PlainRows(stream.columns), len(stream.header), stream.reader
+            for values in stream:
+                record = None
+                if values is not None and len(values) == width:
+                    if not checked:
+                        _check_columns(name, stream.columns)
+                        checked = True
+                    record = plain.record(values, f"{name}:{reader.line_num}", seen)
+                if record is None:
+                    row = stream.row()
+                    if row is None:
+                        continue
+                    if not checked:
+                        _check_columns(name, stream.columns)
+                        checked = True
+                    record = make_record(_log_row(row), f"{name}:{row.line}", seen)
+                count += 1
+                yield record
+            if "outcome" not in stream.columns:
+                self.notes = (f"{name}:1:1: note: no outcome column: all {count} rows imported as successes",)
+
+
+class _PlainRows:
+    """A log row read from its raw values at once when they are plainly good: a known operator, ASCII
+    numbers in range, an outcome as written, text that JSON writes as it is.  Anything else (None) is
+    read cell by cell, with positions, by :func:`_log_row`, which is where a bad row raises its error."""
+
+    def __init__(self, columns: dict[str, int]) -> None:
+        self.ops: dict[str, str | None] = {}   # raw operator text -> the operator, if plainly one
+        self.op, self.args = columns["operator"], columns["arguments"]
+        self.start, self.end = columns.get("start", -1), columns.get("end", -1)
+        self.outcome, self.duration, self.run = (columns.get(c, -1) for c in ("outcome", "duration", "run"))
+
+    def record(self, values: list[str], source: str, seen: dict[str, int]) -> Record | None:
+        op = self.ops.get(values[self.op]) or self._operator(values[self.op])
+        args = values[self.args]
+        if op is None or not _plain_json(args):
+            return None
+        arguments = args.upper().split()
+        outcome = _OUTCOME_TEXT.get(values[self.outcome], None) if self.outcome >= 0 else "success"
+        if outcome is None:
+            return None
+        start: float | None = None
+        end: float | None = None
+        duration: float | None = None
+        try:
+            if self.start >= 0:
+                s, e = values[self.start], values[self.end]
+                if s or e:
+                    if not (s.isascii() and e.isascii()):
+                        return None
+                    start, end = float(s), float(e)
+                    if not (start <= end and end - start <= MAX_SECONDS):   # nan and inf fail these too
+                        return None
+            if self.duration >= 0 and values[self.duration]:
+                d = values[self.duration]
+                duration = float(d) if d.isascii() else -1.0
+                if not 0.0 <= duration <= MAX_SECONDS:
+                    return None
+        except ValueError:
+            return None
+        seconds = duration if start is None or end is None else end - start
+        if start is not None and seconds is not None and duration is not None and abs(seconds - duration) > AGREEMENT:
+            return None
+        if seconds is None and outcome == "success":
+            return None
+        run = values[self.run].strip() or None if self.run >= 0 else None
+        if run is not None and not _plain_json(run):
+            return None
+        digest = _plain_digest(op, arguments, outcome, start, end, duration, run, seen)
+        return (digest, op, " ".join(arguments), outcome, start, end, seconds, run, source)
+
+    def _operator(self, text: str) -> str | None:
+        op = operator_name(text.strip())
+        if op is not None and not _plain_json(op):
+            op = None
+        if len(self.ops) < OPERATORS_KEPT:
+            self.ops[text] = op
+        return op
+
+
+_OUTCOME_TEXT = {o: o for o in OUTCOMES}
+
+
+def _plain_json(text: str) -> bool:
+    """True if ``json.dumps`` writes ``text`` as it is between quotes (printable ASCII, no ``"`` or ``\\``)."""
+    return text.isascii() and text.isprintable() and '"' not in text and "\\" not in text
+
+
+def _plain_digest(op: str, args: list[str], outcome: str, start: float | None, end: float | None,
+                  duration: float | None, run: str | None, seen: dict[str, int]) -> str:
+    """:func:`_digest` of a row whose text JSON writes as it is, formatted directly: the same text
+    ``json.dumps`` makes (its separators, floats as ``repr``), so the same digest."""
+    quoted_run = "null" if run is None else f'"{run}"'
+    quoted_args = '["' + '", "'.join(args) + '"]' if args else "[]"
+    if start is not None:
+        text = f'["timed", {quoted_run}, "{op}", {quoted_args}, "{outcome}", {start!r}, {end!r}]'
+    else:
+        base = f'["untimed", {quoted_run}, "{op}", {quoted_args}, "{outcome}", ' \
+               f'{"null" if duration is None else repr(duration)}]'
+        count = seen.get(base, 0)
+        seen[base] = count + 1
+        text = f"{base[:-1]}, {count}]"
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def make_record(row: LogRow, source: str, seen: dict[str, int]) -> Record:
+    """What the store keeps of a validated row (``seen``: the untimed rows' counts so far, :func:`iter_digests`)."""
+    return (_digest(row, seen), row.operator, " ".join(row.arguments), row.outcome, row.start, row.end,
+            row.seconds, row.run, source)
 
 
 def parse_log(path: str | Path) -> ParsedLog:
     """Parse and validate a whole execution log.  Any bad cell: a DataError at its file:line:col."""
     name = str(path)
     table = read_csv_rows(path, LOG_COLUMNS, LOG_OPTIONAL)
-    _check_columns(name, table)
+    if table:
+        _check_columns(name, table[0].cells)
     rows = tuple(_log_row(r) for r in table)
     notes: tuple[str, ...] = ()
     if table and "outcome" not in table[0].cells:
@@ -198,11 +305,16 @@ def iter_digests(rows: Iterable[LogRow]) -> Iterator[str]:
     """
     seen: dict[str, int] = {}
     for r in rows:
-        if r.start is not None:
-            content: list[object] = ["timed", r.run, r.operator, list(r.arguments), r.outcome, r.start, r.end]
-        else:
-            content = ["untimed", r.run, r.operator, list(r.arguments), r.outcome, r.duration]
-            base = json.dumps(content)
-            content.append(seen.get(base, 0))
-            seen[base] = seen.get(base, 0) + 1
-        yield hashlib.sha256(json.dumps(content).encode()).hexdigest()
+        yield _digest(r, seen)
+
+
+def _digest(r: LogRow, seen: dict[str, int]) -> str:
+    """One row's identity (:func:`iter_digests`); ``seen`` counts the untimed rows so far."""
+    if r.start is not None:
+        content: list[object] = ["timed", r.run, r.operator, list(r.arguments), r.outcome, r.start, r.end]
+    else:
+        content = ["untimed", r.run, r.operator, list(r.arguments), r.outcome, r.duration]
+        base = json.dumps(content)
+        content.append(seen.get(base, 0))
+        seen[base] = seen.get(base, 0) + 1
+    return hashlib.sha256(json.dumps(content).encode()).hexdigest()

@@ -15,6 +15,8 @@ their public names are re-exported here for the modules that import them from ``
 from __future__ import annotations
 
 import csv
+import sys
+from collections.abc import Iterator
 from pathlib import Path
 from typing import IO, TextIO
 
@@ -45,15 +47,19 @@ from plev_cli.evaluator.durations.table import (
     DurationTable,
     Estimate,
     Key,
+    Operators,
     format_action,
     make_key,
     parse_arguments,
     parse_operator,
+    prior_estimate,
 )
 from plev_cli.evaluator.files import (
+    MAX_SECONDS,
     CsvRow,
+    CsvStream,
     format_number,
-    iter_csv_rows,
+    open_csv,
     read_text,
     seconds,
     write_atomically,
@@ -106,18 +112,43 @@ def load_csv(path: str | Path) -> DurationTable:
     An action listed twice is an error too (which row would win is not obvious).
     """
     entries: dict[Key, Estimate] = {}
-    for row in iter_csv_rows(path, DURATION_COLUMNS):   # streamed: a million rows in the memory of their table
-        key, est = _estimate_from_row(row)
-        if key in entries:
-            raise DataError(f"action {format_action(key)} already given on line {_first_line(path, key)}",
-                            row.cells["operator"].loc)
-        entries[key] = est
+    with open_csv(path, DURATION_COLUMNS) as stream:   # streamed: a million rows in the memory of their table
+        for key, est, _line in _estimates(stream):
+            if entries.setdefault(key, est) is not est:
+                row = stream.row()
+                assert row is not None   # a blank line gives no action
+                raise DataError(f"action {format_action(key)} already given on line {_first_line(path, key)}",
+                                row.cells["operator"].loc)
     return DurationTable.adopt(entries)   # keys made upper case (and interned) by parse_operator/parse_arguments
+
+
+def _estimates(stream: CsvStream) -> Iterator[tuple[Key, Estimate, int]]:
+    """Every action of a durations CSV with its estimate and line.  A plainly good row (a known operator,
+    ASCII arguments and numbers in range) is read from its values at once; any other row cell by cell,
+    with positions, which is where a bad one raises its DataError."""
+    width, ops, reader, intern = len(stream.header), Operators(), stream.reader, sys.intern
+    i_op, i_args, i_mean, i_std, i_n = (stream.columns[c] for c in DURATION_COLUMNS)
+    for values in stream:
+        if values is not None and len(values) == width:
+            op, args, mean, std, n = ops.get(values[i_op]), values[i_args], values[i_mean], values[i_std], values[i_n]
+            if op is not None and mean.isascii() and std.isascii() and n.isascii() and args.isascii():
+                try:
+                    m, s, count = float(mean), float(std) if std else None, int(n) if n else 0
+                except ValueError:
+                    m = -1.0
+                if 0.0 <= m <= MAX_SECONDS and (s is None or 0.0 <= s <= MAX_SECONDS) and count >= 0:  # nan fails
+                    yield (op, tuple(map(intern, args.upper().split()))), prior_estimate(m, s, count), reader.line_num
+                    continue
+        row = stream.row()   # not plainly good: cell by cell
+        if row is not None:
+            key, est = _estimate_from_row(row)
+            yield key, est, row.line
 
 
 def _first_line(path: str | Path, key: Key) -> int:
     """The line an action is first given on (read again: only an error needs it)."""
-    return next(row.line for row in iter_csv_rows(path, DURATION_COLUMNS) if _estimate_from_row(row)[0] == key)
+    with open_csv(path, DURATION_COLUMNS) as stream:
+        return next(line for found, _, line in _estimates(stream) if found == key)
 
 
 def write_csv(table: DurationTable, stream: IO[str], measured: bool = True) -> None:

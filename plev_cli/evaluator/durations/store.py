@@ -23,7 +23,7 @@ from typing import TypeVar
 import platformdirs
 
 from plev_cli.errors import DataError, Loc
-from plev_cli.evaluator.durations.logs import OUTCOMES, LogRow, LogStream, check_row
+from plev_cli.evaluator.durations.logs import OUTCOMES, LogRow, LogStream, check_row, make_record
 from plev_cli.evaluator.durations.storedb import (
     BUSY_TIMEOUT,
     COUNTS,
@@ -321,8 +321,9 @@ class TxxStore:
 
     def record(self, rows: Iterable[LogRow]) -> ImportReport:
         """Store rows directly (the simulator's way in), with the same all-or-nothing rule."""
-        checked = [(check_row(r, Loc("record", i, 1)), "record") for i, r in enumerate(rows, start=1)]
-        return self._write(Batch(checked, "record"))
+        checked = [check_row(r, Loc("record", i, 1)) for i, r in enumerate(rows, start=1)]
+        seen: dict[str, int] = {}
+        return self._write(Batch([make_record(r, "record", seen) for r in checked], "record"))
 
     def _write(self, batch: Batch) -> ImportReport:
         counts: tuple[int, int] | None = None
@@ -339,11 +340,17 @@ class TxxStore:
         return ImportReport(batch.name, rows, added, durations_added, rows - added, outcomes)
 
     def _append(self, con: sqlite3.Connection, batch: Batch) -> tuple[int, int]:
-        if not self._has_schema(con):  # an empty database file: schema and rows in this one transaction
-            for statement in SCHEMA:
-                con.execute(statement)
-            con.execute(f"PRAGMA user_version = {SCHEMA_VERSION}")
-        return insert(con, batch)
+        if self._has_schema(con):
+            return insert(con, batch)
+        # an empty database file: schema and rows in this one transaction; the action index is built
+        # after the rows are in (one sort instead of a million inserts at random places)
+        table, *indexes = SCHEMA
+        con.execute(table)
+        counts = insert(con, batch)
+        for statement in indexes:
+            con.execute(statement)
+        con.execute(f"PRAGMA user_version = {SCHEMA_VERSION}")
+        return counts
 
     def _temp_name(self) -> Path:
         return self.file.with_name(f".{self.file.name}.{os.getpid()}.{secrets.token_hex(4)}.tmp")
@@ -366,6 +373,8 @@ class TxxStore:
         try:
             con = sqlite3.connect(tmp, timeout=BUSY_TIMEOUT, isolation_level=None)
             try:
+                # the new file is fsynced whole below before it is linked into place: no sync per write
+                con.execute("PRAGMA synchronous = OFF")
                 con.execute("BEGIN IMMEDIATE")
                 counts = self._append(con, batch)
                 con.execute("COMMIT")

@@ -6,13 +6,16 @@ from __future__ import annotations
 import os
 import sqlite3
 import time
-from collections.abc import Callable, Iterable, Iterator
+from collections import Counter
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
+from itertools import islice
+from operator import itemgetter
 from pathlib import Path
 from typing import TypeVar
 
 from plev_cli.errors import DataError, Loc
-from plev_cli.evaluator.durations.logs import LogRow, iter_digests
+from plev_cli.evaluator.durations.logs import Record
 
 BUSY_TIMEOUT = 30.0  # seconds one statement waits for another process's lock
 BUSY_DEADLINE = 120.0  # seconds an operation keeps retrying while the store stays busy
@@ -103,41 +106,36 @@ def pid_alive(pid: int) -> bool:
 
 @dataclass(frozen=True, slots=True)
 class Batch:
-    """Validated rows with their sources, ready to be inserted: a list, or a :class:`LogStream` that
+    """Validated rows as the store's records, ready to be inserted: a list, or a :class:`LogStream` that
     validates as it reads (a bad row then rolls the transaction back).  Iterated afresh by each
     attempt; ``outcomes`` counts the rows of the last one by outcome."""
 
-    rows: Iterable[tuple[LogRow, str]]
+    rows: Iterable[Record]
     name: str
     outcomes: dict[str, int] = field(default_factory=dict)
 
 
 CHUNK = 10_000   # rows handed to SQLite per executemany
+# The page cache of a bulk import (KiB): the digest index of a million rows (about 90 MB) mostly stays in
+# memory instead of being written out and read back as its pages fill.
+IMPORT_CACHE_KIB = 96 * 1024
 
 
 def insert(con: sqlite3.Connection, batch: Batch) -> tuple[int, int]:
     """Insert inside the caller's transaction, CHUNK rows at a time, in the batch's order (ids are import
     order); (rows added, durations added)."""
     batch.outcomes.clear()
+    con.execute(f"PRAGMA cache_size = -{IMPORT_CACHE_KIB}")
     last_id = con.execute("SELECT coalesce(max(id), 0) FROM experience").fetchone()[0]
     before = con.total_changes
-    pairs, held = iter(batch.rows), []
-
-    def rows() -> Iterator[LogRow]:   # the digests are computed in step with the rows read
-        for pair in pairs:
-            held.append(pair)
-            yield pair[0]
-
-    pending: list[tuple[object, ...]] = []
-    for digest in iter_digests(rows()):
-        row, source = held.pop()
-        batch.outcomes[row.outcome] = batch.outcomes.get(row.outcome, 0) + 1
-        pending.append((digest, row.operator, " ".join(row.arguments), row.outcome, row.start, row.end,
-                        row.seconds, row.run, source))
-        if len(pending) >= CHUNK:
-            con.executemany(INSERT, pending)
-            pending.clear()
-    con.executemany(INSERT, pending)
+    outcomes, rows = Counter[str](), iter(batch.rows)
+    while True:
+        chunk = list(islice(rows, CHUNK))
+        if not chunk:
+            break
+        outcomes.update(map(itemgetter(3), chunk))
+        con.executemany(INSERT, chunk)
+    batch.outcomes.update(outcomes)
     added = con.total_changes - before
     durations = con.execute("SELECT count(*) FROM experience WHERE id > ? AND outcome = 'success'",
                             (last_id,)).fetchone()[0]

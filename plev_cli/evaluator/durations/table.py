@@ -10,7 +10,7 @@ import sys
 from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
-from typing import Protocol
+from typing import Any, Protocol, cast
 
 from plev_cli.errors import DataError
 from plev_cli.evaluator.files import Cell
@@ -46,6 +46,20 @@ class Estimate:
 
 
 UNKNOWN = Estimate(0.0, None, 0, UNKNOWN_SOURCE)
+_SLOTS = cast(Any, Estimate)   # the slot descriptors, which set a frozen instance's fields without its checks
+_SET_FIELDS = (_SLOTS.mean.__set__, _SLOTS.std.__set__, _SLOTS.n.__set__, _SLOTS.source.__set__)
+
+
+def prior_estimate(mean: float, std: float | None, n: int) -> Estimate:
+    """``Estimate(mean, std, n, CSV)`` for values a reader has checked, made without the dataclass's
+    constructor (a million-row durations CSV spends a quarter of its time there otherwise)."""
+    estimate = object.__new__(Estimate)
+    set_mean, set_std, set_n, set_source = _SET_FIELDS
+    set_mean(estimate, mean)
+    set_std(estimate, std)
+    set_n(estimate, n)
+    set_source(estimate, CSV)
+    return estimate
 
 
 class Lookup(Protocol):
@@ -116,12 +130,42 @@ class DurationTable:
 
 def parse_operator(cell: Cell) -> str:
     """A primitive operator name like ``!MOVE_TORSO`` (upper-cased), or a DataError at the cell."""
-    op = sys.intern(cell.value.upper())   # a few operators, a million rows: one string each
-    if not op.startswith("!") or len(op) < 2 or any(ch.isspace() for ch in op):
+    op = operator_name(cell.value)
+    if op is None:
         raise DataError(f"operator {cell.value!r} is not a primitive operator name like !MOVE_TORSO", cell.loc)
+    return op
+
+
+def operator_name(value: str) -> str | None:
+    """A cell's (stripped) text as a primitive operator name, upper case and interned (a few operators,
+    a million rows: one string each); None if it is not one."""
+    op = sys.intern(value.upper())
+    if not op.startswith("!") or len(op) < 2 or any(ch.isspace() for ch in op):
+        return None
     return op
 
 
 def parse_arguments(cell: Cell) -> tuple[str, ...]:
     """Space-separated arguments, upper-cased (any whitespace separates: tabs, U+2028, ...)."""
     return tuple(sys.intern(a.upper()) for a in cell.value.split())
+
+
+OPERATORS_KEPT = 4096   # raw operator texts a reader remembers (bounded memory for any file)
+
+
+class Operators:
+    """Operator cells already read, by their raw text (surrounding spaces and case as in the file): a large
+    file names a few operators a million times.  At most OPERATORS_KEPT texts are kept."""
+
+    def __init__(self) -> None:
+        self._known: dict[str, str] = {}
+
+    def get(self, text: str) -> str | None:
+        """The operator a cell's raw text names, or None if it is not plainly one (read it cell by cell)."""
+        op = self._known.get(text)
+        if op is not None:
+            return op
+        op = operator_name(text.strip())
+        if op is not None and len(self._known) < OPERATORS_KEPT:
+            self._known[text] = op
+        return op
