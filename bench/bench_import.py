@@ -21,9 +21,12 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parent.parent
 OPERATORS = [f"!OP_{i}" for i in range(12)]
 
-LOAD_CSV = "import sys; from plev_cli.evaluator.durations.sources import load_csv; print(len(load_csv(sys.argv[1]).entries))"
+# each child prints what it did and then its own peak resident memory (getrusage: KiB on Linux)
+PEAK = "; import resource; print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)"
+LOAD_CSV = ("import sys; from plev_cli.evaluator.durations.sources import load_csv; "
+            "print(len(load_csv(sys.argv[1]).entries), 'actions')" + PEAK)
 IMPORT = ("import sys; from plev_cli.evaluator.durations.store import TxxStore; "
-          "print(TxxStore(sys.argv[2]).import_log(sys.argv[1]).added)")
+          "print(TxxStore(sys.argv[2]).import_log(sys.argv[1]).added, 'rows added')" + PEAK)
 
 
 def durations_csv(path: Path, rows: int) -> None:
@@ -50,10 +53,9 @@ def measure(code: str, *args: str) -> tuple[float, float, float, str]:
     out = subprocess.run([sys.executable, "-c", code, *args], cwd=REPO, check=True, capture_output=True, text=True)
     wall = time.perf_counter() - start
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    if after.ru_maxrss <= before.ru_maxrss:
-        print("note: the peak below is an earlier child's (ru_maxrss is a maximum over children)")
     cpu = (after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime)
-    return wall, cpu, after.ru_maxrss / 1024, out.stdout.strip()
+    printed, peak_kib = out.stdout.strip().rsplit("\n", 1)
+    return wall, cpu, int(peak_kib) / 1024, printed
 
 
 def report(what: str, rows: int, size: int, result: tuple[float, float, float, str]) -> None:
@@ -74,7 +76,6 @@ def main() -> None:
         csv_path, log_path = folder / "durations.csv", folder / "log.csv"
         durations_csv(csv_path, args.rows)
         log_csv(log_path, args.rows)
-        # the durations CSV first: ru_maxrss is the maximum over all children, so the smaller job runs first
         report("durations CSV loaded", args.rows, csv_path.stat().st_size, measure(LOAD_CSV, str(csv_path)))
         report("log imported", args.rows, log_path.stat().st_size,
                measure(IMPORT, str(log_path), str(folder / "store.sqlite")))

@@ -127,6 +127,7 @@ def _estimates(stream: CsvStream) -> Iterator[tuple[Key, Estimate, int]]:
     ASCII arguments and numbers in range) is read from its values at once; any other row cell by cell,
     with positions, which is where a bad one raises its DataError."""
     width, ops, reader, intern = len(stream.header), Operators(), stream.reader, sys.intern
+    shared: dict[tuple[str, ...], tuple[str, ...]] = {}   # the same arguments given for many operators
     i_op, i_args, i_mean, i_std, i_n = (stream.columns[c] for c in DURATION_COLUMNS)
     for values in stream:
         if values is not None and len(values) == width:
@@ -137,7 +138,9 @@ def _estimates(stream: CsvStream) -> Iterator[tuple[Key, Estimate, int]]:
                 except ValueError:
                     m = -1.0
                 if 0.0 <= m <= MAX_SECONDS and (s is None or 0.0 <= s <= MAX_SECONDS) and count >= 0:  # nan fails
-                    yield (op, tuple(map(intern, args.upper().split()))), prior_estimate(m, s, count), reader.line_num
+                    arguments = tuple(map(intern, args.upper().split()))
+                    arguments = shared.setdefault(arguments, arguments)   # one tuple per argument list
+                    yield (op, arguments), prior_estimate(m, s, count), reader.line_num
                     continue
         row = stream.row()   # not plainly good: cell by cell
         if row is not None:
