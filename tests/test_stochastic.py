@@ -111,7 +111,7 @@ def gantt_json(*args):
     from plev_cli.cli import main
     r = CliRunner().invoke(main, ["gantt", *WARM, *args, "--format", "json"])
     assert r.exit_code == 0, r.output
-    doc = json.loads(r.output)
+    doc = json.loads(r.stdout)
     bars = doc["charts"][0]["bars"]
     first_lane = bars[0]["lane"]  # an action appears in every lane it holds; one lane lists each once
     return doc, [b["label"] for b in bars if b["lane"] == first_lane and not b["measured"]]
@@ -158,7 +158,7 @@ def test_monte_carlo_through_the_cli_is_seeded_and_reports_its_error(tmp_path):
             "--plans", "2", "--samples", "20000", "--format", "json"]
     runs = [CliRunner().invoke(main, args + ["--seed", str(s)]) for s in (3, 3, 4)]
     assert all(r.exit_code == 0 for r in runs), runs[0].output
-    scores = [json.loads(r.output)["charts"][0]["score"] for r in runs]
+    scores = [json.loads(r.stdout)["charts"][0]["score"] for r in runs]
     assert scores[0]["method"] == "monte-carlo" and scores[0]["samples"] == 20000 and scores[0]["stderr"] > 0
     assert scores[0] == scores[1] and scores[0]["value"] != scores[2]["value"]
     # two seeds agree within a few standard errors

@@ -47,12 +47,13 @@ def campaign_command(faults: str, runs: int, problems: tuple[str, ...], out: str
     a failed or stalled action is cancelled safely and what is left of the task network is planned
     again from the observed state.  Each run is compared with the same run without faults.  With
     --store FILE every attempt the missions measured goes into that TXX store afterwards (one
-    transaction; the runs choose with the store as it was, so they stay reproducible).
+    transaction; the runs choose with the store as it was, so they stay reproducible).  SPEC is a
+    JSON file or JSON text (`plev docs replanning`); docs/faults.json is the campaign of the docs.
 
     \b
     Examples:
-      plev campaign --faults faults.json --runs 100 --seed 0
-      plev campaign --problem door --faults '{"events":[{"at":20,"close":"DOOR1"}]}' --runs 5 --record out/
+      plev campaign --faults '{"failures":[{"operator":"*","p":0.1}]}' --runs 3 --seed 0
+      plev campaign --problem door --faults '{"events":[{"at":20,"close":"DOOR1"}]}' --runs 2 --record out/
     """
     with _progress() as progress:
         task = progress.add_task("missions", total=runs)
