@@ -5,6 +5,7 @@ the same trees, under both state encodings."""
 
 from __future__ import annotations
 
+import gzip
 import json
 import math
 from functools import cache
@@ -33,26 +34,37 @@ KNOWN = {
 }
 
 
+def _recordings() -> dict[str, Path]:
+    """Each case's recording by name: CASE.json, or CASE.json.gz for the large ones (record.py)."""
+    found = {p.name.removesuffix(".gz").removesuffix(".json"): p for p in DATA.glob("*.json*")}
+    return dict(sorted(found.items()))
+
+
+def _read(path: Path) -> dict:
+    data = gzip.decompress(path.read_bytes()) if path.suffix == ".gz" else path.read_bytes()
+    return json.loads(data)
+
+
 def _runs() -> list:
     out = []
-    for recording in sorted(DATA.glob("*.json")):
-        case = json.loads(recording.read_text())
+    for stem, recording in _recordings().items():
+        case = _read(recording)
         for n, run in enumerate(case["runs"]):
             exp = _expected(case, run)
-            key = (recording.stem, exp["which"], exp.get("optimize_cost"), exp.get("tree"), exp.get("retract"))
+            key = (stem, exp["which"], exp.get("optimize_cost"), exp.get("tree"), exp.get("retract"))
             known = [why for k, why in KNOWN.items() if key[:len(k)] == k]
             marks = [pytest.mark.skip(reason=known[0])] if known else []
             if case["base"] == "shared" and not SHARED.is_dir():
                 marks = [pytest.mark.skip(reason="no ../shared/conformance")]
-            label = f"{recording.stem}/{run['which']}-opt={run.get('optimize_cost')}-tree={run.get('tree')}" \
+            label = f"{stem}/{run['which']}-opt={run.get('optimize_cost')}-tree={run.get('tree')}" \
                     f"-retract={run.get('retract')}"
-            out.append(pytest.param(recording.stem, n, marks=marks, id=label))
+            out.append(pytest.param(stem, n, marks=marks, id=label))
     return out
 
 
 @cache
 def _case(name: str) -> dict:
-    return json.loads((DATA / f"{name}.json").read_text())
+    return _read(_recordings()[name])
 
 
 @cache
@@ -107,7 +119,7 @@ def test_mode_matches_shop3(name: str, index: int, encoding: str) -> None:
 def test_the_recordings_cover_what_the_modes_differ_on() -> None:
     """At least 12 cases; in some the modes give other plans than :all (shallowest plans, branch and
     bound pruning, iterative deepening on a domain depth-first search never leaves)."""
-    names = [p.stem for p in DATA.glob("*.json")]
+    names = list(_recordings())
     assert len(names) >= 12
     differ = 0
     for name in names:

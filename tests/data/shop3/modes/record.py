@@ -10,11 +10,14 @@ trees) as JSON; the answers are written to CASE.json beside this script."""
 
 from __future__ import annotations
 
+import gzip
 import json
 import subprocess
 import sys
 import tempfile
 from pathlib import Path
+
+LARGE = 1_000_000   # bytes of JSON above which a recording is written as CASE.json.gz
 
 HERE = Path(__file__).resolve().parent
 REPO = HERE.parents[3]
@@ -97,7 +100,11 @@ def record(core: str, tools: str, name: str) -> dict[str, object]:
 def main(argv: list[str]) -> None:
     core, tools, *names = argv
     for name in names or list(CASES):
-        (HERE / f"{name}.json").write_text(json.dumps(record(core, tools, name), indent=1) + "\n")
+        text = (json.dumps(record(core, tools, name), indent=1) + "\n").encode()
+        if len(text) > LARGE:   # a large recording (door's trees: 71 MB) is kept gzipped
+            (HERE / f"{name}.json.gz").write_bytes(gzip.compress(text, 9, mtime=0))
+        else:
+            (HERE / f"{name}.json").write_bytes(text)
         print(name)
 
 
