@@ -36,9 +36,15 @@ _CELL_SPAN = re.compile(r'"(?:[^"]|"")*"|[^,]*', re.S)
 def read_text(path: str | Path) -> str:
     """A file's UTF-8 text, line ends untranslated (a lone \\r stays a \\r), or a DataError at
     ``file:1:1`` saying why it cannot be read."""
-    where = Loc(str(path), 1, 1)
-    try:
+    with _read_errors(Loc(str(path), 1, 1)):
         return read_input_text(path)
+
+
+@contextmanager
+def _read_errors(where: Loc) -> Iterator[None]:
+    """Why a file cannot be read (refused, missing, a directory, not UTF-8, an OS error), as a DataError."""
+    try:
+        yield
     except InputRefused as e:
         raise DataError(str(e), where) from None
     except FileNotFoundError:
@@ -249,16 +255,8 @@ def open_csv(path: str | Path, required: tuple[str, ...], optional: tuple[str, .
     """
     name = str(path)
     where = Loc(name, 1, 1)
-    try:
+    with _read_errors(where):
         raw = open_input(path)
-    except InputRefused as e:
-        raise DataError(str(e), where) from None
-    except FileNotFoundError:
-        raise DataError("no such file", where) from None
-    except IsADirectoryError:
-        raise DataError("is a directory, not a file", where) from None
-    except OSError as e:
-        raise DataError(f"cannot read: {e.strerror}", where) from None
     with io.TextIOWrapper(raw, encoding="utf-8", newline="\n") as stream:   # lines end only at \n
         yield CsvStream(name, _without_bom(stream), required, optional)
 
