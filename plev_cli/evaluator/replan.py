@@ -26,7 +26,7 @@ with nothing running (every running action has finished or was cancelled) and ev
 from __future__ import annotations
 
 import time
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from typing import Any, cast
 
@@ -256,10 +256,15 @@ def measured_table(table: DurationTable, executed: Sequence[Executed]) -> Durati
 # --------------------------------------------------------------------------- what is left of the task network
 
 
-def plan_tree_of(loaded: Loaded, steps: Sequence[tuple[str, ...]], limit: int = 5000) -> list[dict[str, Any]] | None:
+Tree = list[dict[str, Any]]  # a plan's decomposition (``plans.plan_tree``)
+
+
+def decomposition(loaded: Loaded, steps: Sequence[tuple[str, ...]], limit: int = 5000
+                  ) -> tuple[Tree | None, list[search.StepEffects] | None]:
     """The decomposition tree (``plans.plan_tree``) of the first plan of the loaded problem with exactly
-    these steps (None: not among the first ``limit`` plans); the search is cut wherever a partial plan
-    leaves the steps (the branch-and-bound hook), so only the decompositions of this plan are explored."""
+    these steps, and each step's StepEffects as the search applied them ((None, None): not among the first
+    ``limit`` plans); the search is cut wherever a partial plan leaves the steps (the branch-and-bound
+    hook), so only the decompositions of this plan are explored — one search for both, no replay."""
     wanted = tuple(steps)
 
     def along(read: object, step: Step) -> object:  # prune every partial plan that leaves these steps
@@ -268,12 +273,18 @@ def plan_tree_of(loaded: Loaded, steps: Sequence[tuple[str, ...]], limit: int = 
         k = int(read)  # type: ignore[call-overload]
         return k + 1 if k < len(wanted) and tuple(str(x).upper() for x in step) == wanted[k] else None
 
-    options = search.SearchOptions(which="all", tree=True, plan_limit=limit, extend=along, acc0=0)
+    options = search.SearchOptions(which="all", tree=True, effects=True, plan_limit=limit, extend=along, acc0=0)
     for plan in search.find_plans(loaded.program, loaded.problem, options):
         got = tuple(tuple(str(x).upper() for x in s) for s in plan.steps if not str(s[0]).startswith("!!"))
         if got == tuple(steps):
-            return plan_tree(plan)
-    return None
+            effects = [e for e in plan.effects if isinstance(e, search.StepEffects)]
+            return plan_tree(plan), effects if len(effects) == len(wanted) else None
+    return None, None
+
+
+def plan_tree_of(loaded: Loaded, steps: Sequence[tuple[str, ...]], limit: int = 5000) -> Tree | None:
+    """The decomposition tree of :func:`decomposition` alone."""
+    return decomposition(loaded, steps, limit)[0]
 
 
 def remainders(tree: Sequence[dict[str, Any]], succeeded: set[Any]) -> list[list[Atom]]:
@@ -341,9 +352,13 @@ def _left(node: dict[str, Any], succeeded: set[Any], limit: int) -> list[dict[st
 
 
 def execute(steps: Sequence[tuple[str, ...]], preds: Sequence[frozenset[int]], predicted: Sequence[float],
-            executor: StepExecutor, monitor: Monitor, log: list[tuple[float, str]]) -> Dispatched:
+            executor: StepExecutor, monitor: Monitor, log: list[tuple[float, str]],
+            meanwhile: Callable[[], object] | None = None) -> Dispatched:
     """One plan on ``executor`` by ``dispatch.run_steps`` with the monitor as its watch (woken when a
-    threshold is crossed), each Done and log line into ``log``."""
+    threshold is crossed), each Done and log line into ``log``.  ``meanwhile`` runs once, as soon as the
+    first actions have been started (the dispatcher's first wait): work the next replan needs that can
+    be done while the robot moves."""
+    pending = [meanwhile] if meanwhile is not None else []
 
     def watch(now: float, answer: Answer | None, running: Mapping[int, float]) -> list[Cancel]:
         if isinstance(answer, Done):
@@ -353,7 +368,12 @@ def execute(steps: Sequence[tuple[str, ...]], preds: Sequence[frozenset[int]], p
             log.append((answer.time, answer.text))
         return monitor.watch(now, answer, running)
 
-    return run_steps(steps, preds, executor, watch, predicted=predicted, wake=monitor.next_wake)
+    def wake(now: float, running: Mapping[int, float]) -> float | None:
+        while pending:
+            pending.pop()()
+        return monitor.next_wake(now, running)
+
+    return run_steps(steps, preds, executor, watch, predicted=predicted, wake=wake)
 
 
 def _dones(run: Dispatched) -> list[Done]:
@@ -362,6 +382,57 @@ def _dones(run: Dispatched) -> list[Done]:
 
 
 # --------------------------------------------------------------------------- the mission
+
+
+@dataclass(slots=True)
+class Known:
+    """What a replan needs of the executed segment's plan beyond its steps: its decomposition tree and each
+    step's StepEffects (one search, :func:`decomposition`), computed once, while its first actions run."""
+
+    loaded: Loaded  # the segment's problem (its state and tasks)
+    steps: Sequence[tuple[str, ...]]
+    tree: Tree | None = None
+    effects: list[search.StepEffects] | None = None
+    done: bool = False
+
+    def compute(self) -> Known:
+        if not self.done:
+            self.tree, self.effects = decomposition(self.loaded, self.steps)
+            if self.effects is None:
+                self.effects = self.loaded.effects(self.steps)
+            self.done = True
+        return self
+
+
+@dataclass(frozen=True, slots=True)
+class Left:
+    """After a segment: the observed state, the segment's steps that count as done, the mission's steps
+    done so far (segment, step), and what is left of the task network (finest first; ``pending``: the
+    same as nodes of the mission's tree, None without a tree)."""
+
+    state: list[Atom]
+    done: set[int]
+    succeeded: set[tuple[int, int]]
+    candidates: list[list[Atom]]
+    pending: list[list[dict[str, Any]]] | None
+
+
+def what_is_left(initial: Sequence[Atom], tasks: Sequence[Atom], known: Known, dones: Sequence[Done],
+                 tree: Tree | None, succeeded: set[tuple[int, int]], segment: int) -> Left:
+    """A replan's input after segment ``segment`` (``known``: its plan) ended with ``dones``: the state
+    with the succeeded steps' effects and the observations, and the remainders of the mission's tree."""
+    known.compute()
+    effects = known.effects or []
+    ok = {d.step for d in dones if d.outcome == "succeeded"}
+    start = [_atom(f) for f in known.loaded.problem.state]
+    state = apply_observations(replay(start, effects, ok), [f for d in dones for f in d.facts], initial)
+    ok |= achieved(effects, dones, state)
+    now = succeeded | {(segment, i) for i in ok}
+    if tree is not None:
+        pending = remainder_nodes(tree, now)
+        return Left(state, ok, now, [[_atom(n["task"]) for n in nodes] for nodes in pending], pending)
+    seg_loaded = problem_at(known.loaded, state, tasks)  # no tree (a plan the tree search did not find again)
+    return Left(state, ok, now, [remaining_tasks(tasks, task_spans(seg_loaded, tasks, known.steps), ok)], None)
 
 
 def fly(loaded: Loaded, table: DurationTable, executor: StepExecutor, settings: Settings = Settings(),
@@ -374,7 +445,7 @@ def fly(loaded: Loaded, table: DurationTable, executor: StepExecutor, settings: 
     state, trigger, detected = initial, None, None
     candidates: list[list[Atom]] = [tasks]
     pending: list[list[dict[str, Any]]] | None = None  # the candidates as nodes of ``tree``
-    tree: list[dict[str, Any]] | None = None  # the mission's decomposition, steps as (segment, step)
+    tree: Tree | None = None  # the mission's decomposition, steps as (segment, step)
     succeeded: set[tuple[int, int]] = set()
     while True:
         found = first_plan(loaded, state, candidates, measured_table(table, mission.executed), settings, metric)
@@ -389,12 +460,12 @@ def fly(loaded: Loaded, table: DurationTable, executor: StepExecutor, settings: 
                                         latency, trigger, ev))
         mission.log.append((executor.now(), f"plan {plan.number} chosen for {len(tasks)} task(s): "
                             + "; ".join(" ".join(s) for s in plan.steps)))
-        tree = _mission_tree(tree, pending[candidates.index(tasks)] if pending else None,
-                             plan_tree_of(problem_at(loaded, state, tasks), plan.steps), seg)
+        known = Known(problem_at(loaded, state, tasks), plan.steps)
         monitor = Monitor([Prediction(" ".join((a.op,) + a.args), a.duration, a.std, a.known) for a in plan.actions],
                           time.perf_counter)
         run = execute(plan.steps, _preds(plan, settings), [a.duration for a in plan.actions], executor, monitor,
-                      mission.log)
+                      mission.log, known.compute)
+        tree = _mission_tree(tree, pending[candidates.index(tasks)] if pending else None, known.compute().tree, seg)
         for m in run.measured:
             a = plan.actions[m.index]
             mission.executed.append(Executed(seg, m.index, " ".join((a.op,) + a.args), m.start, m.end, m.outcome,
@@ -405,21 +476,11 @@ def fly(loaded: Loaded, table: DurationTable, executor: StepExecutor, settings: 
             mission.log.append((dec.time, f"decision: {dec.choice} ({dec.cause} {dec.action}: {dec.reason})"))
         if run.fault is not None:  # the executor broke: what it measured is kept, the mission ends
             return _end(mission, executor, False, f"the executor failed: {run.fault.message}")
-        done_here = {d.step for d in dones if d.outcome == "succeeded"}
-        if len(done_here) == len(plan.steps):
+        if len({d.step for d in dones if d.outcome == "succeeded"}) == len(plan.steps):
             return _end(mission, executor, True, "")
         detected = time.perf_counter()  # the executor has reported the segment over: replanning starts
-        before = state
-        state = observed_state(loaded, initial, state, tasks, plan.steps, dones)
-        done_here |= achieved(problem_at(loaded, before, tasks).effects(plan.steps), dones, state)
-        succeeded |= {(seg, i) for i in done_here}
-        if tree is not None:
-            pending = remainder_nodes(tree, succeeded)
-            candidates = [[_atom(n["task"]) for n in nodes] for nodes in pending]
-        else:  # no tree (a plan the planner's tree search did not find again): top-level tasks
-            pending = None
-            seg_loaded = problem_at(loaded, state, tasks)
-            candidates = [remaining_tasks(tasks, task_spans(seg_loaded, tasks, plan.steps), done_here)]
+        left = what_is_left(initial, tasks, known, dones, tree, succeeded, seg)
+        state, succeeded, candidates, pending = left.state, left.succeeded, left.candidates, left.pending
         trigger = next((d for d in monitor.decisions if d.choice in ("replan", "cancel")), None)
         if len(mission.segments) > max_replans:
             return _end(mission, executor, False, f"gave up after {max_replans} replans")
@@ -446,27 +507,6 @@ def achieved(effects: Sequence[search.StepEffects], dones: Sequence[Done], state
     return {d.step for d in dones if d.outcome != "succeeded" and effects[d.step].adds
             and {_atom(a) for a in effects[d.step].adds} <= facts
             and not {_atom(a) for a in effects[d.step].dels} & facts}
-
-
-def observed_state(loaded: Loaded, initial: Sequence[Atom], state: Sequence[Atom], tasks: Sequence[Atom],
-                   steps: Sequence[tuple[str, ...]], dones: Sequence[Done]) -> list[Atom]:
-    """After a segment (``steps`` planned from ``state`` for ``tasks``) ended with ``dones``: the state
-    with the succeeded steps' effects, then the observations."""
-    succeeded = {d.step for d in dones if d.outcome == "succeeded"}
-    after = replay(state, problem_at(loaded, state, tasks).effects(steps), succeeded)
-    return apply_observations(after, [f for d in dones for f in d.facts], initial)
-
-
-def what_is_left(loaded: Loaded, initial: Sequence[Atom], state: Sequence[Atom], tasks: Sequence[Atom],
-                 steps: Sequence[tuple[str, ...]], dones: Sequence[Done]) -> tuple[list[Atom], list[list[Atom]]]:
-    """One segment's replan input (what ``fly`` computes, for a mission of one segment so far): the observed
-    state and the remainders of the task network, finest first."""
-    succeeded = {d.step for d in dones if d.outcome == "succeeded"}
-    seg_loaded = problem_at(loaded, state, tasks)
-    tree = plan_tree_of(seg_loaded, steps)
-    candidates = remainders(tree, succeeded) if tree is not None else \
-        [remaining_tasks(tasks, task_spans(seg_loaded, tasks, steps), succeeded)]
-    return observed_state(loaded, initial, state, tasks, steps, dones), candidates
 
 
 def first_plan(loaded: Loaded, state: list[Atom], candidates: Sequence[list[Atom]], table: DurationTable,
