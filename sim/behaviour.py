@@ -130,9 +130,10 @@ class Behaviour:
 
     def resync(self) -> None:
         """After a stop: the symbolic state of this behaviour's joints from where they are — the area the
-        base is within 0.1 m of (else none), the named torso or arm posture within 0.05 (else UNKNOWN)."""
+        base is within 0.1 m of (else none, ``left`` keeping the one it was last at), the named torso or arm posture within 0.05 (else UNKNOWN)."""
         st, w, q = self.ctx.state, self.ctx.world, self.ctx.scene.positions()
         if set(BASE_JOINTS) & set(self.joints):
+            st.left = st.area or st.left  # the last place the base was at: a drive stopped midway left it
             st.area = next((a for a in sorted(w.areas) if near(w, q[BASE_JOINTS[0]], q[BASE_JOINTS[1]], a)), None)
         if TORSO_JOINT in self.joints:
             st.torso = next((n for n, v in sorted(w.robot.torso.postures.items())

@@ -26,6 +26,8 @@ class _Base(Behaviour):
 
     def _at_origin(self) -> str | None:
         state, w = self.ctx.state, self.ctx.world
+        if state.area is None and state.left == self.origin:
+            return None  # stopped midway from its origin: the drive goes on from where the base is
         if state.area != self.origin:
             return f"the robot is at {state.area or 'no known area'}, not at {self.origin}"
         now = self.ctx.scene.positions()

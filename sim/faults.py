@@ -224,11 +224,13 @@ def _event(x: object, where: _Where) -> Event:
 
 def observe(ctx: RunContext, closed: set[str], seen_doors: Iterable[str] = ()) -> tuple[Fact, ...]:
     """What the robot sees of itself and of the doors in ``seen_doors``, in the executor's vocabulary
-    (docs/replanning.md): its area (within 0.1 m of one, else NONE), torso and arm postures (a named one
+    (docs/replanning.md): its area (within 0.1 m of one, else NONE and the area it was last at), torso and arm postures (a named one
     within 0.05, else UNKNOWN), where each object is, and each seen door's state."""
     w, q = ctx.world, ctx.scene.positions()
     area = next((a for a in sorted(w.areas) if near(w, q[BASE_JOINTS[0]], q[BASE_JOINTS[1]], a)), "NONE")
     facts: list[Fact] = [("ROBOT-AT", area)]
+    if area == "NONE" and ctx.state.left is not None:
+        facts.append(("ROBOT-LEFT", ctx.state.left))  # between places: the one the base was last at
     torso = next((name for name, v in sorted(w.robot.torso.postures.items())
                   if abs(q[TORSO_JOINT] - v) <= POSTURE_TOLERANCE), "UNKNOWN")
     facts.append(("TORSO", torso))

@@ -43,6 +43,7 @@ class RobotState:
     arms: dict[str, str]
     tray: dict[str, str]
     holding: dict[str, str]
+    left: str | None = None  # between places (area None): the area the base was last at (a stopped drive's origin)
 
     @classmethod
     def of(cls, init: InitialState) -> RobotState:

@@ -4,8 +4,11 @@ leaves the world consistent; campaigns are reproducible for a seed."""
 
 from __future__ import annotations
 
+import math
+
 import pytest
 
+from plev_cli.api.missions import write_report
 from plev_cli.errors import DataError, Loc
 from plev_cli.evaluator.choice.evaluation import Settings
 from plev_cli.evaluator.durations import sources as ds
@@ -13,7 +16,7 @@ from plev_cli.evaluator.monitor import Monitor, Prediction
 from plev_cli.evaluator.pipeline import Sources, load_problem
 from plev_cli.evaluator.protocol import Cancel, Done, Start, Started
 from plev_cli.evaluator.replan import apply_observations, fly, remainders
-from plev_sim.campaign import fault_campaign, fault_mission, summary
+from plev_sim.campaign import FaultRun, fault_campaign, fault_mission, summary
 from plev_sim.executor import Simulator
 from plev_sim.faults import FaultSpec, FaultySim, parse_spec
 from plev_sim.scenario import initial_state
@@ -177,6 +180,73 @@ def test_a_dropped_pick_is_retried_from_the_observed_state(sim):
     assert m.succeeded and m.replans == 1 and m.decisions[0].cause == "failed"
     assert m.segments[1].plan.steps == (("!PICK_FROM_TRAY", "PEPPERMILL", "LEFTARM1"),)
     assert ex.ctx.state.holding == {"l": "PEPPERMILL"} and not ex.ctx.state.tray
+
+
+class _Seeing(FaultySim):
+    """The faulty simulator, keeping what it reported after each attempt that did not succeed."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self.seen = []
+
+    def observed(self, b, outcome):
+        facts = super().observed(b, outcome)
+        if outcome != "succeeded":
+            self.seen.append((b.index, outcome, facts, dict(self.ctx.scene.positions())))
+        return facts
+
+
+def test_a_drive_that_fails_midway_is_replanned_from_the_place_it_left(sim):
+    """The door plan's first navigated drive (attempt 4: after the blind drive, torso and tuck) stops halfway
+    (at 0.4-0.6 of its motion; seed 56 draws that and no failure of attempts 5-11): the base is between
+    places, the executor reports ROBOT-AT NONE and the area it left, the replan plans from there and the
+    mission succeeds, the robot arriving at table 4."""
+    spec = parse_spec('{"failures": [{"operator": "!MOVE_BASE_PARAM", "p": 0.3, "at": [0.4, 0.6]}]}', "s")
+    assert spec.draw(56, 0, 4, "!MOVE_BASE_PARAM").fail_at is not None
+    assert all(spec.draw(56, 0, a, "!MOVE_BASE_PARAM").fail_at is None for a in range(5, 12))
+    loaded = _loaded("door")
+    ex = _Seeing(sim, initial_state([tuple(f) for f in loaded.problem.state], WORLD, Loc("door")), spec, seed=56)
+    m = fly(loaded, ds.load_table(), ex)
+    (step, outcome, facts, q), = ex.seen
+    failed = m.segments[0].plan.steps[step]
+    assert failed[0] == "!MOVE_BASE_PARAM" and outcome == "failed"
+    origin, goal = (WORLD.areas[a].pose for a in (failed[-1], failed[1]))
+    gone = math.hypot(q["base_x"] - origin.x, q["base_y"] - origin.y)
+    assert gone > 0.1 and math.hypot(q["base_x"] - goal.x, q["base_y"] - goal.y) > 0.1  # between the two
+    assert ("ROBOT-AT", "NONE") in facts and ("ROBOT-LEFT", failed[-1]) in facts
+    assert [f for f in m.segments[1].state if f[:2] == ("HASAREA", "ROBOTAT1")] == \
+        [("HASAREA", "ROBOTAT1", failed[-1])]
+    assert m.succeeded and m.replans == 1 and [d.cause for d in m.decisions] == ["failed"]
+    assert ex.ctx.state.area == "PREMANIPULATIONAREASOUTHTABLE4" and not ex.running
+    assert len(m.executed) == ex.attempts
+
+
+def test_the_place_left_is_the_robots_area_only_between_places():
+    """ROBOT-LEFT names the robot's area only with ROBOT-AT NONE; without it (an executor that does not know
+    where the base was last) the robot has no area, and no drive of the domain starts from nowhere."""
+    facts = [("INSTANCE", "ROBOTAT", "R"), ("HASAREA", "R", "A")]
+    assert apply_observations(facts, [("ROBOT-AT", "NONE")], facts) == [("INSTANCE", "ROBOTAT", "R")]
+    assert apply_observations(facts, [("ROBOT-AT", "NONE"), ("ROBOT-LEFT", "A")], facts) == facts
+    assert apply_observations(facts, [("ROBOT-AT", "B"), ("ROBOT-LEFT", "A")], facts)[-1] == ("HASAREA", "R", "B")
+
+
+def test_an_arm_stopped_midway_leaves_no_plan_and_ends_cleanly(sim, tmp_path):
+    """A tuck stopped halfway leaves the arms in no posture the domain names (ARM ... UNKNOWN): no plan exists
+    from there; the mission ends with nothing running, every Start answered by one Done, the log's last line
+    and the page saying why."""
+    spec = parse_spec('{"failures": [{"operator": "!TUCK_ARMS", "p": 1, "at": [0.5, 0.5]}]}', "s")
+    loaded = _loaded("door")
+    ex = _Seeing(sim, initial_state([tuple(f) for f in loaded.problem.state], WORLD, Loc("door")), spec)
+    m = fly(loaded, ds.load_table(), ex)
+    assert not m.succeeded and m.reason.startswith("no plan from the observed state")
+    assert not ex.running and len(m.executed) == ex.attempts
+    assert [x.outcome for x in m.executed if x.action.startswith("!TUCK_ARMS")] == ["failed"]
+    assert m.log[-1][1] == f"mission failed: {m.reason}"
+    (_, _, facts, _), = ex.seen
+    assert ("ARM", "LEFTARM1", "UNKNOWN") in facts or ("ARM", "RIGHTARM1", "UNKNOWN") in facts
+    run = FaultRun("door", 0, m, None, tuple(ex.faults), True)
+    page = write_report(tmp_path, run, "parallel").read_text()
+    assert "no plan from the observed state" in page
 
 
 def test_a_lost_object_leaves_no_plan_and_nothing_running(sim):

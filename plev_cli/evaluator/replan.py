@@ -110,14 +110,16 @@ class Mission:
 
 def apply_observations(facts: Sequence[Atom], observed: Iterable[Fact], initial: Sequence[Atom]) -> list[Atom]:
     """The facts with the executor's observations applied (the vocabulary of docs/replanning.md):
-    ``(ROBOT-AT area|NONE)``, ``(TORSO posture|UNKNOWN)``, ``(ARM arm SIDE|TUCKED|CARRY|UNKNOWN)``,
+    ``(ROBOT-AT area|NONE)`` with, between places, ``(ROBOT-LEFT area)`` (taken as the robot's area: the
+    next drive goes on from where the base is), ``(TORSO posture|UNKNOWN)``, ``(ARM arm SIDE|TUCKED|CARRY|UNKNOWN)``,
     ``(OBJECT obj TRAY area|GRIPPER arm|LOST)``, ``(DOOR door OPEN|CLOSED)``; an unknown observation is
     ignored."""
     state = list(facts)
-    for obs in observed:
-        kind, args = obs[0].upper(), tuple(a.upper() for a in obs[1:])
+    seen = [(obs[0].upper(), tuple(a.upper() for a in obs[1:])) for obs in observed]
+    left = {args[0] for kind, args in seen if kind == "ROBOT-LEFT" and len(args) == 1}
+    for kind, args in seen:
         if kind == "ROBOT-AT" and len(args) == 1:
-            state = _robot_at(state, args[0])
+            state = _robot_at(state, args[0] if args[0] != "NONE" or len(left) != 1 else next(iter(left)))
         elif kind == "TORSO" and len(args) == 1:
             state = [f for f in state if f[0] != "HASTORSOPOSTURE"] + \
                 [("HASTORSOPOSTURE", t, args[0]) for t in _torsos(facts) if args[0] != "UNKNOWN"]
