@@ -35,6 +35,7 @@ from . import log as simlog
 from .executor import DEFAULT_DT, ExecutionResult, Simulator
 from .faults import FaultSpec, FaultySim
 from .scenario import initial_state
+from .stepper import ActionRecord
 from .world import World, load_world
 
 
@@ -221,13 +222,26 @@ class FaultRun:
 
 
 def fault_mission(simulator: Simulator, loaded: Loaded, table: DurationTable, spec: FaultSpec, seed: int,
-                  settings: Settings, metric: ThesisLike) -> tuple[Mission, FaultySim]:
-    """One mission of the loaded problem in the simulator under ``spec`` (seed ``seed``, run 0)."""
+                  settings: Settings, metric: ThesisLike, run: int = 0, noise: bool = True) -> tuple[Mission, FaultySim]:
+    """One mission of the loaded problem in the simulator under ``spec`` (seed ``seed``, run ``run``)."""
     init = initial_state([tuple(f) for f in loaded.problem.state], simulator.world, Loc(str(loaded.problem_path)))
-    executor = FaultySim(simulator, init, spec, seed=seed)
+    executor = FaultySim(simulator, init, spec, seed=seed, run=run, noise=noise)
     mission = fly(loaded, table, executor, settings, metric)
     executor.close()
     return mission, executor
+
+
+def fault_run(simulator: Simulator, loaded: Loaded, table: DurationTable, spec: FaultSpec, seed: int,
+              settings: Settings, metric: ThesisLike, run: int = 0, noise: bool = True,
+              baseline: bool = True) -> FaultRun:
+    """One mission under ``spec``, with (``baseline``) the same problem, seed and run without faults."""
+    mission, executor = fault_mission(simulator, loaded, table, spec, seed, settings, metric, run, noise)
+    clean = not executor.running and executor.attempts == len(mission.executed)
+    faults = tuple(executor.faults)
+    free = fault_mission(simulator, loaded, table, FaultSpec(), seed, settings, metric, run, noise)[0] \
+        if baseline else None
+    return FaultRun(loaded.problem_name, seed, mission, free.end if free is not None and free.succeeded else None,
+                    faults, clean)
 
 
 def fault_campaign(problems: Sequence[Loaded], table: DurationTable, spec: FaultSpec, runs: int, seed: int,
@@ -238,29 +252,24 @@ def fault_campaign(problems: Sequence[Loaded], table: DurationTable, spec: Fault
     out: list[FaultRun] = []
     with Simulator(world, dt) as simulator:
         for k in range(runs):
-            loaded = problems[k % len(problems)]
-            mission, executor = fault_mission(simulator, loaded, table, spec, seed + k, settings, metric)
-            starts = executor.attempts
-            clean = not executor.running and starts == len(mission.executed)
-            faults = tuple(executor.faults)
-            free, _ = fault_mission(simulator, loaded, table, FaultSpec(), seed + k, settings, metric)
-            out.append(FaultRun(loaded.problem_name, seed + k, mission, free.end if free.succeeded else None,
-                                faults, clean))
+            out.append(fault_run(simulator, problems[k % len(problems)], table, spec, seed + k, settings, metric))
             if done is not None:
                 done(1)
     return out
 
 
+def fault_records(run: FaultRun) -> list[ActionRecord]:
+    """Every attempt of the mission as the simulator's records (outcome ``success`` or ``failure``: a
+    cancelled attempt did not complete), in the order they ended."""
+    return [ActionRecord(x.step, x.action.split()[0], tuple(x.action.split()[1:]), x.start, x.end,
+                         "success" if x.outcome == "succeeded" else "failure", x.message)
+            for x in run.mission.executed]
+
+
 def fault_rows(runs: Sequence[FaultRun]) -> list[LogRow]:
     """Every attempt the missions measured, as rows for the TXX store (times rounded as a log writes them;
     run ``campaign/PROBLEM/seedS``).  A cancelled attempt did not complete: it is stored as a failure."""
-    return [LogRow(x.action.split()[0], tuple(x.action.split()[1:]), _STORED.get(x.outcome, "failure"),
-                   round(x.start, simlog.DECIMALS), round(x.end, simlog.DECIMALS), None,
-                   f"campaign/{r.problem}/seed{r.seed}")
-            for r in runs for x in r.mission.executed]
-
-
-_STORED = {"succeeded": "success"}  # the protocol's outcomes → the store's
+    return [row for r in runs for row in simlog.experience(fault_records(r), f"campaign/{r.problem}/seed{r.seed}")]
 
 
 def summary(runs: Sequence[FaultRun]) -> dict[str, object]:

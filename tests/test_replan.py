@@ -354,3 +354,51 @@ def test_plev_campaign_records_every_measured_attempt_into_a_given_store(tmp_pat
     assert sum(s.stored for s in stats.values()) == sum(a["outcome"] == "succeeded" for a in attempts)
     assert sum(n for s in stats.values() for _, n in s.unsuccessful) == \
         sum(a["outcome"] != "succeeded" for a in attempts)  # the drive DOOR1 stopped, as a failure
+
+
+# --------------------------------------------------------------------------- plev learn --faults
+
+
+def _learn_faults(tmp_path, name):
+    import json
+
+    from click.testing import CliRunner
+
+    from plev_cli.cli import main
+    store = tmp_path / f"{name}.sqlite"
+    log = tmp_path / f"{name}.csv"
+    spec = '{"failures": [{"operator": "*", "p": 0.1, "at": [0, 0.1]}], "events": [{"at": 5, "close": "DOOR1"}]}'
+    result = CliRunner().invoke(main, ["learn", "--problem", "door", "--runs", "2", "--seed", "4", "--faults", spec,
+                                       "--store", str(store), "--log", str(log), "--format", "json"])
+    assert result.exit_code == 0, result.output
+    return json.loads(result.stdout), store, log
+
+
+def test_plev_learn_under_faults_records_every_attempt_and_is_reproducible(tmp_path):
+    """Issue 21's "or as part of learn": every episode is a mission under the faults (DOOR1 closes at 5 s, so
+    each one replans); every attempt it made, the replanned continuation's included, is one row in the store
+    and the log; the campaign's figures come with the rounds; the same seed gives the same."""
+    from plev_cli.evaluator.durations.sources import TxxStore
+    doc, store, log = _learn_faults(tmp_path, "a")
+    figures = doc["faults"]
+    assert figures["runs"] == 2 and figures["clean"] == 2 and figures["replans"] >= 2  # DOOR1: each run replans
+    assert figures["latency_p95"] is not None and figures["makespan_overhead_mean"] is None  # no fault-free runs
+    lines = log.read_text().splitlines()[1:]  # one line per attempt, after the header
+    attempts = len(lines)
+    assert sum("NEARAREADOORWIDE" in line for line in lines) >= 2  # the replanned continuations, through DOOR2
+    stats = TxxStore(store).stats()
+    assert sum(s.stored + sum(n for _, n in s.unsuccessful) for s in stats) == attempts
+    assert sum(n for s in stats for _, n in s.unsuccessful) >= 2  # the drives DOOR1 stopped, as failures
+    assert [r["outcome"] for r in doc["rounds"]] == ["success", "success"]
+    again, _, log2 = _learn_faults(tmp_path, "b")
+    assert again["rounds"] == doc["rounds"] and log2.read_text() == log.read_text()
+    same = {k: v for k, v in figures.items() if not k.startswith("latency")}  # latencies are wall-clock times
+    assert same == {k: v for k, v in again["faults"].items() if not k.startswith("latency")}
+
+
+def test_plev_learn_under_faults_refuses_what_it_cannot_do(tmp_path):
+    from click.testing import CliRunner
+
+    from plev_cli.cli import main
+    result = CliRunner().invoke(main, ["learn", "--faults", "{}", "--explore", "all", "--store", "none"])
+    assert result.exit_code == 2 and "--faults" in result.output and "--explore all" in result.output

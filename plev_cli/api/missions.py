@@ -15,17 +15,19 @@ from plev_cli.api.vocabulary import MetricName
 from plev_cli.errors import DataError, Loc
 from plev_cli.evaluator.choice.evaluation import Settings
 from plev_cli.evaluator.durations import sources as durations_mod
+from plev_cli.evaluator.loop import Experience, Learning, Options, Problem, Round, round_record
 from plev_cli.evaluator.parallel.parallelize import load_resources
 from plev_cli.evaluator.pipeline import Sources, load_problem
 from plev_cli.evaluator.replan import Executed, Mission, Segment
 from plev_cli.render.explanation import explain_text
 from plev_cli.render.report import render_report
-from plev_sim.campaign import FaultRun, fault_campaign, fault_rows, summary
-from plev_sim.executor import DEFAULT_DT
+from plev_sim import log as simlog
+from plev_sim.campaign import FaultRun, fault_campaign, fault_records, fault_rows, fault_run, summary
+from plev_sim.executor import DEFAULT_DT, Simulator
 from plev_sim.faults import load_spec
 from plev_sim.world import load_world
 
-__all__ = ["Campaign", "FaultRun", "campaign", "write_report"]
+__all__ = ["Campaign", "FaultLearning", "FaultRun", "campaign", "learn_under_faults", "write_report"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -56,6 +58,89 @@ def campaign(problems: Sequence[str | None] = ("door",), *, faults: str, runs: i
     if where is not None:
         durations_mod.TxxStore(where).record(rows)
     return Campaign(tuple(out), summary(out), report, where, len(rows) if where is not None else 0)
+
+
+@dataclass(frozen=True, slots=True)
+class FaultEpisode:
+    """One learning episode under faults, as the closed loop's outcome (``evaluator.loop.Outcome``): the
+    mission's attempts are its records, the store's rows and the log's the same."""
+
+    run: FaultRun
+    run_id: str
+
+    @property
+    def rows(self) -> list[durations_mod.LogRow]:
+        return simlog.experience(fault_records(self.run), self.run_id)
+
+    @property
+    def log(self) -> list[tuple[str, ...]]:
+        return simlog.rows(fault_records(self.run), self.run_id)
+
+    @property
+    def total(self) -> float:
+        return self.run.mission.end
+
+    @property
+    def succeeded(self) -> bool:
+        return self.run.mission.succeeded
+
+    @property
+    def failure(self) -> str | None:
+        return None if self.run.mission.succeeded else self.run.mission.reason
+
+
+@dataclass(frozen=True, slots=True)
+class FaultLearning:
+    """``plev learn --faults``: the closed loop's record (rounds, final evaluations, every episode in the
+    order the store got them) and the campaign's figures over its episodes (``sim.campaign.summary``;
+    no fault-free runs beside them, so no makespan overhead)."""
+
+    learning: Learning
+    runs: tuple[FaultRun, ...]
+    figures: dict[str, object]
+
+
+def learn_under_faults(problems: Sequence[str | None] = ("door",), *, faults: str, runs: int = 20,
+                       metric: MetricName = "parallel", store: str | None = None, durations: str | None = None,
+                       domain: str | None = None, resources: str | None = None, settings: Settings = Settings(),
+                       world: str | None = None, dt: float = DEFAULT_DT, seed: int = 0, seeds: int = 1,
+                       noise: bool = True, log: str | None = None,
+                       done: Callable[[int], None] | None = None) -> FaultLearning:
+    """``plev learn --faults SPEC``: :func:`plev_cli.api.learn`'s rounds with every episode a mission under
+    the faults of SPEC (monitored, replanned from the observed state: ``sim.campaign.fault_run``).  Each
+    round every problem's missions (seeds ``seed`` … ``seed + seeds - 1``, fault draws from (seed, round,
+    attempt)) choose with the store as it was when the round began; then every attempt they measured,
+    those of the replanned continuations included, goes into ``store`` in one transaction (a cancelled or
+    failed attempt as a failure), as in a fault-free learn.  ``log``: all rows as one CSV at the end."""
+    spec = load_spec(faults)
+    experience = Experience(durations_mod.store_or_none(store), durations)
+    planned = [Problem.load(Sources(p, str(paths.resolve_domain(domain)) if domain else None, resources=resources),
+                            settings) for p in problems]
+    options = Options(runs, "chosen", metric, seed, noise, seeds)
+    rounds: list[list[Round]] = [[] for _ in planned]
+    episodes: list[FaultEpisode] = []
+    with Simulator(load_world(world), dt) as simulator:
+        for run in range(runs):
+            table = experience.table()
+            batch: list[FaultEpisode] = []
+            for k, problem in enumerate(planned):
+                for s in range(seed, seed + seeds):
+                    mission = fault_run(simulator, problem.prepared.loaded, table, spec, s, problem.settings,
+                                        metric, run, noise, baseline=False)
+                    batch.append(FaultEpisode(mission, f"{problem.path.stem}/seed{s}/run{run}/faults"))
+                    if done is not None:
+                        done(1)
+                first = batch[k * seeds].run.mission
+                rounds[k].append(round_record(problem, first.segments[0].plan, batch[k * seeds], run, 1, options))
+            experience.record([row for e in batch for row in e.rows])  # one transaction per round
+            episodes.extend(batch)
+    if log:
+        simlog.write(log, [row for e in episodes for row in e.log])
+    table = experience.table()
+    learned = Learning(tuple(map(tuple, rounds)), tuple(p.evaluate(table) for p in planned), tuple(episodes),
+                       experience.store)
+    done_runs = tuple(e.run for e in episodes)
+    return FaultLearning(learned, done_runs, summary(done_runs))
 
 
 def _showcase(runs: Sequence[FaultRun]) -> FaultRun:

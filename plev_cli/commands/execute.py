@@ -223,9 +223,12 @@ def _report_execution(done: api.Execution, metric: api.MetricName, mode: api.Sch
 @click.option("--problem", "problems", multiple=True, metavar="NAME|PATH",
               help="Problem name in problems/ (e.g. door) or a path; repeat it to learn several problems "
               "together (each round executes every problem's choice). Default: the shipped 'door' scenario.")
+@click.option("--faults", "faults", default=None, metavar="SPEC",
+              help="Run every episode under the faults of SPEC (a JSON file or text, as `plev campaign`'s), "
+              "monitored and replanned; report the campaign's figures too.")
 @metric_option
 @_shared
-def learn_command(runs: int, explore: str, seeds: int, workers: int, problems: tuple[str, ...],
+def learn_command(runs: int, explore: str, seeds: int, workers: int, problems: tuple[str, ...], faults: str | None,
                   metric: api.Metric | None, domain: str | None, durations: str | None, store: str | None,
                   resources: str | None, unknown: api.Unknown, schedule: api.Schedule, fmt: str, log: str | None,
                   world: str | None, seed: int, dt: float, noise: bool, prune: bool, executor: str,
@@ -243,8 +246,14 @@ def learn_command(runs: int, explore: str, seeds: int, workers: int, problems: t
       plev learn --problem door --runs 20 --store exp.sqlite
       plev learn --problem attend_table4 --runs 3 --explore all --store exp.sqlite --format json
       plev learn --problem door --problem attend_table4 --runs 20 --workers 2 --store exp.sqlite
+      plev learn --problem door --runs 5 --faults '{"failures":[{"operator":"*","p":0.1}]}' --store exp.sqlite
     """
     name = _metric(metric)
+    if faults is not None:
+        _learn_under_faults(faults, runs, explore, seeds, workers, problems, name, domain, durations, store,
+                            resources, _settings(unknown, schedule, name, prune), fmt, log, world, seed, dt, noise,
+                            executor)
+        return
     with _progress() as progress:
         task = progress.add_task("learning", total=None)
         learned = api.learn(problems or (None,), runs=runs, explore="all" if explore == "all" else "chosen",
@@ -262,13 +271,41 @@ def learn_command(runs: int, explore: str, seeds: int, workers: int, problems: t
     _say_recorded(learned.store, rows)
 
 
-def _report_learning(learned: api.Learning, metric: api.MetricName, fmt: str, used: list[api.DurationsUsed]
-                     ) -> None:
+def _learn_under_faults(faults: str, runs: int, explore: str, seeds: int, workers: int, problems: tuple[str, ...],
+                        name: api.MetricName, domain: str | None, durations: str | None, store: str | None,
+                        resources: str | None, settings: api.Settings, fmt: str, log: str | None,
+                        world: str | None, seed: int, dt: float, noise: bool, executor: str) -> None:
+    """``plev learn --faults``: every episode a monitored, replanned mission in the simulator."""
+    for given, option in ((explore != "chosen", "--explore all"), (workers > 1, "--workers"),
+                          (executor != api.SIM, "--executor")):
+        if given:
+            raise click.UsageError(f"--faults runs the chosen plan's missions in one simulator: no {option}")
+    with _progress() as progress:
+        task = progress.add_task("learning under faults", total=runs * seeds * max(1, len(problems)))
+        result = api.learn_under_faults(problems or (None,), faults=faults, runs=runs, metric=name, store=store,
+                                        durations=durations, domain=domain, resources=resources, settings=settings,
+                                        world=world, dt=dt, seed=seed, seeds=seeds, noise=noise, log=log,
+                                        done=lambda k: progress.advance(task, k))
+    learned = result.learning
+    for final in learned.final:
+        common.warn_resources(api.resource_warning(final, resources))
+    _report_learning(learned, name, fmt, [api.durations_used(f, durations, store) for f in learned.final],
+                     result.figures)
+    rows = sum(len(o.rows) for o in learned.outcomes)
+    if log:
+        common.wrote(log, f"execution log, {rows} rows")
+    _say_recorded(learned.store, rows)
+
+
+def _report_learning(learned: api.Learning, metric: api.MetricName, fmt: str, used: list[api.DurationsUsed],
+                     faults: dict[str, object] | None = None) -> None:
+    """The rounds (and, under ``--faults``, the campaign's figures over the episodes: ``faults`` in JSON)."""
     docs: list[dict[str, Any]] = [_learning_json(learned, k, metric) | {"durations": u.to_json()}
                                   for k, u in enumerate(used)]
     if fmt == "json":
         store = None if learned.store is None else str(learned.store)
-        click.echo(json.dumps(docs[0] if len(docs) == 1 else {"store": store, "problems": docs}, indent=2))
+        shown = docs[0] if len(docs) == 1 else {"store": store, "problems": docs}
+        click.echo(json.dumps(shown if faults is None else shown | {"faults": faults}, indent=2))
         return
     console = output.console()
     for doc, final, u in zip(docs, learned.final, used):
@@ -286,6 +323,11 @@ def _report_learning(learned: api.Learning, metric: api.MetricName, fmt: str, us
                                                   for m in api.METRICS))
         _print_search_note(console, final)
         common.say_durations(u)
+    if faults is not None:
+        console.print("Under faults (every episode; no fault-free runs beside them, so no makespan overhead):")
+        for key, value in faults.items():
+            if not key.startswith("makespan"):
+                console.print(f"  {key:36} {value if not isinstance(value, float) else round(value, 4)}")
 
 
 def _number(plan: api.PlanResult | None) -> int | None:

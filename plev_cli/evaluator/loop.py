@@ -258,7 +258,7 @@ def learn(problems: Sequence[Problem], executor: Executor, experience: Experienc
         experience.record([row for result in results for row in result.rows])  # one transaction per round
         outcomes.extend(results)
         for k, (problem, (choice, at, executed)) in enumerate(zip(problems, chosen)):
-            rounds[k].append(_round(problem, choice, results[at], run, executed, options))
+            rounds[k].append(round_record(problem, choice, results[at], run, executed, options))
     table = experience.table()
     return Learning(tuple(map(tuple, rounds)), tuple(p.evaluate(table) for p in problems), tuple(outcomes),
                     experience.store)
@@ -281,8 +281,9 @@ def _round_plan(problems: Sequence[Problem], table: durations_mod.DurationTable,
     return batch, chosen
 
 
-def _round(problem: Problem, chosen: PlanResult, result: Outcome, run: int, executed: int, options: Options
-           ) -> Round:
+def round_record(problem: Problem, chosen: PlanResult, result: Outcome, run: int, executed: int, options: Options
+                 ) -> Round:
+    """One round of one problem: ``chosen`` executed (``result`` its first seed's outcome) in round ``run``."""
     mode = problem.settings.schedule
     predicted = chosen.parallel(mode) if options.metric == "steps" else chosen.value(options.metric, mode)
     outcome = "success" if result.succeeded else (result.failure or "failure")
