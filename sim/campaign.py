@@ -274,9 +274,11 @@ def fault_rows(runs: Sequence[FaultRun]) -> list[LogRow]:
 
 def summary(runs: Sequence[FaultRun]) -> dict[str, object]:
     """The campaign's figures: success rate (of all runs, and of those where a plan from the observed state
-    existed), replans per run, detection-to-new-plan latency p50/p95 (seconds), makespan overhead."""
+    existed), replans per run, detection-to-new-plan latency p50/p95 (seconds; wall clock, and this process's
+    CPU time), makespan overhead."""
     possible = [r for r in runs if r.plan_existed]
     latencies = sorted(x for r in runs for x in r.mission.latencies)
+    cpu = sorted(x for r in runs for x in r.mission.cpu_latencies)
     pairs = [(r.mission.end, r.baseline) for r in runs if r.mission.succeeded and r.baseline]
     overhead = [end / base - 1.0 for end, base in pairs]
     return {"runs": len(runs), "succeeded": sum(r.mission.succeeded for r in runs),
@@ -287,6 +289,7 @@ def summary(runs: Sequence[FaultRun]) -> dict[str, object]:
             "replans_per_run": _ratio(sum(r.mission.replans for r in runs), len(runs)),
             "replans": len(latencies),
             "latency_p50": _quantile(latencies, 0.50), "latency_p95": _quantile(latencies, 0.95),
+            "latency_cpu_p50": _quantile(cpu, 0.50), "latency_cpu_p95": _quantile(cpu, 0.95),
             "makespan_overhead_mean": _ratio(sum(overhead), len(overhead)),
             "makespan_faulty": sum(e for e, _ in pairs), "makespan_fault_free": sum(b for _, b in pairs)}
 

@@ -151,10 +151,15 @@ def test_a_later_replan_may_undo_an_earlier_replans_commitment(sim):
 
 
 def test_an_action_cancelled_as_it_arrived_counts_as_done(sim):
-    """Campaign run door/seed 26 of docs/faults.json: the last drive is stalled (12x) and cancelled when the
-    base is already within 0.1 m of table 4; its effects hold in the observed state, so nothing is left."""
-    from pathlib import Path
-    spec = parse_spec((Path(__file__).resolve().parent.parent / "docs" / "faults.json").read_text(), "faults.json")
+    """Campaign run door/seed 26 of the campaign spec below (docs/faults.json before drives also failed midway):
+    the last drive is stalled (12x) and cancelled when the base is already within 0.1 m of table 4; its
+    effects hold in the observed state, so nothing is left."""
+    spec = parse_spec('{"failures": [{"operator": "*", "p": 0.06, "at": [0.0, 0.1]}, '
+                      '{"operator": "!PICK_FROM_TRAY", "p": 0.25, "drop": "tray"}, '
+                      '{"operator": "!PLACE_ON_TRAY", "p": 0.25, "drop": "tray"}], '
+                      '"slowdowns": [{"operator": "*", "p": 0.15, "factor": 1.6}, '
+                      '{"operator": "*", "p": 0.02, "factor": 12}], '
+                      '"events": [{"at": 20.0, "close": "DOOR1"}]}', "spec")
     loaded, ex = _executor(sim, "door", spec, 26)
     m = fly(loaded, ds.load_table(), ex)
     assert m.executed[-1].outcome == "cancelled" and ex.ctx.state.area == "PREMANIPULATIONAREASOUTHTABLE4"

@@ -82,6 +82,7 @@ class Segment:
     latency: float | None  # seconds from the detection that caused it to this plan (None: the first plan)
     trigger: Decision | None = None
     evaluation: Evaluation | None = None  # the plans evaluated (for the explanation of the choice)
+    cpu: float | None = None  # the latency's CPU seconds of this process (a loaded machine inflates them less)
 
 
 @dataclass(slots=True)
@@ -103,6 +104,10 @@ class Mission:
     @property
     def latencies(self) -> list[float]:
         return [s.latency for s in self.segments if s.latency is not None]
+
+    @property
+    def cpu_latencies(self) -> list[float]:
+        return [s.cpu for s in self.segments if s.cpu is not None]
 
 
 # --------------------------------------------------------------------------- observations → domain facts
@@ -444,7 +449,7 @@ def fly(loaded: Loaded, table: DurationTable, executor: StepExecutor, settings: 
     initial = [tuple(str(x).upper() for x in f) for f in loaded.problem.state]
     tasks = [_atom(t) for t in cast(Iterable[Iterable[object]], loaded.problem.tasks)]
     mission = Mission(loaded.problem_name, str(ThesisMetric(metric).value))
-    state, trigger, detected = initial, None, None
+    state, trigger, detected, detected_cpu = initial, None, None, 0.0
     candidates: list[list[Atom]] = [tasks]
     pending: list[list[dict[str, Any]]] | None = None  # the candidates as nodes of ``tree``
     tree: Tree | None = None  # the mission's decomposition, steps as (segment, step)
@@ -455,11 +460,12 @@ def fly(loaded: Loaded, table: DurationTable, executor: StepExecutor, settings: 
             return _end(mission, executor, False, f"no plan from the observed state: {found}")
         tasks, ev, plan = found
         latency: float | None = None if detected is None else time.perf_counter() - detected
+        cpu: float | None = None if detected is None else time.process_time() - detected_cpu
         seg = len(mission.segments)
         mission.segments.append(Segment(executor.now(), tuple(tasks), tuple(state), plan,
                                         tuple((p.number, p.value(metric, settings.schedule)
                                                if metric != "steps" else float(p.n_steps)) for p in ev.plans),
-                                        latency, trigger, ev))
+                                        latency, trigger, ev, cpu))
         mission.log.append((executor.now(), f"plan {plan.number} chosen for {len(tasks)} task(s): "
                             + "; ".join(" ".join(s) for s in plan.steps)))
         known = Known(problem_at(loaded, state, tasks), plan.steps)
@@ -481,6 +487,7 @@ def fly(loaded: Loaded, table: DurationTable, executor: StepExecutor, settings: 
         if len({d.step for d in dones if d.outcome == "succeeded"}) == len(plan.steps):
             return _end(mission, executor, True, "")
         detected = time.perf_counter()  # the executor has reported the segment over: replanning starts
+        detected_cpu = time.process_time()
         left = what_is_left(initial, tasks, known, dones, tree, succeeded, seg)
         state, succeeded, candidates, pending = left.state, left.succeeded, left.candidates, left.pending
         trigger = next((d for d in monitor.decisions if d.choice in ("replan", "cancel")), None)
