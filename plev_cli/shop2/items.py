@@ -8,8 +8,8 @@ from __future__ import annotations
 import sys
 
 from plev_cli.errors import DomainError, Loc
-from plev_cli.shop2 import pddl
-from plev_cli.shop2.reader import NIL, SList
+from plev_cli.shop2 import domainclass, pddl
+from plev_cli.shop2.reader import NIL, LispString, SList
 from plev_cli.shop2.syntax import (
     Axiom,
     AxiomBranch,
@@ -25,17 +25,20 @@ KW_OPERATOR = ":OPERATOR"
 KW_METHOD = ":METHOD"
 KW_AXIOM = ":-"
 KW_OP = ":OP"
+KW_PDDL_METHOD = ":PDDL-METHOD"
 
 
-
-def parse_domain(form: SList) -> Domain:
+def parse_domain(form: SList, classes: domainclass.Classes | None = None) -> Domain:
+    """A ``defdomain`` form; ``classes``: the domain classes that the file's defclass forms before
+    it define (:mod:`plev_cli.shop2.domainclass`)."""
     if len(form) < 3:
         raise DomainError("defdomain needs a name and a list of items", form.loc)
     name_part = form[1]
     name = name_part[0] if isinstance(name_part, SList) and name_part else name_part
     if not isinstance(name, str):
         raise DomainError("defdomain: the domain name must be a symbol", form.item_loc(1))
-    is_pddl = _domain_type(name_part, form.item_loc(1)) in pddl.PDDL_DOMAIN_TYPES
+    domain_type, kind_of, unique_names = _domain_options(name_part, form.item_loc(1), classes or {})
+    is_pddl = kind_of.pddl
     items = form[2]
     if is_nil(items):
         items = SList([], form.item_loc(2))
@@ -60,6 +63,11 @@ def parse_domain(form: SList) -> Domain:
             operators[op.name] = op
         elif kind == KW_METHOD:
             m = parse_method(item, warnings)
+            if kind_of.pure_logic:
+                _check_pure_logic(item, m.name, domain_type)
+            methods.setdefault(m.name, []).append(m)
+        elif is_pddl and kind == KW_PDDL_METHOD:
+            m = parse_pddl_method(item, types, warnings)
             methods.setdefault(m.name, []).append(m)
         elif kind == KW_AXIOM:
             ax = parse_axiom(item)
@@ -80,24 +88,43 @@ def parse_domain(form: SList) -> Domain:
             raise DomainError(f"unknown domain item keyword {kind}", iloc)
     if is_pddl:
         axioms = _with_pddl_axioms(axioms, types, form.loc)
+    if not is_nil(unique_names):
+        _check_unique_names(methods, unique_names, warnings)
     return Domain(sys.intern(name), operators, {k: tuple(v) for k, v in methods.items()},
                   {k: tuple(v) for k, v in axioms.items()}, form.loc, tuple(notes), warnings=tuple(warnings),
                   constants=tuple(constants))
 
 
-def _domain_type(name_part: object, loc: Loc) -> str:
-    """The ``:type`` of ``(defdomain (name :type class ...) ...)``: DOMAIN without one."""
+def _domain_options(name_part: object, loc: Loc, classes: domainclass.Classes
+                    ) -> tuple[str, domainclass.DomainKind, object]:
+    """The ``:type`` of ``(defdomain (name :type class ...) ...)`` (DOMAIN without one), what it
+    means, and the ``:unique-method-names`` option (NIL without one)."""
     if not isinstance(name_part, SList):
-        return "DOMAIN"
+        return "DOMAIN", domainclass.SHOP_DOMAIN, NIL
+    kind: object = "DOMAIN"
+    kind_loc = loc
+    unique: object = NIL
     options = list(name_part[1:])
     for j in range(0, len(options) - 1, 2):
         if options[j] == ":TYPE":
-            kind = unquote(options[j + 1])
-            if kind == "DOMAIN" or kind in pddl.PDDL_DOMAIN_TYPES:
-                return str(kind)
-            raise DomainError(f"defdomain: domain type {kind!r} is not supported (plev reads domain and pddl-domain)",
-                              name_part.item_loc(j + 2))
-    return "DOMAIN"
+            kind, kind_loc = unquote(options[j + 1]), name_part.item_loc(j + 2)
+        elif options[j] == ":UNIQUE-METHOD-NAMES":
+            unique = unquote(options[j + 1])
+    if not isinstance(kind, str) or isinstance(kind, LispString):
+        raise DomainError(f"defdomain: :type must name a domain class, got {kind!r}", kind_loc)
+    return kind, domainclass.resolve(kind, classes, kind_loc), unique
+
+
+def _check_pure_logic(item: SList, name: str, domain_type: str) -> None:
+    """SHOP3's pure-logic-domain-mixin check: after the head and the first label (a symbol), at
+    most a precondition and a task list (SHOP3 counts from the item's third element, so a method
+    written ``(:method label (task) ...)`` is refused as well)."""
+    body = list(item[2:])
+    if body and (isinstance(body[0], str) or is_nil(body[0])):
+        body = body[1:]
+    if len(body) > 2:
+        raise DomainError(f"method {name.lower()}: a {domain_type.lower()} (a pure-logic-domain-mixin) does not take "
+                          f"methods with if-then-else branches (SHOP3 refuses them too)", item.loc)
 
 
 def _pddl_first(items: SList, is_pddl: bool) -> list[tuple[object, Loc]]:
@@ -123,6 +150,63 @@ def _with_pddl_axioms(axioms: dict[str, list[Axiom]], types: pddl.PddlTypes, loc
         ax = parse_axiom(form)
         out.setdefault(ax.pred, []).append(ax)
     return out
+
+
+def _check_unique_names(methods: dict[str, list[Method]], unique: object, warnings: list[str]) -> None:
+    """``:unique-method-names t`` (or ``:warn``): a method label given twice is an error (a
+    warning), as SHOP3 checks the labels that a file writes."""
+    seen: set[str] = set()
+    for name, ms in methods.items():
+        for m in ms:
+            for b in m.branches:
+                if b.label.startswith(f"{name}-BRANCH-") or b.label.startswith(f"{name}-PDDL-METHOD-"):
+                    continue   # plev's own name for a branch without a label
+                if b.label in seen and unique == ":WARN":
+                    warnings.append(f"{b.loc}: warning: method name {b.label.lower()} is not unique")
+                elif b.label in seen:
+                    raise DomainError(f"method name {b.label.lower()} is not unique, and the domain says "
+                                      f":unique-method-names t (SHOP3 refuses it too)", b.loc)
+                seen.add(b.label)
+
+
+def parse_pddl_method(item: SList, types: pddl.PddlTypes, warnings: list[str]) -> Method:
+    """SHOP3's ``(:pddl-method (task arg ...) [name] precondition task-list)``: one branch whose
+    precondition is PDDL's (``forall``/``exists`` over typed variables, :mod:`plev_cli.shop2.pddl`)
+    and whose task list is taken as written, never evaluated.  As in SHOP3, the third element is
+    the name when it is a symbol (``()`` too: it is NIL), and anything after the task list is not
+    read (plev warns)."""
+    head, name = _head(item, ":pddl-method")
+    named = len(item) > 2 and (isinstance(item[2], str) and not isinstance(item[2], LispString) or is_nil(item[2]))
+    start = 3 if named else 2
+    label = str(item[2]) if named and not isinstance(item[2], SList) else "NIL" if named else \
+        f"{name}-PDDL-METHOD-{item.loc.line}"
+    pre = item[start] if len(item) > start else NIL
+    tail = item[start + 1] if len(item) > start + 1 else NIL
+    here = item.item_loc(start) if len(item) > start else item.loc
+    if len(item) > start + 2:
+        warnings.append(f"{item.item_loc(start + 2)}: warning: :pddl-method {name.lower()} takes one precondition "
+                        f"and one task list; the rest is not read (SHOP3 does not read it either)")
+    _check_pddl_tasks(tail, item.item_loc(start + 1) if len(item) > start + 1 else item.loc)
+    pre = pddl.translated_precondition(pre, types, here)
+    return Method(name, head, (Branch(sys.intern(label), pre, tail, here),), item.loc)
+
+
+def _check_pddl_tasks(tasks: object, loc: Loc) -> None:
+    """A :pddl-method's task list: ``()``, ``(:ordered list ...)``, ``(:task name ...)`` or a task
+    ``(name arg ...)``; a list of tasks without ``:ordered`` is an error in SHOP3's reading."""
+    if is_nil(tasks):
+        return
+    if not isinstance(tasks, SList):
+        raise DomainError(f":pddl-method: illegal task network {tasks!r}", loc)
+    if tasks[0] == ":UNORDERED":
+        raise DomainError(":pddl-method: (:unordered ...) task lists are not supported (SHOP3 4.3.1 reads them as a "
+                          "task named :unordered)", loc)
+    if tasks[0] == ":ORDERED":
+        for j, sub in enumerate(tasks[1:]):
+            _check_pddl_tasks(sub, tasks.item_loc(j + 1))
+    elif isinstance(tasks[0], SList):
+        raise DomainError(":pddl-method: illegal task network: a list of tasks needs (:ordered ...) here "
+                          "(SHOP3 refuses it too)", loc)
 
 
 def parse_action(item: SList, types: pddl.PddlTypes) -> Operator:

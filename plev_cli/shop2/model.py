@@ -12,7 +12,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from plev_cli.errors import DomainError, Loc
-from plev_cli.shop2 import hddl
+from plev_cli.shop2 import domainclass, hddl
 from plev_cli.shop2.items import (
     parse_axiom,
     parse_domain,
@@ -63,6 +63,7 @@ class SourceFile:
     notes: list[str] = field(default_factory=list)
     definitions: list[SList] = field(default_factory=list)    # top-level Lisp definitions, in file order
     language: str = "shop2"   # or "hddl" (recognised by content: hddl.is_hddl)
+    classes: domainclass.Classes = field(default_factory=dict)   # the file's defclass forms, for defdomain :type
 
 
 # ---------------------------------------------------------------------------------------
@@ -103,8 +104,12 @@ def _walk(form: object, loc: Loc, src: SourceFile, top: bool = False) -> None:
         if _found(src) == before:   # a helper, not a wrapper around defdomain (blocks, depots)
             src.definitions.append(form)
         return
-    if head == "DEFDOMAIN":
-        src.domains.append(parse_domain(form))
+    if top and head == "DEFCLASS" and (cls := domainclass.read_defclass(form, loc)) is not None:
+        src.classes[cls[0]] = (cls[1], loc)
+        src.notes.append(f"{loc}: note: (defclass {cls[0].lower()} ...) read as a domain class made of "
+                         f"{', '.join(c.lower() for c in cls[1]) or 'nothing'}")
+    elif head == "DEFDOMAIN":
+        src.domains.append(parse_domain(form, src.classes))
     elif head == "DEFPROBLEM":
         src.problems.append(parse_defproblem(form, src.notes))
     elif head == "MAKE-PROBLEM":

@@ -32,9 +32,7 @@ from collections.abc import Callable, Iterable
 from plev_cli.errors import DomainError, Loc
 from plev_cli.shop2.reader import NIL, LispString, SList
 
-# SHOP3's domain classes with PDDL actions and typing that plev reads (pddl-domain's meaning).
-PDDL_DOMAIN_TYPES = frozenset(("PDDL-DOMAIN", "ADL-DOMAIN"))
-PDDL_ITEMS = (":REQUIREMENTS", ":TYPES", ":CONSTANTS", ":PREDICATES", ":STATIC", ":ACTION")
+PDDL_ITEMS = (":REQUIREMENTS", ":TYPES", ":CONSTANTS", ":PREDICATES", ":STATIC", ":ACTION", ":PDDL-METHOD")
 OBJECT = sys.intern("OBJECT")
 ACTION_KEYS = (":PARAMETERS", ":PRECONDITION", ":EFFECT", ":COST")
 
@@ -153,6 +151,14 @@ def action_parts(item: SList, types: PddlTypes, enforce: bool = True
     pre = _sl(["AND"] + conditions, loc)   # SHOP3's nesting: its AND's answer order depends on it
     dels, adds = _effects(keys.get(":EFFECT", NIL), types, loc)
     return name, head, pre, dels, adds, keys.get(":COST")
+
+
+def translated_precondition(precondition: object, types: PddlTypes, loc: Loc) -> object:
+    """A PDDL precondition (a :pddl-method's) in SHOP's terms: ``forall``/``exists`` over typed
+    variables as SHOP's quantifiers over the type facts; ``()`` stays the empty precondition."""
+    if is_empty(precondition):
+        return NIL
+    return _quantifiers(precondition, ("FORALL", "EXISTS"), types, loc)
 
 
 def _action_keys(item: SList, name: str) -> dict[str, object]:

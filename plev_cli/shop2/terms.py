@@ -79,6 +79,12 @@ def resolve(x: object) -> object:
     x = deref(x)
     if type(x) is tuple and has_var(x):
         return tuple([resolve(e) for e in x])
+    if type(x) is Dotted:
+        x = settle(x)
+        if type(x) is tuple:
+            return resolve(x)
+        assert type(x) is Dotted
+        return Dotted(tuple([resolve(e) for e in x.items]), x.tail)
     return x
 
 
@@ -91,12 +97,12 @@ def resolve_value(x: object) -> object:
 def has_var(x: object) -> bool:
     """Does the runtime term contain a variable (bound or not)?"""
     if type(x) is not tuple:
-        return type(x) is Var
+        return type(x) is Var or type(x) is Dotted
     todo = [x]
     while todo:
         for e in todo.pop():
             te = type(e)
-            if te is Var:
+            if te is Var or te is Dotted:
                 return True
             if te is tuple and e:
                 todo.append(e)
@@ -116,13 +122,18 @@ def instantiate(t: object, env: Env) -> object:
             return items + tail
         if type(tail) is Var:
             return Dotted(items, tail)
+        if type(tail) is Dotted:
+            return settle(Dotted(items + tail.items, tail.tail))
         return items + (".", tail)
     return t
 
 
 @final
 class Dotted:
-    """A list pattern ``(a b . ?rest)`` whose tail is still an unbound variable."""
+    """A list ``(a b . ?rest)`` whose tail was an unbound variable when it was built: a pattern
+    that a list matches, and a list still being built (Prolog's partial list), whose tail a later
+    unification binds, as an axiom that builds a path ``(?next . ?rest)`` does; :func:`settle`
+    gives what it stands for now."""
 
     __slots__ = ("items", "tail")
 
@@ -130,11 +141,54 @@ class Dotted:
         self.items, self.tail = items, tail
 
 
+def settle(x: Dotted) -> object:
+    """What a partial list stands for now: a tuple once its tail is bound to a list, a Dotted
+    with the longest known prefix while the tail is still unbound, ``(a ... . atom)`` (the
+    reader's improper list) when the tail is bound to an atom."""
+    items = x.items
+    tail = deref(x.tail)
+    while type(tail) is Dotted:
+        items = items + tail.items
+        tail = deref(tail.tail)
+    if type(tail) is tuple:
+        return items + tail
+    if type(tail) is Var:
+        return x if items is x.items else Dotted(items, tail)
+    return items + (".", tail)
+
+
 # A clause environment: one cell per variable slot (a Var, or a value put in its place).
 Env = list[object]
 # The undo trail: variables bound, and facts added ("+", atom) or deleted ("-", atom).
 TrailEntry = Union[Var, tuple[str, tuple[object, ...]]]
 Trail = list[TrailEntry]
+
+
+def _unify_partial(a: object, b: object, trail: Trail) -> bool:
+    """Unification where one side (or both) is a partial list (:class:`Dotted`)."""
+    a = settle(a) if type(a) is Dotted else a
+    b = settle(b) if type(b) is Dotted else b
+    if type(a) is not Dotted and type(b) is not Dotted:
+        return unify(a, b, trail)
+    if type(a) is not Dotted:
+        a, b = b, a
+    assert type(a) is Dotted
+    if type(b) is Dotted:
+        n = min(len(a.items), len(b.items))
+        for x, y in zip(a.items[:n], b.items[:n]):
+            if not unify(x, y, trail):
+                return False
+        if len(a.items) > n:
+            return unify(b.tail, Dotted(a.items[n:], a.tail), trail)
+        if len(b.items) > n:
+            return unify(a.tail, Dotted(b.items[n:], b.tail), trail)
+        return unify(a.tail, b.tail, trail)
+    if type(b) is not tuple or len(b) < len(a.items):
+        return False
+    for x, y in zip(a.items, b):
+        if not unify(x, y, trail):
+            return False
+    return unify(a.tail, b[len(a.items):], trail)
 
 
 def new_env(n: int) -> Env:
@@ -161,14 +215,7 @@ def unify(a: object, b: object, trail: Trail) -> bool:
         bind(b, a, trail)
         return True
     if type(a) is Dotted or type(b) is Dotted:
-        if type(a) is not Dotted:
-            a, b = b, a
-        if type(a) is not Dotted or type(b) is not tuple or len(b) < len(a.items):
-            return False
-        for x, y in zip(a.items, b):
-            if not unify(x, y, trail):
-                return False
-        return unify(a.tail, b[len(a.items):], trail)
+        return _unify_partial(a, b, trail)
     if type(a) is tuple and type(b) is tuple:
         if len(a) != len(b):
             return False

@@ -145,6 +145,7 @@ _FILES = "a domain file cannot read or write files"
 _PROGRAMS = "a domain file cannot run programs or reach the operating system"
 _CODE = "a domain file cannot load, read or compile code"
 _PLANNER = "it is SHOP3's planner entry point: plev runs the planner itself, a domain file cannot start it"
+_PATHS = "it computes a file's path: plev never computes paths or reads another file from a domain file"
 REFUSED: dict[str, str] = {
     **dict.fromkeys(("OPEN", "WITH-OPEN-FILE", "WITH-OPEN-STREAM", "PROBE-FILE", "DELETE-FILE", "RENAME-FILE",
                      "DIRECTORY", "ENSURE-DIRECTORIES-EXIST", "FILE-LENGTH", "READ-LINE", "READ-CHAR", "READ-BYTE",
@@ -155,6 +156,9 @@ REFUSED: dict[str, str] = {
     **dict.fromkeys(("LOAD", "COMPILE", "COMPILE-FILE", "READ", "READ-FROM-STRING", "REQUIRE", "QL:QUICKLOAD",
                      "ASDF:LOAD-SYSTEM", "ASDF:OOS", "MACROEXPAND", "COERCE-TO-FUNCTION", "SYMBOL-FUNCTION",
                      "FDEFINITION", "SET-MACRO-CHARACTER"), _CODE),
+    **dict.fromkeys(("MERGE-PATHNAMES", "MAKE-PATHNAME", "PATHNAME", "TRUENAME", "PARSE-NAMESTRING", "NAMESTRING",
+                     "ASDF:SYSTEM-RELATIVE-PATHNAME", "ASDF:SYSTEM-SOURCE-DIRECTORY", "UIOP:MERGE-PATHNAMES*",
+                     "UIOP:SUBPATHNAME"), _PATHS),
     **dict.fromkeys(("DEFUN", "DEFMACRO", "DEFPARAMETER", "DEFVAR", "DEFCONSTANT"),
                     "definitions belong at the top level of the file, where plev loads them"),
     **dict.fromkeys(("FIND-PLANS", "SHOP:FIND-PLANS", "SHOP3:FIND-PLANS", "FIND-PLANS-STACK", "SHOP3:FIND-PLANS-STACK",
