@@ -78,5 +78,42 @@ def test_pddl_items_need_a_pddl_domain_and_unknown_domain_types_are_refused(tmp_
     with pytest.raises(DomainError, match=r"d.lisp:2:3: \(:action \.\.\.\) belongs to a PDDL domain"):
         load_source(path)
     path.write_text("(defdomain (d :type metric-pddl-domain) ())")
-    with pytest.raises(DomainError, match="domain type 'METRIC-PDDL-DOMAIN' is not supported"):
+    with pytest.raises(DomainError, match="domain type metric-pddl-domain is not supported"):
         load_source(path)
+
+
+@pytest.mark.parametrize("text, where, what", [
+    # a class built from a class plev does not read (SHOP3's fluents), named with the class that uses it
+    ("(defclass m (fluents-mixin pddl-domain) ())\n(defdomain (d :type m) ())", "2:21",
+     "domain type fluents-mixin (a superclass of m) is not supported"),
+    # a class of mixins only is not a domain (SHOP3: the type must be a subtype of DOMAIN)
+    ("(defclass m (pure-logic-domain-mixin) ())\n(defdomain (d :type m) ())", "2:21", "is not a subclass of domain"),
+    # a pure-logic domain takes no if-then-else method, as SHOP3 refuses it
+    ("(defclass m (pure-logic-domain-mixin pddl-domain) ())\n(defdomain (d :type m)\n ((:method (t1) a () () b () ())))",
+     "3:3", "does not take methods with if-then-else branches"),
+    ("(defdomain (d :type pddl-domain)\n ((:pddl-method (t1) n () ((a) (b)))))", "2:27",
+     "a list of tasks needs (:ordered ...)"),
+    ("(defdomain (d :unique-method-names t)\n ((:method (t1) n () ()) (:method (t2) n () ())))", "2:26",
+     "method name n is not unique"),
+    ("(defdomain d\n ((:pddl-method (t1) n () ())))", "2:3", "(:pddl-method ...) belongs to a PDDL domain"),
+])
+def test_domain_classes_and_pddl_methods_refuse_as_shop3_does_in_one_line(tmp_path, text, where, what):
+    path = tmp_path / "d.lisp"
+    path.write_text(text)
+    with pytest.raises(DomainError) as e:
+        load_source(path)
+    assert str(e.value).startswith(f"{path}:{where}: ") and what in str(e.value) and "\n" not in str(e.value)
+
+
+def test_a_pddl_method_is_one_branch_with_a_pddl_precondition(tmp_path):
+    d = _domain(tmp_path, """(defclass pure (pure-logic-domain-mixin pddl-domain) ())
+(defdomain (d :type pure)
+  ((:types box)
+   (:pddl-method (done) all-placed (forall (?b - box) (placed ?b)) ())))""")
+    (m,) = d.methods["DONE"]
+    (b,) = m.branches
+
+    def plain(x):
+        return [plain(e) for e in x] if isinstance(x, list) else x
+    assert b.label == "ALL-PLACED" and plain(b.pre) == ["FORALL", ["?B"], ["BOX", "?B"], ["PLACED", "?B"]]
+    assert plain(b.tail) == []

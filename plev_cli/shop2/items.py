@@ -162,10 +162,10 @@ def _check_unique_names(methods: dict[str, list[Method]], unique: object, warnin
                 if b.label.startswith(f"{name}-BRANCH-") or b.label.startswith(f"{name}-PDDL-METHOD-"):
                     continue   # plev's own name for a branch without a label
                 if b.label in seen and unique == ":WARN":
-                    warnings.append(f"{b.loc}: warning: method name {b.label.lower()} is not unique")
+                    warnings.append(f"{m.loc}: warning: method name {b.label.lower()} is not unique")
                 elif b.label in seen:
                     raise DomainError(f"method name {b.label.lower()} is not unique, and the domain says "
-                                      f":unique-method-names t (SHOP3 refuses it too)", b.loc)
+                                      f":unique-method-names t (SHOP3 refuses it too)", m.loc)
                 seen.add(b.label)
 
 

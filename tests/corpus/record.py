@@ -1,10 +1,15 @@
 """Record SHOP3's plans for every entry of manifest.json into expected/<id>.json.
 
-    python tests/corpus/record.py --shop3 CHECKOUT --core SHOP3_CORE --oracle DIR [--jobs 2] [--force] [ID ...]
+    python tests/corpus/record.py --checkouts FOLDER --core SHOP3_CORE --oracle DIR [--jobs 2] [--force] [ID ...]
 
-CHECKOUT is a git checkout of shop-planner/shop3 at the manifest's commit; SHOP3_CORE is the SBCL core
-that the oracle's setup.sh built; DIR is the oracle's folder (the one holding dump.lisp). Each may also
-come from the environment: PLEV_CORPUS_SHOP3, PLEV_SHOP3_CORE, PLEV_SHOP3_ORACLE.
+FOLDER holds one git checkout per source of the manifest, named by the source's key (``shop3`` is a
+checkout of shop-planner/shop3 at the manifest's commit); PLEV_CORPUS_<KEY> (e.g. PLEV_CORPUS_SHOP3) names
+one source's checkout elsewhere. SHOP3_CORE is the SBCL core that the oracle's setup.sh built; DIR is the
+oracle's folder (the one holding dump.lisp). Each may also come from the environment: PLEV_CORPUS_DIR,
+PLEV_SHOP3_CORE, PLEV_SHOP3_ORACLE.
+
+Files that start with ``(ql:quickload "shop3")`` (their authors load SHOP3 with Quicklisp) get a QL package
+whose quickload does nothing: SHOP3 is already in the core.
 
 Each problem is first run with ``:which :all`` under a time limit; the enumeration is kept when it
 finished within the limit with at most MAX_ALL plans, otherwise the ``:which :first`` plan is recorded.
@@ -31,13 +36,28 @@ def _lisp_string(path: Path) -> str:
     return '"' + str(path).replace("\\", "\\\\").replace('"', '\\"') + '"'
 
 
+QUICKLISP_STUB = ('(unless (find-package "QL") (defpackage "QL" (:use "CL") (:export "QUICKLOAD")) '
+                  '(setf (symbol-function (find-symbol "QUICKLOAD" "QL")) (lambda (&rest r) (declare (ignore r)) nil)))')
+
+
+def checkout(args: argparse.Namespace, source: str) -> Path:
+    """Where one source's checkout is (see the module's docstring)."""
+    own = os.environ.get("PLEV_CORPUS_" + "".join(c if c.isalnum() else "_" for c in source).upper())
+    if own:
+        return Path(own)
+    if args.checkouts is None:
+        sys.exit(f"record.py: no checkout of source {source}: give --checkouts or PLEV_CORPUS_DIR")
+    return args.checkouts / source
+
+
 def run_oracle(args: argparse.Namespace, entry: dict, which: str, limit: int) -> dict:
     """One SHOP3 run: SHOP3's answer as the oracle's dump.lisp prints it."""
     files = [*entry["prelude"], entry["domain_file"]]
     if entry["problem_file"] != entry["domain_file"]:
         files.append(entry["problem_file"])
-    lines = ["(in-package :shop-user)", f"(load {_lisp_string(args.oracle / 'dump.lisp')})"]
-    lines += [f"(load {_lisp_string(args.shop3 / f)})" for f in files]
+    root = checkout(args, entry["source"])
+    lines = ["(in-package :shop-user)", QUICKLISP_STUB, f"(load {_lisp_string(args.oracle / 'dump.lisp')})"]
+    lines += [f"(load {_lisp_string(root / f)})" for f in files]
     lines += ["(in-package :shop-user)", f"(oracle-run '|{entry['package'].upper()}|::|{entry['problem']}| :{which} {limit})"]
     with tempfile.NamedTemporaryFile("w", suffix=".lisp", delete=False) as script:
         script.write("\n".join(lines) + "\n")
@@ -85,14 +105,14 @@ def _dump(out: dict) -> str:
 
 def _args(argv: list[str]) -> argparse.Namespace:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--shop3", type=Path, default=os.environ.get("PLEV_CORPUS_SHOP3"))
+    p.add_argument("--checkouts", type=Path, default=os.environ.get("PLEV_CORPUS_DIR"))
     p.add_argument("--core", type=Path, default=os.environ.get("PLEV_SHOP3_CORE"))
     p.add_argument("--oracle", type=Path, default=os.environ.get("PLEV_SHOP3_ORACLE"))
     p.add_argument("--jobs", type=int, default=1)
     p.add_argument("--force", action="store_true", help="re-record entries that already have a recording")
     p.add_argument("ids", nargs="*", help="only these entries")
     args = p.parse_args(argv)
-    for flag in ("shop3", "core", "oracle"):
+    for flag in ("core", "oracle"):
         if getattr(args, flag) is None:
             p.error(f"--{flag} is required (or its environment variable)")
     return args
