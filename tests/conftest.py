@@ -6,6 +6,7 @@ import os
 from pathlib import Path
 
 import pytest
+from wheel_venv import build_wheel, copy_checkout, make_venv
 
 REPO = Path(__file__).resolve().parent.parent
 SHARED = Path(os.environ.get("PLEV_SHARED", REPO.parent / "shared"))  # ../shared beside the checkout
@@ -43,3 +44,27 @@ def conformance_dir() -> Path:
     if not CONFORMANCE.is_dir():
         pytest.skip(f"SHOP3 conformance data not found at {CONFORMANCE} (a user's clone has no ../shared)")
     return CONFORMANCE
+
+
+# The installed product (wheel_venv.py), built once per session: test_wheel.py and test_new_user.py share it.
+@pytest.fixture(scope="session")
+def source(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A copy of the checkout to build from, so no build/ or egg-info is left in the repository."""
+    return copy_checkout(tmp_path_factory.mktemp("src"))
+
+
+@pytest.fixture(scope="session")
+def wheel(source: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    return build_wheel(source, tmp_path_factory.mktemp("dist"))
+
+
+@pytest.fixture(scope="session")
+def venv(wheel: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A fresh venv with the wheel and the extras ``sim`` and ``plots``."""
+    return make_venv(wheel, "[sim,plots]", tmp_path_factory.mktemp("venv"))
+
+
+@pytest.fixture(scope="session")
+def bare_venv(wheel: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The wheel without extras: no pybullet, no matplotlib."""
+    return make_venv(wheel, "", tmp_path_factory.mktemp("bare-venv"))

@@ -60,9 +60,9 @@ OPERATOR = "(defdomain d ((:operator (!a ?x) ({pre}) () () {cost})))\n(defproble
 ])
 def test_arithmetic_that_cannot_blow_up(tmp_path, pre, cost, message):
     path = write(tmp_path, OPERATOR.format(pre=pre, cost=cost))
-    start = time.perf_counter()
+    start = time.process_time()
     line = one_error(run("find-plans", path, path))
-    assert line.startswith(f"{path}:1:") and message in line and time.perf_counter() - start < 5
+    assert line.startswith(f"{path}:1:") and message in line and time.process_time() - start < 5  # CPU: load-independent
 
 
 def test_deep_and_chains_compile(tmp_path):

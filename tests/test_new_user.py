@@ -10,14 +10,13 @@ from __future__ import annotations
 import csv
 import json
 import shlex
-import shutil
 import sys
 from pathlib import Path
 
 import pytest
-from test_wheel import _clean_env, _run, _venv
+from wheel_venv import clean_env, run
 
-pytestmark = pytest.mark.xdist_group("new_user")
+pytestmark = pytest.mark.xdist_group("wheel")  # with test_wheel.py: one build, one install
 
 COFFEE = """\
 ;;; a two-armed robot makes coffee: the kettle boils while one arm grinds and the other fetches the cup
@@ -43,17 +42,10 @@ MODEL = {"resources": ["left_arm", "right_arm", "kettle"], "default": "all",
                        "!BREW": {"uses": "all"}}}
 
 
-@pytest.fixture(scope="module")
-def installed(tmp_path_factory) -> Path:
-    """The wheel built from a copy of the checkout (no build/ left in it), installed with its extras."""
-    source = tmp_path_factory.mktemp("src") / "plev"
-    shutil.copytree(Path(__file__).resolve().parent.parent, source, ignore=shutil.ignore_patterns(
-        ".venv", ".git", "build", "dist", "*.egg-info", "__pycache__", ".pytest_cache", "out"))
-    dist = tmp_path_factory.mktemp("dist")
-    built = _run([sys.executable, "-m", "pip", "wheel", "--no-deps", "--quiet", "-w", str(dist), str(source)], source)
-    assert built.returncode == 0, built.stderr
-    (wheel,) = dist.glob("plev-*.whl")
-    return _venv(wheel, "[sim,plots]", tmp_path_factory.mktemp("venv"))
+@pytest.fixture
+def installed(venv) -> Path:
+    """The wheel installed with its extras: conftest.py's session venv, shared with test_wheel.py."""
+    return venv
 
 
 class User:
@@ -63,13 +55,13 @@ class User:
         self.cwd, self.home = root / "work", root / "home"
         self.cwd.mkdir()
         self.home.mkdir()
-        env = {k: v for k, v in _clean_env().items() if not k.startswith("XDG_")}
+        env = {k: v for k, v in clean_env().items() if not k.startswith("XDG_")}
         self.env = env | {"HOME": str(self.home), "PATH": f"{venv / 'bin'}:{env.get('PATH', '')}"}
         self.plev = str(venv / "bin" / "plev")
         self.store = self.home / ".local" / "share" / "plev" / "experience.sqlite"
 
     def __call__(self, *args: str, status: int = 0):
-        done = _run([self.plev, *args], self.cwd, self.env)
+        done = run([self.plev, *args], self.cwd, self.env)
         assert done.returncode == status, (args, done.returncode, done.stdout[-3000:], done.stderr[-3000:])
         return done
 
@@ -230,7 +222,7 @@ def test_every_help_example_runs_from_an_empty_directory(installed, tmp_path):
     for example in examples:
         argv = shlex.split(example)
         assert argv[0] == "plev"
-        done = _run([user.plev, *argv[1:]], user.cwd, user.env)
+        done = run([user.plev, *argv[1:]], user.cwd, user.env)
         if argv[1] == "check":  # the templates are not filled in: check says what is missing, exit 2
             assert done.returncode == 2 and len(done.stderr.strip().splitlines()) == 1, (example, done.stderr)
             continue

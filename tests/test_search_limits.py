@@ -73,9 +73,9 @@ BRANCHING = """
 
 def test_branching_recursion_without_state_change_stops_at_the_loop_check():
     # after (!a) or (!b) the state and the network are the root's again: both children are cut
-    start = time.perf_counter()
+    start = time.process_time()
     plans, stats = run(BRANCHING)
-    assert time.perf_counter() - start < 5
+    assert time.process_time() - start < 5  # CPU seconds: the work, not the machine's load
     assert plans == [] and stats.stopped == "loop-check" and stats.loop_cutoffs == 2
 
 

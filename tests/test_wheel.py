@@ -8,73 +8,22 @@ pip's usual index or cache)."""
 from __future__ import annotations
 
 import json
-import os
 import re
-import shutil
-import subprocess
 import sys
 import tarfile
 import zipfile
 from pathlib import Path
 
 import pytest
+from wheel_venv import clean_env, run
 
-# one xdist worker runs this module (pytest --dist loadgroup): the wheel is built and installed once
+# one xdist worker runs this module and test_new_user.py (pytest --dist loadgroup): the wheel is built and
+# installed once, by conftest.py's session fixtures (``source``, ``wheel``, ``venv``, ``bare_venv``)
 pytestmark = pytest.mark.xdist_group("wheel")
 
 REPO = Path(__file__).resolve().parent.parent
 SHIPPED = ("shop2_domains/race_restaurant.lisp", "shop2_domains/basic.lisp", "problems/door.lisp",
            "problems/restaurant.facts", "durations/thesis.csv", "durations/resources.json")
-
-
-def _run(args: list[str], cwd: Path, env: dict | None = None) -> subprocess.CompletedProcess:
-    return subprocess.run(args, cwd=cwd, env=env, capture_output=True, text=True, timeout=600)
-
-
-def _clean_env() -> dict:
-    """The environment of a new user: no plev variable, no PYTHONPATH pointing into the checkout."""
-    return {k: v for k, v in os.environ.items() if not k.startswith("PLEV_") and k != "PYTHONPATH"}
-
-
-@pytest.fixture(scope="module")
-def source(tmp_path_factory) -> Path:
-    """A copy of the checkout to build from, so no build/ or egg-info is left in the repository."""
-    copy = tmp_path_factory.mktemp("src") / "plev"
-    shutil.copytree(REPO, copy, ignore=shutil.ignore_patterns(".venv", ".git", "build", "dist", "*.egg-info",
-                                                              "__pycache__", ".pytest_cache", "out"))
-    return copy
-
-
-@pytest.fixture(scope="module")
-def wheel(source, tmp_path_factory) -> Path:
-    dist = tmp_path_factory.mktemp("dist")
-    built = _run([sys.executable, "-m", "pip", "wheel", "--no-deps", "--quiet", "-w", str(dist), str(source)],
-                 source)
-    assert built.returncode == 0, built.stderr
-    (found,) = dist.glob("plev-*.whl")
-    return found
-
-
-def _venv(wheel: Path, extras: str, root: Path) -> Path:
-    """A fresh venv at ``root`` with the wheel and ``extras`` (``[sim,plots]`` or ``""``) installed."""
-    made = _run([sys.executable, "-m", "venv", "--without-pip", str(root)], root)
-    assert made.returncode == 0, made.stderr
-    python = root / "bin" / "python"
-    installed = _run([sys.executable, "-m", "pip", "--python", str(python), "install", "--quiet",
-                      "-c", str(REPO / "constraints.txt"), f"{wheel}{extras}"], root, _clean_env())
-    assert installed.returncode == 0, installed.stderr
-    return root
-
-
-@pytest.fixture(scope="module")
-def venv(wheel, tmp_path_factory) -> Path:
-    return _venv(wheel, "[sim,plots]", tmp_path_factory.mktemp("venv"))
-
-
-@pytest.fixture(scope="module")
-def bare_venv(wheel, tmp_path_factory) -> Path:
-    """The wheel without extras: no pybullet, no matplotlib."""
-    return _venv(wheel, "", tmp_path_factory.mktemp("bare-venv"))
 
 
 def test_the_wheel_carries_the_data_and_no_generic_top_level_name(wheel):
@@ -104,7 +53,7 @@ def test_the_wheel_asks_for_ranges_and_keeps_the_heavy_dependencies_in_extras(wh
 
 
 def test_the_sdist_carries_the_repository_layout(source, tmp_path):
-    built = _run([sys.executable, "-c", f"from setuptools import build_meta; build_meta.build_sdist({str(tmp_path)!r})"],
+    built = run([sys.executable, "-c", f"from setuptools import build_meta; build_meta.build_sdist({str(tmp_path)!r})"],
                  source)
     assert built.returncode == 0, built.stderr
     (sdist,) = tmp_path.glob("plev-*.tar.gz")
@@ -116,35 +65,35 @@ def test_the_sdist_carries_the_repository_layout(source, tmp_path):
 def test_installed_plev_works_from_an_empty_directory(venv, tmp_path, tmp_path_factory):
     plev = str(venv / "bin" / "plev")
     data = tmp_path_factory.mktemp("user-data")   # the new user's data directory (platformdirs reads XDG)
-    env = _clean_env() | {"XDG_DATA_HOME": str(data)}
-    where = _run([str(venv / "bin" / "python"), "-c", "import plev_cli, plev_sim; print(plev_cli.__file__)"],
+    env = clean_env() | {"XDG_DATA_HOME": str(data)}
+    where = run([str(venv / "bin" / "python"), "-c", "import plev_cli, plev_sim; print(plev_cli.__file__)"],
                  tmp_path, env)
     assert where.returncode == 0 and where.stdout.startswith(str(venv)), where.stdout + where.stderr
 
-    evaluated = _run([plev, "evaluate"], tmp_path, env)
+    evaluated = run([plev, "evaluate"], tmp_path, env)
     assert evaluated.returncode == 0, evaluated.stderr
     # the door scenario's M3 choice, Listing 6.3: 63.8 s parallel, 74.5 s sequential, 6 steps
     assert " with 63.8 (74.5) cost and 6 steps:" in evaluated.stdout
 
-    planned = _run([plev, "plan", "--problem", "attend_table4", "--format", "json"], tmp_path, env)
+    planned = run([plev, "plan", "--problem", "attend_table4", "--format", "json"], tmp_path, env)
     assert planned.returncode == 0, planned.stderr
     # attend table 4 has three distinct plans (thesis Appendix B.4), numbered from 1
     assert [p["plan"] for p in json.loads(planned.stdout)["plans"]] == [1, 2, 3]
 
-    executed = _run([plev, "execute", "--sim", "--problem", "door", "--format", "json"], tmp_path, env)
+    executed = run([plev, "execute", "--sim", "--problem", "door", "--format", "json"], tmp_path, env)
     assert executed.returncode == 0, executed.stderr
     doc = json.loads(executed.stdout)
     assert doc["problem"] == "door"
 
     # the closed loop by default: learn writes the user's store, a plain evaluate then reads it
-    learned = _run([plev, "learn", "--problem", "door", "--runs", "5", "--format", "json"], tmp_path, env)
+    learned = run([plev, "learn", "--problem", "door", "--runs", "5", "--format", "json"], tmp_path, env)
     assert learned.returncode == 0, learned.stderr
     assert (data / "plev" / "experience.sqlite").is_file()
-    again = json.loads(_run([plev, "evaluate", "--problem", "door", "--format", "json"], tmp_path, env).stdout)
+    again = json.loads(run([plev, "evaluate", "--problem", "door", "--format", "json"], tmp_path, env).stdout)
     chosen = next(p for p in again["plans"] if p["plan"] == again["best"]["parallel"])
     assert {a["source"] for a in chosen["actions"]} == {"store"}  # every action of the chosen plan was executed
 
-    listed = _run([plev, "problems", "--format", "json"], tmp_path, env)
+    listed = run([plev, "problems", "--format", "json"], tmp_path, env)
     assert listed.returncode == 0, listed.stderr
     names = [p["name"] for p in json.loads(listed.stdout)["problems"]]
     assert "door" in names and "attend_table4" in names
@@ -153,18 +102,18 @@ def test_installed_plev_works_from_an_empty_directory(venv, tmp_path, tmp_path_f
 
 def test_without_the_extras_plev_plans_and_names_the_missing_extra(bare_venv, tmp_path):
     plev = str(bare_venv / "bin" / "plev")
-    env = _clean_env() | {"XDG_DATA_HOME": str(tmp_path / "data")}
+    env = clean_env() | {"XDG_DATA_HOME": str(tmp_path / "data")}
     work = tmp_path / "cwd"
     work.mkdir()
-    evaluated = _run([plev, "evaluate"], work, env)
+    evaluated = run([plev, "evaluate"], work, env)
     assert evaluated.returncode == 0, evaluated.stderr
     assert " with 63.8 (74.5) cost and 6 steps:" in evaluated.stdout  # Listing 6.3, as above
 
-    executed = _run([plev, "execute", "--sim", "--problem", "door"], work, env)
+    executed = run([plev, "execute", "--sim", "--problem", "door"], work, env)
     assert executed.returncode == 2
     assert executed.stderr == "plev: error: plev execute needs pybullet: pip install 'plev[sim]'\n"
 
-    drawn = _run([plev, "gantt", "--problem", "door", "--out", "door.svg"], work, env)
+    drawn = run([plev, "gantt", "--problem", "door", "--out", "door.svg"], work, env)
     assert drawn.returncode == 2
     assert drawn.stderr == "plev: error: plev gantt needs matplotlib: pip install 'plev[plots]'\n"
     assert list(work.iterdir()) == []
