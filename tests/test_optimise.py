@@ -120,12 +120,13 @@ def _check_bounds(problem: str, table) -> None:
     loaded = load_problem(Sources(problem=problem))
     space, model = explore(loaded.program, loaded.problem), load_resources()
     arcs_ = arcs(space, table, model, "zero")
+    rests = {m: remaining(space, arcs_, len(model.resources), m == "steps") for m in METRICS}  # per metric, not per path
     for path in _all_paths(space):
         steps, effects = _steps_and_effects(space, path)
         plan = evaluate_plan(0, DistinctPlan(steps, 1), effects, table, model)
         for schedule in SCHEDULE_MODES:
             for m in METRICS:
-                rest = remaining(space, arcs_, len(model.resources), m == "steps")
+                rest = rests[m]
                 frontier = start_frontier(m, schedule, len(model.resources), arcs_.collapse)
                 value = plan.value(m, schedule)
                 for node, k in path:
