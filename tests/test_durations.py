@@ -112,9 +112,9 @@ HEADER = "operator,arguments,mean,std,n\n"
     (HEADER + "MOVE_TORSO,TORSODOWNPOSTURE,1,,\n", 2, 1, "primitive operator"),
     (HEADER + "!MOVE_TORSO,TORSODOWNPOSTURE,1,\n", 2, 32, "expected 5 columns"),
     (HEADER + "!A,,1,,\n!a,,2,,\n", 3, 1, "already given on line 2"),
-    ("operator,arguments,mean,n\n!A,,1,\n", 1, 26, "missing column 'std'"),
     ("operator,args,mean,std,n\n", 1, 10, "unknown column 'args'"),
-    ("", 1, 1, "empty file"),
+    # "operator,arguments,mean,std,n," is 30 characters: the second 'mean' starts at column 31
+    ("operator,arguments,mean,std,n,mean\n", 1, 31, "column 'mean' appears twice (first at column 20)"),
 ])
 def test_bad_durations_csv_reports_file_line_col(tmp_path, body, line, col, words):
     path = write(tmp_path / "d.csv", body)
@@ -122,6 +122,18 @@ def test_bad_durations_csv_reports_file_line_col(tmp_path, body, line, col, word
         load_csv(path)
     assert str(err.value).startswith(f"{path}:{line}:{col}: ")
     assert words in str(err.value)
+
+
+@pytest.mark.parametrize("body, message", [
+    ("operator,arguments,mean,n\n!A,,1,\n", "missing column 'std'; the header must be operator,arguments,mean,std,n"),
+    ("", "empty file; expected the header operator,arguments,mean,std,n"),
+])
+def test_a_missing_column_is_an_error_about_the_file_without_a_position(tmp_path, body, message):
+    """No cell holds a column that is not there: the error names the file only (errors.Loc with line 0)."""
+    path = write(tmp_path / "d.csv", body)
+    with pytest.raises(DataError) as err:
+        load_csv(path)
+    assert str(err.value) == f"{path}: {message}"
 
 
 def test_missing_durations_file(tmp_path):
@@ -302,12 +314,32 @@ def test_log_duration_column_checks(tmp_path):
         store.import_log(write(tmp_path / "a.csv", head + "!A,,0,1,success,3\n"))
     with pytest.raises(DataError, match=r":2:17: duration -1 is negative"):
         store.import_log(write(tmp_path / "b.csv", head + "!A,,0,1,success,-1\n"))
-    with pytest.raises(DataError, match=r":1:\d+: missing column 'operator'"):
+    with pytest.raises(DataError, match=r"c\.csv: missing column 'operator'"):
         store.import_log(write(tmp_path / "c.csv", "arguments,start,end,outcome\n,0,1,success\n"))
     # failures need no timing; they are counted, not turned into durations
     report = store.import_log(write(tmp_path / "d.csv", head + "!A,,,,precondition,\n!A,,0,1.5,success,1.5\n"))
     assert (report.added, report.durations_added) == (2, 1)
     assert store.table().get("!A", ()) == Estimate(1.5, 0.0, 1, "store")
+
+
+@pytest.mark.parametrize("header, expected", [
+    # "operator,arguments," is 19 characters: the third header cell starts at column 20
+    ("operator,arguments,start,duration", ":1:20: column 'start' without 'end': the columns start and end come together"),
+    ("operator,arguments,end,duration", ":1:20: column 'end' without 'start': the columns start and end come together"),
+    # "operator,arguments,duration," is 28 characters: the second 'duration' starts at column 29
+    ("operator,arguments,duration,duration", ":1:29: column 'duration' appears twice (first at column 20)"),
+    # no cell holds a column that is missing: the error is about the file, without a position
+    ("operator,arguments,outcome", ": missing column 'start' (with 'end') or 'duration': a log needs timing"),
+])
+def test_a_log_header_error_is_at_the_cell_or_at_the_file(tmp_path, header, expected):
+    """Both readers of a log (the store's streaming import and parse_log) say the same line."""
+    from plev_cli.evaluator.durations.logs import parse_log
+    cell = {"operator": "!A", "arguments": "", "start": "0", "end": "1", "duration": "1", "outcome": "success"}
+    log = write(tmp_path / "log.csv", header + "\n" + ",".join(cell[c] for c in header.split(",")) + "\n")
+    for read in (TxxStore(tmp_path / "s.sqlite").import_log, parse_log):
+        with pytest.raises(DataError) as err:
+            read(log)
+        assert str(err.value) == f"{log}{expected}"
 
 
 def test_record_validates_rows(tmp_path):

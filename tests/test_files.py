@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 import random
+import re
 import stat
 from pathlib import Path
 
@@ -114,8 +115,12 @@ def test_mutated_csv_files_give_one_positioned_line_or_load(tmp_path):
         try:
             parse_log(path) if base is LOG else load_csv(path)
         except DataError as e:
+            assert "\n" not in str(e) and "\r" not in str(e), repr(text)
+            if str(e).startswith(f"{path}: "):  # about the whole file: a column or the header is missing
+                assert re.match(r"(missing column|empty file)", str(e)[len(f"{path}: "):]), (repr(text), str(e))
+                continue
             where, line, col, _ = str(e).split(":", 3)
-            assert where == str(path) and "\n" not in str(e) and "\r" not in str(e), repr(text)
+            assert where == str(path), repr(text)
             assert 1 <= int(line) <= text.count("\n") + 1 and int(col) >= 1, (repr(text), str(e))
 
 

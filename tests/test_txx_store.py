@@ -294,7 +294,7 @@ def test_log_without_outcome_imports_successes_and_says_so(tmp_path):
     result = cli("txx", "import", log, "--store", store)
     assert result.exit_code == 0
     assert "2 rows, 2 new durations" in result.stdout
-    assert f"{log}:1:1: note: no outcome column: all 2 rows imported as successes" in result.stderr
+    assert f"{log}: note: no outcome column: all 2 rows imported as successes" in result.stderr
     as_json = json.loads(cli("txx", "import", log, "--store", store, "--format", "json").stdout)
     assert as_json["outcomes"]["success"] == 2 and "no outcome column" in as_json["notes"][0]
     assert TxxStore(store).table().get(*TORSO) == Estimate(20.0, 1.0, 2, "store")
@@ -302,7 +302,7 @@ def test_log_without_outcome_imports_successes_and_says_so(tmp_path):
 
 def test_log_needs_some_timing(tmp_path):
     log = write(tmp_path / "log.csv", "operator,arguments,outcome\n!A,,success\n")
-    with pytest.raises(DataError, match=r"log\.csv:1:1: missing column 'start' \(with 'end'\) or 'duration'"):
+    with pytest.raises(DataError, match=r"log\.csv: missing column 'start' \(with 'end'\) or 'duration'"):
         TxxStore(tmp_path / "s.sqlite").import_log(log)
 
 

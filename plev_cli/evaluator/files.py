@@ -141,21 +141,25 @@ def _malformed(name: str, raw: str, first: int, error: csv.Error) -> DataError:
     return DataError(f"malformed CSV ({error})", _position(name, raw, first, culprit))
 
 
-def _header(name: str, record: _Record, required: tuple[str, ...], optional: tuple[str, ...]) -> list[str]:
+def _header(name: str, record: _Record, required: tuple[str, ...], optional: tuple[str, ...]
+            ) -> tuple[list[str], dict[str, Loc]]:
+    """The header's (lower-case) column names and where each starts.  An unknown column, or one given
+    twice, is a DataError at the cell (the second of the two); a missing one at the file (no cell to point at)."""
     header = [v.strip().lower() for v in record.values]
     starts = _cell_starts(record.raw, len(header))
+    locs: dict[str, Loc] = {}
     for column, (value, start) in enumerate(zip(record.values, starts)):
         here = _position(name, record.raw, record.line, start)
         if header[column] not in required and header[column] not in optional:
             raise DataError(f"unknown column {value.strip()!r}; expected {','.join(required + optional)}", here)
-        if header.count(header[column]) > 1:
-            raise DataError(f"column {header[column]!r} appears twice", here)
+        if header[column] in locs:
+            raise DataError(f"column {header[column]!r} appears twice (first at column {locs[header[column]].col})",
+                            here)
+        locs[header[column]] = here
     missing = [c for c in required if c not in header]
     if missing:
-        end = len(record.raw.rstrip("\r\n")) + 1
-        raise DataError(f"missing column {missing[0]!r}; the header must be {','.join(required)}",
-                        Loc(name, record.line, end))
-    return header
+        raise DataError(f"missing column {missing[0]!r}; the header must be {','.join(required)}", Loc(name))
+    return header, locs
 
 
 def _row(name: str, header: list[str], record: _Record) -> CsvRow:
@@ -192,8 +196,8 @@ class CsvStream:
         self.reader = csv.reader(_remember(lines, self._taken), strict=True)
         first = self._first_record()
         if first is None:
-            raise DataError(f"empty file; expected the header {','.join(required)}", Loc(name, 1, 1))
-        self.header = _header(name, first, required, optional)
+            raise DataError(f"empty file; expected the header {','.join(required)}", Loc(name))
+        self.header, self.header_locs = _header(name, first, required, optional)
         self.columns = {column: index for index, column in enumerate(self.header)}
 
     def _first_record(self) -> _Record | None:

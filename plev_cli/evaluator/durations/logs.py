@@ -10,13 +10,13 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-from collections.abc import Iterable, Iterator
+from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
 from plev_cli.errors import DataError, Loc
 from plev_cli.evaluator.durations.table import OPERATORS_KEPT, make_key, operator_name, parse_arguments, parse_operator
-from plev_cli.evaluator.files import MAX_SECONDS, Cell, CsvRow, finite_number, open_csv, read_csv_rows, seconds
+from plev_cli.evaluator.files import MAX_SECONDS, Cell, CsvRow, finite_number, open_csv, seconds
 
 OUTCOMES = ("success", "failure", "collision", "precondition")
 LOG_COLUMNS = ("operator", "arguments")
@@ -107,13 +107,20 @@ def _log_row(row: CsvRow) -> LogRow:
                   start, end, duration, run)
 
 
-def _check_columns(path: str, columns: Iterable[str]) -> None:
-    """start and end come as a pair of columns; a log without them needs a duration column."""
-    columns = set(columns)
-    if ("start" in columns) != ("end" in columns):
-        raise DataError("the columns start and end come together", Loc(path, 1, 1))
+def _check_columns(path: str, columns: Mapping[str, Loc]) -> None:
+    """start and end come as a pair of columns (the one given alone is the error, at its header cell); a
+    log without them needs a duration column (an error about the whole file: no cell to point at)."""
+    for given, partner in (("start", "end"), ("end", "start")):
+        if given in columns and partner not in columns:
+            raise DataError(f"column {given!r} without {partner!r}: the columns start and end come together",
+                            columns[given])
     if "start" not in columns and "duration" not in columns:
-        raise DataError("missing column 'start' (with 'end') or 'duration': a log needs timing", Loc(path, 1, 1))
+        raise DataError("missing column 'start' (with 'end') or 'duration': a log needs timing", Loc(path))
+
+
+def no_outcome_note(name: str, rows: int) -> str:
+    """The note for a log without an outcome column: about the whole file, so without a position."""
+    return f"{name}: note: no outcome column: all {rows} rows imported as successes"
 
 
 # What the store keeps of one row: digest, operator, arguments (space-separated), outcome, start, end,
@@ -138,7 +145,7 @@ class LogStream:
                 record = None
                 if values is not None and len(values) == width:
                     if not checked:
-                        _check_columns(name, stream.columns)
+                        _check_columns(name, stream.header_locs)
                         checked = True
                     record = plain.record(values, f"{name}:{reader.line_num}", seen)
                 if record is None:
@@ -146,13 +153,13 @@ class LogStream:
                     if row is None:
                         continue
                     if not checked:
-                        _check_columns(name, stream.columns)
+                        _check_columns(name, stream.header_locs)
                         checked = True
                     record = make_record(_log_row(row), f"{name}:{row.line}", seen)
                 count += 1
                 yield record
             if "outcome" not in stream.columns:
-                self.notes = (f"{name}:1:1: note: no outcome column: all {count} rows imported as successes",)
+                self.notes = (no_outcome_note(name, count),)
 
 
 class _PlainRows:
@@ -248,13 +255,14 @@ def make_record(row: LogRow, source: str, seen: dict[str, int]) -> Record:
 def parse_log(path: str | Path) -> ParsedLog:
     """Parse and validate a whole execution log.  Any bad cell: a DataError at its file:line:col."""
     name = str(path)
-    table = read_csv_rows(path, LOG_COLUMNS, LOG_OPTIONAL)
-    if table:
-        _check_columns(name, table[0].cells)
+    with open_csv(path, LOG_COLUMNS, LOG_OPTIONAL) as stream:
+        table = [row for row in (stream.row() for _ in stream) if row is not None]
+        if table:
+            _check_columns(name, stream.header_locs)
     rows = tuple(_log_row(r) for r in table)
     notes: tuple[str, ...] = ()
     if table and "outcome" not in table[0].cells:
-        notes = (f"{name}:1:1: note: no outcome column: all {len(rows)} rows imported as successes",)
+        notes = (no_outcome_note(name, len(rows)),)
     return ParsedLog(rows, tuple(f"{name}:{r.line}" for r in table), notes)
 
 
