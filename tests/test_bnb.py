@@ -109,10 +109,10 @@ def test_skip_prunes_unknown_actions_and_unknown_plans_never_set_the_bound():
     inc.offer(unknown_plan)
     assert inc.best == {"parallel": None}  # not eligible: it must not tighten the bound
     inc.offer(plan_a)
-    assert inc.best["parallel"] == pytest.approx(plan_a.parallel())
+    assert inc.best["parallel"] == pytest.approx(plan_a.parallel)
     zero = Incumbent(Settings(unknown="zero", prune=("parallel",)))
     zero.offer(unknown_plan)  # under zero the plan competes (its unknown action costs 0)
-    assert zero.best["parallel"] == pytest.approx(unknown_plan.parallel())
+    assert zero.best["parallel"] == pytest.approx(unknown_plan.parallel)
 
 
 # --------------------------------------------------------------------------- the shipped problems
@@ -145,7 +145,7 @@ def test_bounds_never_exceed_any_plans_metrics_under_either_schedule(problem):
         for acc in _accumulate(plan.steps, lookup):  # every prefix bounds the whole plan
             assert acc.bound("steps") <= plan.n_steps
             assert acc.bound("sequential") <= plan.sequential
-            assert acc.bound("parallel") <= plan.parallel_nested
+            assert acc.bound("parallel") <= plan.parallel
             assert acc.bound("parallel") <= plan.earliest.makespan
         assert final.steps == plan.n_steps
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 import shlex
 
 import click
@@ -247,3 +248,75 @@ def test_the_group_help_lists_every_command_as_click_would():
         group.format_commands(ctx, formatter)
     listed = formatter.getvalue()
     assert listed.strip() and listed in lazy
+
+
+# --------------------------------------------------------------------------- one vocabulary for plans (issue 19.6)
+
+# every command whose --format json holds plans, with the arguments that make it run (door: thesis ch. 3.2;
+# basic: the shipped new-user domain); and how many plan objects the document must hold at least
+PLAN_DOCUMENTS = {
+    "evaluate": (["evaluate", "--problem", "door", "--explain"], 27 + 1),  # 27 distinct plans + the explanation
+    "plan": (["plan", "--problem", "door"], 27),
+    "show": (["show", "--problem", "door", "--plan", "8"], 1),
+    "find-plans": (["find-plans", "basic", "basic", "--which", "all"], 1),
+    "execute": (["execute", "--problem", "door", "--no-noise", "--dt", "0.1", "--store", "none"], 1),
+    "sensitivity": (["sensitivity", "--problem", "door", "--vary", "!MOVE_TORSO TORSODOWNPOSTURE"], 1),
+}
+
+
+def _plan_objects(doc) -> list[dict]:
+    """Every JSON object in ``doc`` that lists a plan's steps or counts them."""
+    found = []
+    if isinstance(doc, dict):
+        if "n_steps" in doc or isinstance(doc.get("steps"), list):
+            found.append(doc)
+        values = list(doc.values())
+    else:
+        values = list(doc) if isinstance(doc, list) else []
+    for v in values:
+        found += _plan_objects(v)
+    return found
+
+
+@pytest.mark.parametrize("command", sorted(PLAN_DOCUMENTS))
+def test_every_json_plan_lists_its_steps_and_counts_them(command):
+    """``steps`` is always the list of actions ([operator, argument, ...] each), ``n_steps`` its length; where a
+    plan has durations, ``sequential``, ``parallel`` (nested, M3) and ``parallel_earliest`` are numbers."""
+    args, least = PLAN_DOCUMENTS[command]
+    r = run(*args, "--format", "json")
+    assert r.exit_code == 0, r.output
+    plans = _plan_objects(json.loads(r.stdout))
+    assert len(plans) >= least
+    for p in plans:
+        assert isinstance(p["steps"], list) and isinstance(p["n_steps"], int) and len(p["steps"]) == p["n_steps"]
+        assert all(isinstance(s, list) and isinstance(s[0], str) and s[0].startswith("!") for s in p["steps"])
+        if "parallel" in p:
+            assert all(isinstance(p[k], float) for k in ("sequential", "parallel", "parallel_earliest"))
+            assert p["parallel_earliest"] <= p["parallel"] + 1e-9 <= p["sequential"] + 2e-9  # thesis eq. 5.1-5.4
+
+
+def test_the_api_plan_has_the_json_names_and_types():
+    """``PlanResult``: steps a tuple of (OP, arg, ...) tuples, n_steps an int, sequential and parallel floats
+    (parallel the nested schedule, M3), parallel_in(mode) the schedule mode's; the JSON says the same values."""
+    from plev_cli import api
+    ev = api.evaluate("door")
+    m3 = ev.chosen("parallel")
+    assert isinstance(m3.steps, tuple) and all(isinstance(s, tuple) for s in m3.steps)
+    assert isinstance(m3.n_steps, int) and m3.n_steps == len(m3.steps) == 6  # plan A, Listing 6.3: six actions
+    assert isinstance(m3.sequential, float) and isinstance(m3.parallel, float)
+    assert round(m3.parallel, 1) == 63.8 and round(m3.sequential, 1) == 74.5  # thesis Listing 6.3
+    assert m3.parallel_in("nested") == m3.parallel and m3.parallel_in("earliest") == m3.parallel_earliest
+    doc = json.loads(run("evaluate", "--problem", "door", "--format", "json").stdout)
+    mine = next(p for p in doc["plans"] if p["plan"] == m3.number)
+    assert mine["steps"] == [list(s) for s in m3.steps] and mine["n_steps"] == m3.n_steps
+    assert (mine["sequential"], mine["parallel"], mine["parallel_earliest"]) == (
+        m3.sequential, m3.parallel, m3.parallel_earliest)
+    found = api.find_plans("basic", "basic")
+    assert all(p.n_steps == len(p.steps) for p in found)
+
+
+def test_text_tables_head_the_step_count_n_steps():
+    plan = run("plan", "--problem", "door").stdout
+    assert re.search(r"rank\s+plan\s+n_steps\s+par\s+seq\s+earliest", plan), plan
+    evaluate = run("evaluate", "--problem", "door").stdout
+    assert re.search(r"metric\s+plan\s+n_steps\s+seq\s+par", evaluate), evaluate

@@ -101,11 +101,11 @@ def test_attend_table_4_metrics_and_choices():
     ev = evaluate([PLAN_A, PLAN_B, PLAN_C])
     a, b, c = ev.plans
     assert (a.n_steps, b.n_steps, c.n_steps) == (3, 4, 4)
-    assert a.sequential == pytest.approx(A_SEQ) and a.parallel() == pytest.approx(A_SEQ)
-    assert b.parallel() == pytest.approx(B_PAR) and b.sequential == pytest.approx(B_SEQ)
-    assert c.parallel() == pytest.approx(C_PAR) and c.sequential == pytest.approx(C_SEQ)
+    assert a.sequential == pytest.approx(A_SEQ) and a.parallel == pytest.approx(A_SEQ)
+    assert b.parallel == pytest.approx(B_PAR) and b.sequential == pytest.approx(B_SEQ)
+    assert c.parallel == pytest.approx(C_PAR) and c.sequential == pytest.approx(C_SEQ)
     # thesis-results §4, table 4: 49.3 (49.3), 48.2 (58.9), 57.6 (68.3)
-    assert [(round(p.parallel(), 1), round(p.sequential, 1)) for p in ev.plans] == [
+    assert [(round(p.parallel, 1), round(p.sequential, 1)) for p in ev.plans] == [
         (49.3, 49.3), (48.2, 58.9), (57.6, 68.3)]
     assert b.schedule == Seq((0, Seq((Par((1, 2)), 3))))
     assert dict(ev.choices) == {"steps": 0, "sequential": 0, "parallel": 1}  # M1 A, M2 A, M3 B
@@ -120,7 +120,7 @@ def test_fast_as_slow_changes_the_parallel_choice_as_arithmetic_predicts():
     # Every FAST drive as slow as SLOW: B's parallel becomes 11.6365 + 19.0144878049 + 26.9018636364 = 57.55
     # > A's 49.29, so M3 picks A; B and C now tie on every metric and B (earlier) ranks first of the two.
     ev = evaluate([PLAN_A, PLAN_B, PLAN_C], durations=table({FAST4: 26.9018636364}))
-    assert ev.plans[1].parallel() == pytest.approx(C_PAR)
+    assert ev.plans[1].parallel == pytest.approx(C_PAR)
     assert dict(ev.choices) == {"steps": 0, "sequential": 0, "parallel": 0}
 
 
@@ -167,7 +167,7 @@ def test_skip_with_no_known_plan_chooses_none():
 def test_earliest_schedule_mode_is_a_visible_choice():
     ev = evaluate([PLAN_A, PLAN_B], Settings(schedule="earliest"))
     # for these plans the earliest-start schedule equals the nested one
-    assert ev.plans[1].parallel("earliest") == pytest.approx(B_PAR)
+    assert ev.plans[1].parallel_in("earliest") == pytest.approx(B_PAR)
     assert ev.choices["parallel"] == 1
 
 
@@ -236,7 +236,7 @@ def test_internal_operators_are_dropped_but_orderings_through_them_kept():
     assert p.steps == (BLIND, TORSO, TUCK)
     assert p.graph.edges == {(0, 1)}  # blind → torso (through !!NOTE); tuck is free
     # ( ( [BLIND TUCK] TORSO ) ): max(11.6365, 10.7535128205) + 19.0144878049 = 30.6509878049
-    assert p.parallel() == pytest.approx(30.6509878049)
+    assert p.parallel == pytest.approx(30.6509878049)
 
 
 # --------------------------------------------------------------------------- the one pipeline (evaluate_problem)
@@ -256,7 +256,7 @@ def test_evaluate_problem_with_a_prepared_table_and_with_plans_found_earlier():
     again = evaluate_problem(Sources(problem="door"), table=load_csv(paths.DEFAULT_DURATIONS), planned=planned)
     for ev in (prepared, again):
         assert [p.steps for p in ev.plans] == [p.steps for p in fresh.plans]
-        assert [p.parallel() for p in ev.plans] == [p.parallel() for p in fresh.plans]
+        assert [p.parallel for p in ev.plans] == [p.parallel for p in fresh.plans]
         assert _door_choices(ev) == _door_choices(fresh)
     assert again.decompositions == fresh.decompositions == 54 and len(planned.effects) == 27  # thesis §4
     # the same plans costed with other durations (every FAST drive as slow as SLOW) give what planning
@@ -269,7 +269,7 @@ def test_evaluate_problem_with_a_prepared_table_and_with_plans_found_earlier():
             slow[(op, args)] = t.get(op, twin)
     changed = evaluate_problem(Sources(problem="door"), table=DurationTable(slow), planned=planned)
     afresh = evaluate_problem(Sources(problem="door"), table=DurationTable(slow))
-    assert [p.parallel() for p in changed.plans] == [p.parallel() for p in afresh.plans]
+    assert [p.parallel for p in changed.plans] == [p.parallel for p in afresh.plans]
     assert _door_choices(changed) == _door_choices(afresh) != _door_choices(fresh)
     with pytest.raises(ValueError):
         evaluate_problem(Sources(problem="door"), Settings(prune=("parallel",)), planned=planned)

@@ -107,7 +107,7 @@ def test_every_plans_critical_path_adds_up(problem, mode):
     ev = evaluate_problem(Sources(problem), Settings(schedule=mode))
     for plan in ev.plans:
         path = ex.steps_of(plan, ex.critical_indices(plan, mode), mode)
-        assert sum(s.duration for s in path) == pytest.approx(plan.parallel(mode), rel=1e-12)
+        assert sum(s.duration for s in path) == pytest.approx(plan.parallel_in(mode), rel=1e-12)
         # a chain: each action starts when the one before it on the path ends
         for before, after in zip(path, path[1:]):
             assert after.start == pytest.approx(before.start + before.duration, rel=1e-12)

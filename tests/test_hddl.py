@@ -244,9 +244,10 @@ def test_evaluate_an_hddl_problem_m3_uses_both_trucks_where_m1_uses_one():
     def trucks(plan):
         return {a["args"][0] for a in plan["actions"] if a["op"] != "!NOOP"}
 
-    assert m1["steps"] == m3["steps"] == 8 and m1["sequential"] == m3["sequential"] == 48.0
-    assert len(trucks(m1)) == 1 and m1["parallel"] == 48.0
-    assert trucks(m3) == {"TRUCK_A", "TRUCK_B"} and m3["parallel"] == 24.0
+    assert m1["n_steps"] == m3["n_steps"] == 8 and m1["sequential"] == m3["sequential"] == 48.0
+    # --schedule earliest chose by parallel_earliest ("parallel" is the nested schedule's, whatever --schedule says)
+    assert len(trucks(m1)) == 1 and m1["parallel_earliest"] == 48.0
+    assert trucks(m3) == {"TRUCK_A", "TRUCK_B"} and m3["parallel_earliest"] == 24.0
     text = CliRunner().invoke(main, args)
     assert text.exit_code == 0, text.output
     assert re.search(rf"M1 steps\s+#{m1['plan']}\s", text.output)

@@ -65,8 +65,9 @@ def test_json_has_the_documented_shape():
     assert doc["best"] == {"steps": 1, "sequential": 1, "parallel": 2}
     assert [p["plan"] for p in doc["plans"]] == [1, 2, 3]
     b = doc["plans"][1]
-    assert {"plan", "steps", "sequential", "parallel", "actions", "schedule"} <= set(b)
-    assert b["steps"] == 4
+    assert {"plan", "steps", "n_steps", "sequential", "parallel", "parallel_earliest", "actions", "schedule"} <= set(b)
+    assert b["n_steps"] == 4 and [s[0] for s in b["steps"]] == [a["op"] for a in b["actions"]]  # plan B, 4 actions
+    assert b["steps"][1] == ["!MOVE_TORSO", "TORSODOWNPOSTURE"]
     assert b["parallel"] == pytest.approx(48.1801468958) and b["sequential"] == pytest.approx(58.9336597163)
     assert b["schedule"] == {"seq": [0, {"seq": [{"par": [1, 2]}, 3]}]}
     assert b["actions"][1] == {"op": "!MOVE_TORSO", "args": ["TORSODOWNPOSTURE"], "duration": 19.0144878049,
@@ -157,7 +158,7 @@ def test_difference_note_names_the_earlier_steps():
     ev = evaluate_plans("x", "y", [DistinctPlan((torso, side, TUCK), 1)], lambda s: [effects[t] for t in s],
                         durations, load_resources())
     p = ev.plans[0]
-    assert p.parallel_nested == pytest.approx(19.0144878049 + 10.7535128205)
+    assert p.parallel == pytest.approx(19.0144878049 + 10.7535128205)
     assert p.earliest.makespan == pytest.approx(19.0144878049)
     assert difference_note(p) == ("Earliest-start schedule: 19.0 s instead of 29.8 s (critical path: steps 1; "
                                   "starts earlier: step 3 at 1.0 s instead of 19.0 s)")

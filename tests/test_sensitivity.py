@@ -258,7 +258,10 @@ def run_json(*args):
 
 
 def plan_ops(doc, index):
-    return doc["plans"][str(index)]
+    """The plan's steps ([operator, argument, ...] each); its n_steps says how many."""
+    plan = doc["plans"][str(index)]
+    assert plan["n_steps"] == len(plan["steps"])
+    return plan["steps"]
 
 
 @pytest.mark.parametrize("t", [1, 2, 3, 4])

@@ -228,7 +228,7 @@ def test_choice_listings_are_the_metrics_choices(name):
 
 
 def _rounded(p):
-    return (p.n_steps, round(p.parallel(), 1), round(p.sequential, 1))
+    return (p.n_steps, round(p.parallel, 1), round(p.sequential, 1))
 
 
 @pytest.mark.parametrize("t", [1, 2, 3, 4])
@@ -279,10 +279,10 @@ def test_door_parallel_equals_sequential_exactly_when_nothing_is_parallel():
     ev = run("door")
     for letter in "IKMNUWXYZ" + "S":
         p = find(ev, steps_of(expand(*DOOR[letter])))
-        assert p.parallel() == pytest.approx(p.sequential)
+        assert p.parallel == pytest.approx(p.sequential)
     for letter in ("AA",):
         p = find(ev, steps_of(expand(*DOOR[letter])))
-        assert p.parallel() == pytest.approx(p.sequential)
+        assert p.parallel == pytest.approx(p.sequential)
 
 
 @pytest.mark.parametrize("t", [1, 2, 3, 4])
@@ -323,7 +323,7 @@ def test_serve_pepper_mill_under_zero_chooses_the_unknown_left_arm_twin():
     # left-arm twin of A_s would cost 49.3 against 84.0)": M2 and M3 choose it, and it is flagged.
     ev = run("serve_pepper_mill4", "zero")
     twin = find(ev, tuple(tuple(a.replace("RIGHTARM1", LEFT_ARM) for a in s) for s in steps_of(expand(*SERVE_A[1:]))))
-    assert not twin.known and round(twin.parallel(), 1) == round(twin.sequential, 1) == 49.3
+    assert not twin.known and round(twin.parallel, 1) == round(twin.sequential, 1) == 49.3
     assert ev.choices["sequential"] == ev.choices["parallel"] == twin.index
 
 
@@ -367,8 +367,8 @@ def test_fast_as_slow_attend_table4_m3_switches_to_a(fast_as_slow):
     a = find(ev, steps_of(expand(*AT[4]["A"][1:])))
     b = find(ev, steps_of(expand(*AT[4]["B"][1:])))
     # by hand: B = 11.6365 + 19.0144878049 + 26.9018636364 = 57.5528514413 > A = 49.2918764569
-    assert b.parallel() == pytest.approx(57.5528514413)
-    assert a.parallel() == pytest.approx(49.2918764569)
+    assert b.parallel == pytest.approx(57.5528514413)
+    assert a.parallel == pytest.approx(49.2918764569)
     assert dict(ev.choices) == {"steps": a.index, "sequential": a.index, "parallel": a.index}
 
 
@@ -383,11 +383,11 @@ def test_fast_as_slow_door(fast_as_slow):
     cat11 = [find(ev, steps_of(expand(*DOOR[x]))) for x in "ABCDEFGH"]
     cat21 = [find(ev, steps_of(expand(*DOOR[x]))) for x in "IKMN"]
     for p in cat11:
-        assert p.parallel() == pytest.approx(narrow_par) and p.sequential == pytest.approx(narrow_seq)
+        assert p.parallel == pytest.approx(narrow_par) and p.sequential == pytest.approx(narrow_seq)
     assert ev.choices["steps"] == s.index
     # M3: the earliest (planner order) of the eight tied category-1.1 plans
     assert ev.choices["parallel"] == min(p.index for p in cat11)
-    assert ev.chosen("parallel").parallel() == pytest.approx(narrow_par)
+    assert ev.chosen("parallel").parallel == pytest.approx(narrow_par)
     # M2: categories 1.1 and 2.1 tie at narrow_seq; the earliest of them in planner order
     assert ev.chosen("sequential").sequential == pytest.approx(narrow_seq)
     assert ev.choices["sequential"] == min(p.index for p in cat11 + cat21)
@@ -427,11 +427,11 @@ def test_plan_command_json_from_another_directory(tmp_path, monkeypatch):
     doc = json.loads(r.stdout)
     assert doc["problem"] == "door" and len(doc["plans"]) == 27
     ranked = sorted(doc["plans"], key=lambda p: p["rank"])
-    assert [(p["steps"], round(p["parallel"], 1), round(p["sequential"], 1)) for p in ranked] == DOOR_TABLE
+    assert [(p["n_steps"], round(p["parallel"], 1), round(p["sequential"], 1)) for p in ranked] == DOOR_TABLE
     by_number = {p["plan"]: p for p in doc["plans"]}
     best = by_number[doc["best"]["parallel"]]
-    assert round(best["parallel"], 1) == 63.8 and best["steps"] == 6
-    assert by_number[doc["best"]["steps"]]["steps"] == 5
+    assert round(best["parallel"], 1) == 63.8 and best["n_steps"] == 6
+    assert by_number[doc["best"]["steps"]]["n_steps"] == 5
 
 
 def test_unknown_problem_is_one_line_and_exit_2():

@@ -48,7 +48,7 @@ class Contrast:
     roles: tuple[str, ...]  # "M1's choice", "runner-up"
     number: int | None  # the rival's plan number (None: see views.plan_number)
     n_steps: int
-    parallel: float
+    parallel: float  # under the explanation's schedule mode (PlanResult.parallel_in(mode))
     sequential: float
     only_chosen: tuple[Step, ...]  # actions of the chosen plan the rival lacks (steps of the chosen plan)
     only_rival: tuple[Step, ...]  # actions of the rival the chosen plan lacks (steps of the rival)
@@ -68,7 +68,7 @@ class Explanation:
     mode: str  # schedule mode of the parallel duration: nested | earliest
     number: int | None  # the chosen plan's number (None: see views.plan_number)
     n_steps: int
-    parallel: float
+    parallel: float  # under ``mode`` (PlanResult.parallel_in(mode))
     sequential: float
     critical_path: tuple[Step, ...]
     contrasts: tuple[Contrast, ...]
@@ -151,9 +151,9 @@ def _contrast(ev: Any, chosen: Any, rival: Any, roles: Sequence[str]) -> Contras
     mine, theirs = steps_of(chosen, range(chosen.n_steps), mode), steps_of(rival, range(rival.n_steps), mode)
     my_path = steps_of(chosen, critical_indices(chosen, mode), mode)
     their_path = steps_of(rival, critical_indices(rival, mode), mode)
-    return Contrast(tuple(roles), plan_number(rival), rival.n_steps, rival.parallel(mode), rival.sequential,
+    return Contrast(tuple(roles), plan_number(rival), rival.n_steps, rival.parallel_in(mode), rival.sequential,
                     _only(mine, theirs), _only(theirs, mine), _only(my_path, their_path), _only(their_path, my_path),
-                    rival.parallel(mode) - chosen.parallel(mode))
+                    rival.parallel_in(mode) - chosen.parallel_in(mode))
 
 
 def explain(ev: Any, metric: str, choice: StochasticChoice | None = None) -> Explanation | None:
@@ -166,6 +166,6 @@ def explain(ev: Any, metric: str, choice: StochasticChoice | None = None) -> Exp
     plan = ev.plans[index]
     contrasts = tuple(_contrast(ev, plan, ev.plans[i], roles) for i, roles in _rivals(ev, metric, index, choice))
     name = str(choice.metric) if choice is not None else metric
-    return Explanation(name, mode, plan_number(plan), plan.n_steps, plan.parallel(mode), plan.sequential,
+    return Explanation(name, mode, plan_number(plan), plan.n_steps, plan.parallel_in(mode), plan.sequential,
                        steps_of(plan, critical_indices(plan, mode), mode), contrasts,
                        ev.choices.get(M1) is not None)

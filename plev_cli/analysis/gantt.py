@@ -126,7 +126,7 @@ def plan_chart(problem: str, plan: Any, mode: str, holds: Callable[[tuple], froz
     """The chart of an evaluated plan (``evaluate.PlanResult``) under schedule ``mode``; unknown and
     estimated durations are flagged in the labels, and so is every ``outcomes[i]`` but "success"."""
     acts = [(a.op, a.args, a.duration) for a in plan.actions]
-    title = (f"{problem} plan {plan_label(plan)}: {len(acts)} steps, {plan.parallel(mode):.1f} s parallel "
+    title = (f"{problem} plan {plan_label(plan)}: {len(acts)} steps, {plan.parallel_in(mode):.1f} s parallel "
              f"({plan.sequential:.1f} s sequential)")
     notes = []
     for i, a in enumerate(plan.actions):

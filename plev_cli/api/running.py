@@ -125,7 +125,7 @@ def execute(problem: str | None = None, *, plan: int | None = None, metric: Metr
     used = provenance_of(ev, durations_mod.prior_path(durations), experience.store)
     episode = planned.episode(chosen, seed, 0, noise)
     if _is_sim(executor):
-        predicted = chosen.parallel(settings.schedule)
+        predicted = chosen.parallel_in(settings.schedule)
         tick = None if on_tick is None else (lambda t: on_tick(t, predicted))
         the_world = load_world(world)
         with SimExecutor(the_world, dt, gui=gui) as sim:

@@ -31,6 +31,7 @@ from plev_cli.commands.options import (
     unknown_option,
     world_option,
 )
+from plev_cli.render.json import plan_fields
 from plev_cli.render.listing import plan_label
 from plev_cli.render.tables import distinct_count, search_note
 
@@ -160,11 +161,11 @@ def _say_recorded(store: object, rows: int) -> None:
 def _report_execution(done: api.Execution, metric: api.MetricName, mode: api.Schedule, fmt: str,
                       used: api.DurationsUsed) -> None:
     plan, ev = done.plan, done.evaluation
-    predicted_total = plan.parallel(mode)
+    predicted_total = plan.parallel_in(mode)
     by_index = {r.index: r for r in done.records}
     sim = done.executed.result if isinstance(done.executed, api.Executed) else None
     if fmt == "json":
-        out = {"problem": ev.problem, "plan": plan.number, "metric": metric, "schedule": mode,
+        out = {"problem": ev.problem, "plan": plan.number, **plan_fields(plan), "metric": metric, "schedule": mode,
                "executor": done.executor, "succeeded": done.succeeded, "failure": done.failure,
                "predicted_total": predicted_total, "measured_total": done.total,
                "sim_time": None if sim is None else sim.sim_time, "wall_time": None if sim is None else sim.wall_time,

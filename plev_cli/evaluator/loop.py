@@ -285,7 +285,7 @@ def round_record(problem: Problem, chosen: PlanResult, result: Outcome, run: int
                  ) -> Round:
     """One round of one problem: ``chosen`` executed (``result`` its first seed's outcome) in round ``run``."""
     mode = problem.settings.schedule
-    predicted = chosen.parallel(mode) if options.metric == "steps" else chosen.value(options.metric, mode)
+    predicted = chosen.parallel_in(mode) if options.metric == "steps" else chosen.value(options.metric, mode)
     outcome = "success" if result.succeeded else (result.failure or "failure")
     return Round(run + 1, chosen.number, predicted, result.total, len(chosen.unknown_actions),
                  outcome, executed)

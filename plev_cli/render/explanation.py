@@ -13,6 +13,7 @@ from typing import Any
 from plev_cli.analysis.critical import Contrast, Explanation, Step, explain
 from plev_cli.evaluator.choice.metrics import parse_metric
 from plev_cli.evaluator.choice.stochastic import StochasticChoice
+from plev_cli.render.json import plan_fields
 
 
 def _s(x: float) -> str:
@@ -77,9 +78,16 @@ def _step_json(s: Step) -> dict:
     return {"step": s.index + 1, "action": s.action, "duration": s.duration, "source": s.source, "start": s.start}
 
 
-def _contrast_json(c: Contrast) -> dict:
-    return {"plan": c.number, "roles": list(c.roles), "steps": c.n_steps, "parallel": c.parallel,
-            "sequential": c.sequential, "gap": c.gap,
+def _plan_fields(ev: Any, x: Explanation | Contrast) -> dict:
+    """The plan's JSON names as every plan has them (``plan_fields``: steps, n_steps, sequential, parallel
+    (nested), parallel_earliest); a plan without a number (a branch-and-bound search's) only its count and
+    sequential duration."""
+    plan = None if x.number is None else ev.by_number(x.number)
+    return {"n_steps": x.n_steps, "sequential": x.sequential} if plan is None else plan_fields(plan)
+
+
+def _contrast_json(ev: Any, c: Contrast) -> dict:
+    return {"plan": c.number, "roles": list(c.roles), **_plan_fields(ev, c), "gap": c.gap,
             "only_chosen": [_step_json(s) for s in c.only_chosen], "only_rival": [_step_json(s) for s in c.only_rival],
             "critical_path_only_chosen": [_step_json(s) for s in c.path_only_chosen],
             "critical_path_only_rival": [_step_json(s) for s in c.path_only_rival]}
@@ -90,7 +98,6 @@ def explain_json(ev: Any, metric: str, choice: StochasticChoice | None = None) -
     ex = explain(ev, metric, choice)
     if ex is None:
         return None
-    return {"metric": ex.metric, "schedule": ex.mode, "plan": ex.number, "steps": ex.n_steps,
-            "parallel": ex.parallel, "sequential": ex.sequential,
+    return {"metric": ex.metric, "schedule": ex.mode, "plan": ex.number, **_plan_fields(ev, ex),
             "critical_path": [_step_json(s) for s in ex.critical_path], "critical_path_total": ex.path_total,
-            "contrasts": [_contrast_json(c) for c in ex.contrasts], "m1_known": ex.m1_known}
+            "contrasts": [_contrast_json(ev, c) for c in ex.contrasts], "m1_known": ex.m1_known}

@@ -23,6 +23,7 @@ from plev_cli.analysis.decomposition import TreeNode
 from plev_cli.analysis.gantt import lanes_of
 from plev_cli.analysis.views import action_text, plan_label, plan_number, plan_starts
 from plev_cli.evaluator.parallel.schedule import to_json
+from plev_cli.render.json import plan_fields
 
 NO_OP = "(!!INOP)"
 SOURCES = {"csv": "from the durations CSV", "store": "from the TXX experience store",
@@ -74,7 +75,7 @@ def schedule_table(plan: Any, mode: str, holds: Any, resources: Sequence[str]) -
     """Step, start, end, resources held, duration and its source, action — in plan order; laid out for
     the width it is printed at (see :class:`FittedTable`)."""
     starts = plan_starts(plan, mode)
-    title = f"Schedule ({mode}): {plan.parallel(mode):.1f} s parallel, {plan.sequential:.1f} s sequential"
+    title = f"Schedule ({mode}): {plan.parallel_in(mode):.1f} s parallel, {plan.sequential:.1f} s sequential"
     rows = []
     for i, (a, start) in enumerate(zip(plan.actions, starts)):
         lanes = lanes_of(holds((a.op, *a.args)), resources)
@@ -167,8 +168,7 @@ def _tree_json(node: TreeNode) -> dict:
 def show_json(problem: str, plan: Any, mode: str, roots: Sequence[TreeNode]) -> dict:
     """The plan as JSON: number, durations with sources, schedule (nested lists, starts), decomposition tree."""
     starts = plan_starts(plan, mode)
-    return {"problem": problem, "plan": plan_number(plan), "steps": plan.n_steps, "schedule_mode": mode,
-            "parallel": plan.parallel(mode), "sequential": plan.sequential,
+    return {"problem": problem, "plan": plan_number(plan), **plan_fields(plan), "schedule_mode": mode,
             "actions": [{"step": i + 1, "op": a.op, "args": list(a.args), "duration": a.duration, "std": a.std,
                          "source": a.source, "start": s} for i, (a, s) in enumerate(zip(plan.actions, starts))],
             "schedule": to_json(plan.schedule), "tree": [_tree_json(r) for r in roots]}

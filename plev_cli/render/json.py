@@ -1,6 +1,9 @@
 """JSON documents for scripts (docs/plev.md): evaluations, sensitivity analyses, Gantt charts.
 
 Every plan is named by its number from 1 (``"plan": 8``), the same number the text output prints.
+Every plan object says what ``PlanResult`` calls the same things (``plan_fields``): ``steps`` the list of its
+actions, each ``[operator, argument, ...]``; ``n_steps`` their count; ``sequential`` (M2); ``parallel`` (M3,
+the thesis's nested schedule); ``parallel_earliest`` (the earliest-start schedule).
 Numbers are always valid JSON: floats are written with the shortest repr that round-trips (Python's
 ``repr``; computed values are not rounded, so a script gets exactly what plev compared), and a value
 that is not finite — which JSON cannot hold — is written as ``null``.
@@ -17,7 +20,7 @@ from plev_cli.analysis import sensitivity as sens
 from plev_cli.analysis.views import plan_number
 from plev_cli.evaluator.choice.choose import Choice
 from plev_cli.evaluator.choice.evaluation import Action, Evaluation, PlanResult, Saving
-from plev_cli.evaluator.choice.metrics import METRICS, ScheduleMode
+from plev_cli.evaluator.choice.metrics import METRICS
 from plev_cli.evaluator.parallel.schedule import to_json
 
 
@@ -54,19 +57,22 @@ def action_json(a: Action) -> dict:
             "source": a.source}
 
 
-def plan_json(p: PlanResult, mode: ScheduleMode, rank: int) -> dict:
+def plan_fields(p: PlanResult) -> dict[str, Any]:
+    """The names every JSON plan shares with ``PlanResult``: steps, n_steps, sequential, parallel (nested,
+    M3) and parallel_earliest; whichever schedule a document chose by, its ``schedule_mode`` names."""
+    return {"steps": [list(s) for s in p.steps], "n_steps": p.n_steps, "sequential": p.sequential,
+            "parallel": p.parallel, "parallel_earliest": p.parallel_earliest}
+
+
+def plan_json(p: PlanResult, rank: int) -> dict:
     return {
         "plan": plan_number(p),
-        "steps": p.n_steps,
-        "sequential": p.sequential,
-        "parallel": p.parallel(mode),
+        **plan_fields(p),
         "actions": [action_json(a) for a in p.actions],
         "schedule": to_json(p.schedule),
         "rank": rank,
         "known": p.known,
         "decompositions": p.decompositions,
-        "parallel_nested": p.parallel_nested,
-        "parallel_earliest": p.earliest.makespan,
         "starts": list(p.earliest.starts),
         "critical_path": list(p.earliest.critical_path),
         "edges": [list(e) for e in sorted(p.graph.edges)],
@@ -93,7 +99,7 @@ def evaluation_json(ev: Evaluation, choice: Choice | None = None, chose: bool = 
     doc = {
         "problem": ev.problem,
         "domain": ev.domain,
-        "plans": [plan_json(p, mode, ranks[p.index]) for p in ev.plans],
+        "plans": [plan_json(p, ranks[p.index]) for p in ev.plans],
         "best": {m: _number_of(ev, ev.choices[m]) for m in METRICS},
         "decompositions": ev.decompositions,
         "unknown": ev.settings.unknown,
@@ -136,8 +142,8 @@ def analysis_json(a: sens.Analysis, ev: Evaluation) -> dict:
             "reference": str(a.spec.reference) if a.spec.reference else None, "unit": a.spec.unit,
             "label": a.spec.label, "domain": [bound(a.lo), bound(a.hi)], "current": [float(x) for x in a.current],
             "metrics": metrics, "estimated": [" ".join((op, *args)) for op, args in ev.estimated],
-            "plans": {str(_number_of(ev, i)): [" ".join((x.op, *x.args)) for x in ev.plans[i].actions]
-                      for i in a.relevant()}}
+            "plans": {str(_number_of(ev, i)): {"steps": [list(s) for s in ev.plans[i].steps],
+                                               "n_steps": ev.plans[i].n_steps} for i in a.relevant()}}
 
 
 def chart_json(chart: gantt_mod.Chart, ev: Evaluation, index: int, choice: Choice | None) -> dict:

@@ -71,7 +71,7 @@ def header(plan: PlanResult, mode: ScheduleMode = "nested", numbered: bool = Fal
         ([f"{plural(estimated, 'estimated duration')}"] if estimated else [])
     note = f" ({'; '.join(notes)})" if notes else ""
     name = f"Plan {plan_label(plan)}" if numbered else "Plan"
-    return (f"{name} with {one_decimal(plan.parallel(mode))} ({one_decimal(plan.sequential)}) cost "
+    return (f"{name} with {one_decimal(plan.parallel_in(mode))} ({one_decimal(plan.sequential)}) cost "
             f"and {plan.n_steps} steps{note}:")
 
 

@@ -86,7 +86,7 @@ def result_json(domain: Domain, problem: str, plans: tuple[Plan, ...], which: st
 
 
 def plan_json(p: Plan, tree: list[Json] | None) -> Json:
-    d: Json = {"steps": [step_json(s) for s in p.steps], "costs": [cost_json(c) for c in p.costs],
+    d: Json = {"steps": [step_json(s) for s in p.steps], "n_steps": p.n_steps, "costs": [cost_json(c) for c in p.costs],
                "total_cost": cost_json(p.total_cost)}
     if tree is not None:
         d["tree"] = tree

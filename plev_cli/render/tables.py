@@ -86,7 +86,7 @@ def choices_table(ev: Evaluation, choice: Choice | None = None) -> Table:
                   box=box.SIMPLE_HEAD)
     scored = _scored(choice)
     extra = () if scored is None else (str(scored.metric),)
-    for col in ("metric", "plan", "steps", "seq", "par", *extra, "saves seq", "saves par", "known"):
+    for col in ("metric", "plan", "n_steps", "seq", "par", *extra, "saves seq", "saves par", "known"):
         _column(table, col, right=col not in ("metric", "plan"))
     rows = [(f"{m.alias} {m}", ev.chosen(m), ev.settings.computed(m)) for m in METRICS]
     if scored is not None:
@@ -98,7 +98,7 @@ def choices_table(ev: Evaluation, choice: Choice | None = None) -> Table:
         saving = ev.saving_of(plan)
         score = (score_text(choice, plan.index),) if extra else ()
         table.add_row(label, plan_label(plan), str(plan.n_steps), _fmt(plan.sequential),
-                      _fmt(plan.parallel(mode)), *score, _fmt(None if saving is None else saving.sequential),
+                      _fmt(plan.parallel_in(mode)), *score, _fmt(None if saving is None else saving.sequential),
                       _fmt(None if saving is None else saving.parallel), _known(plan))
     return table
 
@@ -107,10 +107,11 @@ def plans_table(ev: Evaluation, choice: Choice | None = None) -> Table:
     """One row per distinct plan, sorted by parallel duration (and its deviation-aware score)."""
     mode = ev.settings.schedule
     table = Table(title=f"{ev.problem}: {plans_phrase(ev)} from {ev.decompositions} decompositions",
-                  caption="durations in seconds", box=box.SIMPLE_HEAD)
+                  caption=f"durations in seconds; ranked by the {mode} schedule; par: nested (M3), "
+                          "earliest: earliest-start", box=box.SIMPLE_HEAD)
     scored = _scored(choice)
     extra = () if scored is None else (str(scored.metric),)
-    for col in ("rank", "plan", "steps", "par", "seq", "earliest", *extra, "decomp.", "note"):
+    for col in ("rank", "plan", "n_steps", "par", "seq", "earliest", *extra, "decomp.", "note"):
         _column(table, col, right=col != "note")
     for rank, p in enumerate(ev.ranking(), start=1):
         notes = [m.alias for m in METRICS if ev.choices[m] == p.index]
@@ -119,8 +120,8 @@ def plans_table(ev: Evaluation, choice: Choice | None = None) -> Table:
         if not p.known:
             notes.append("unknown" + ("" if ev.eligible(p) else ", skipped"))
         score = (score_text(choice, p.index),) if extra else ()
-        table.add_row(str(rank), plan_label(p), str(p.n_steps), _fmt(p.parallel(mode)), _fmt(p.sequential),
-                      _fmt(p.earliest.makespan), *score, str(p.decompositions), ", ".join(notes))
+        table.add_row(str(rank), plan_label(p), str(p.n_steps), _fmt(p.parallel), _fmt(p.sequential),
+                      _fmt(p.parallel_earliest), *score, str(p.decompositions), ", ".join(notes))
     return table
 
 
@@ -136,7 +137,7 @@ def scores_table(choice: Choice, ev: Evaluation) -> Table:
     for i, s in scored.scores:
         mark = " ← chosen" if i == scored.index else ""
         table.add_row(f"{plan_label(ev.plans[i])}{mark}", f"{s.value:.4f}", s.method, str(s.samples or ""),
-                      f"{s.stderr:.4f}" if s.samples else "", f"{ev.plans[i].parallel(ev.settings.schedule):.1f}")
+                      f"{s.stderr:.4f}" if s.samples else "", f"{ev.plans[i].parallel_in(ev.settings.schedule):.1f}")
     return table
 
 
@@ -191,8 +192,8 @@ def envelope_tables(a: sens.Analysis, ev: Evaluation) -> list[Table]:
         points = sens.switch_points(segs)
         head = ", ".join(f"{float(x):.2f} {a.spec.unit}" for x in points) or "none: the same plan throughout"
         table = Table(title=f"{ThesisMetric(m).label} — switch points: {head}", title_justify="left")
-        for col in ("interval", "plan", "steps", "actions"):
-            _column(table, col, right=col in ("plan", "steps"))
+        for col in ("interval", "plan", "n_steps", "steps"):
+            _column(table, col, right=col in ("plan", "n_steps"))
         for s in segs:
             plan = ev.plans[s.winner]
             table.add_row(interval_text(s.lo, s.hi), plan_label(plan), str(plan.n_steps),

@@ -51,6 +51,11 @@ class Plan:
     tree: tuple[Event, ...] = ()      # decomposition events, see plan_tree()
     effects: tuple[object, ...] = ()  # StepEffects per step (with ``effects``), as step_effects() reports them
 
+    @property
+    def n_steps(self) -> int:
+        """How many steps the plan has (``len(steps)``, as ``PlanResult.n_steps``)."""
+        return len(self.steps)
+
 
 class Link(NamedTuple):
     """One step of a partial plan, linked to the steps before it (shared between plans)."""

@@ -4,7 +4,8 @@
    occurrence kept in planner order, with the number of decompositions that produced it);
 2. every action's expected duration from the duration table (TXX store or CSV);
 3. per plan the dependency graph, the thesis's nested schedule and the earliest-start schedule;
-4. the metrics ``steps`` (M1, SHOP2's choice), ``sequential`` (M2, eq. 5.1), ``parallel`` (M3, eq. 5.4);
+4. the metrics ``steps`` (M1, SHOP2's choice: ``n_steps``), ``sequential`` (M2, eq. 5.1), ``parallel`` (M3,
+   eq. 5.4);
 5. per metric the plan with the smallest value, ties to the earlier plan in planner order.
 
 A plan's *number* is its position in the planner's order of distinct plans, from 1 (the identity every
@@ -98,7 +99,7 @@ class PlanResult:
     graph: DependencyGraph
     schedule: Node  # the thesis's nested sequential/parallel lists
     sequential: float  # M2, eq. 5.1
-    parallel_nested: float  # eq. 5.3 over ``schedule`` (the thesis's M3)
+    parallel: float  # M3: eq. 5.3 over ``schedule``, the thesis's nested schedule (``parallel_in`` for a mode)
     earliest: EarliestSchedule  # critical path of the graph
     comparison: Comparison
     deviations: Deviations
@@ -111,7 +112,13 @@ class PlanResult:
 
     @property
     def n_steps(self) -> int:
+        """How many actions the plan has (``len(steps)``; M1's value)."""
         return len(self.actions)
+
+    @property
+    def parallel_earliest(self) -> float:
+        """The earliest-start schedule's makespan (the graph's critical path)."""
+        return self.earliest.makespan
 
     @property
     def known(self) -> bool:
@@ -121,15 +128,16 @@ class PlanResult:
     def unknown_actions(self) -> tuple[int, ...]:
         return tuple(i for i, a in enumerate(self.actions) if not a.known)
 
-    def parallel(self, mode: ScheduleMode = "nested") -> float:
-        return self.earliest.makespan if mode == "earliest" else self.parallel_nested
+    def parallel_in(self, mode: ScheduleMode) -> float:
+        """The parallel duration under a schedule mode: ``parallel`` (nested) or ``parallel_earliest``."""
+        return self.parallel_earliest if mode == "earliest" else self.parallel
 
     def value(self, metric: ThesisLike, mode: ScheduleMode = "nested") -> float:
         if metric == "steps":
             return float(self.n_steps)
         if metric == "sequential":
             return self.sequential
-        return self.parallel(mode)
+        return self.parallel_in(mode)
 
 
 @dataclass(frozen=True, slots=True)
@@ -166,7 +174,7 @@ class Saving:
     """What a metric's choice saves against M1's choice (positive = faster than M1's plan)."""
 
     sequential: float
-    parallel: float
+    parallel: float  # under the evaluation's schedule mode (PlanResult.parallel_in(settings.schedule))
 
 
 @dataclass(frozen=True, slots=True)
@@ -217,12 +225,12 @@ class Evaluation:
         if base is None or plan is None:
             return None
         mode = self.settings.schedule
-        return Saving(base.sequential - plan.sequential, base.parallel(mode) - plan.parallel(mode))
+        return Saving(base.sequential - plan.sequential, base.parallel_in(mode) - plan.parallel_in(mode))
 
     def ranking(self) -> list[PlanResult]:
         """Plans sorted by parallel duration (the thesis's order), ties in planner order."""
         mode = self.settings.schedule
-        return sorted(self.plans, key=lambda p: (_bucket(p.parallel(mode)), p.index))
+        return sorted(self.plans, key=lambda p: (_bucket(p.parallel_in(mode)), p.index))
 
     def by_number(self, number: int) -> PlanResult | None:
         """The listed plan with this number (None: not listed, e.g. cut by an optimised search)."""
