@@ -117,9 +117,9 @@ def _printed(renderable, width: int) -> list[str]:
 
 
 def test_fitted_table_wraps_between_tokens_never_inside_one():
-    from plev_cli.render.inside_out import FittedTable
+    from plev_cli.render.fitted import FittedTable
 
-    table = FittedTable("T", ("#", "action"), [("1", "AAAA BBBB CCCC")])
+    table = FittedTable("T", ("#", "action"), [("1", "AAAA BBBB CCCC")], wrapped=("action",), right=("#",))
     # boxed: 3 * 2 + 1 = 7 columns of rules and padding, "#" 1 wide, action at least 6 ("action") -> 14;
     # at 17 the action column gets 17 - 7 - 1 = 9: "AAAA BBBB" then "CCCC"
     boxed = _printed(table, 17)

@@ -118,3 +118,23 @@ def test_export_does_not_touch_the_target_on_error(runner, tmp_path):
     result = run(runner, "txx", "export", "--store", tmp_path / "none.sqlite", "-o", target)
     assert result.exit_code == 2
     assert Path(target).read_text(encoding="utf-8") == "precious\n"
+
+
+@pytest.mark.parametrize("columns", ["60", "80", "120"])
+def test_show_wraps_actions_between_names_never_inside_one(tmp_path, columns):
+    """Issue 19.5: at 80 columns `txx show` broke names mid-word.  Every operator and argument name of the
+    log must come out whole (as one word of some line), and no line may be wider than the terminal."""
+    log = tmp_path / "log.csv"
+    log.write_text(LOG, encoding="utf-8")
+    store = tmp_path / "exp.sqlite"
+    assert run(CliRunner(), "txx", "import", log, "--store", store).exit_code == 0
+    text = CliRunner(env={"COLUMNS": columns}).invoke(main, ["txx", "show", "--store", str(store)]).stdout
+    head, *lines = text.splitlines()
+    assert head == f"TXX store {store}"  # a path is printed whole, however long
+    assert all(len(line.rstrip()) <= int(columns) for line in lines), text
+    words = {w for line in lines for w in line.replace("│", " ").replace("┃", " ").split()}
+    names = {w for row in LOG.splitlines()[1:] for w in " ".join(row.split(",")[:2]).split()}
+    assert len(names) == 8 and names <= words, sorted(names - words)  # 3 operators, 5 argument names
+    # the longest name, PREMANIPULATIONAREASOUTHTABLE4 (30), fits any of these widths: no fragment of it is
+    # printed as a word of its own
+    assert not any(w != n and w in n for w in words for n in names if len(w) > 3), text

@@ -10,12 +10,10 @@ shown dimmed.
 from __future__ import annotations
 
 import os
-import textwrap
 from collections.abc import Sequence
 from typing import Any
 
-from rich.console import Console, ConsoleOptions, ConsoleRenderable, RenderResult
-from rich.table import Table
+from rich.console import ConsoleRenderable
 from rich.text import Text
 from rich.tree import Tree
 
@@ -23,6 +21,7 @@ from plev_cli.analysis.decomposition import TreeNode
 from plev_cli.analysis.gantt import lanes_of
 from plev_cli.analysis.views import action_text, plan_label, plan_number, plan_starts
 from plev_cli.evaluator.parallel.schedule import to_json
+from plev_cli.render.fitted import FittedTable
 from plev_cli.render.json import plan_fields
 
 NO_OP = "(!!INOP)"
@@ -83,67 +82,7 @@ def schedule_table(plan: Any, mode: str, holds: Any, resources: Sequence[str]) -
         std = f" ± {a.std:.2f}" if a.std else ""
         rows.append((str(i + 1), f"{start:.2f}", f"{start + a.duration:.2f}", held, f"{a.duration:.2f}{std}",
                      a.source, action_text(a.op, a.args)))
-    return FittedTable(title, _SCHEDULE_COLUMNS, rows)
-
-
-def _longest_token(cells: Sequence[str]) -> int:
-    return max((len(word) for cell in cells for word in cell.split()), default=1)
-
-
-class FittedTable:
-    """A table whose wrapped columns break only between tokens.  At the width it is printed at it takes
-    the boxed layout if that fits with every token whole, else the borderless one (12 columns fewer for
-    seven columns), else each row as one paragraph, wrapped at tokens (a token wider than the terminal
-    is all that can be cut, by the terminal)."""
-
-    def __init__(self, title: str, columns: Sequence[str], rows: Sequence[Sequence[str]]):
-        self.title, self.columns, self.rows = title, tuple(columns), [tuple(r) for r in rows]
-
-    def __rich_console__(self, console: Console, options: ConsoleOptions) -> RenderResult:
-        width = options.max_width
-        for boxed in (True, False):
-            widths = self._widths(width - self._overhead(boxed))
-            if widths is not None:
-                yield self._table(widths, boxed)
-                return
-        yield Text(self.title)
-        for row in self.rows:
-            line = "  ".join(f"{name} {cell}" for name, cell in zip(self.columns[1:], row[1:]))
-            yield Text("\n".join(textwrap.wrap(f"{row[0]}. {line}", width,
-                                                break_long_words=False, break_on_hyphens=False)),
-                       no_wrap=True, overflow="ignore")
-
-    def _overhead(self, boxed: bool) -> int:
-        n = len(self.columns)
-        return 3 * n + 1 if boxed else 2 * (n - 1)  # rules and padding; borderless: padding between only
-
-    def _widths(self, room: int) -> list[int] | None:
-        """Each column's width in ``room`` columns: the others their widest cell, the wrapped ones at
-        least their longest token and then as wide as their widest cell allows; None if that is too wide."""
-        cells = [[name, *(r[k] for r in self.rows)] for k, name in enumerate(self.columns)]
-        full = [max(len(c) for c in col) for col in cells]
-        least = [_longest_token(col) if name in _WRAPPED else full[k] for k, (name, col) in
-                 enumerate(zip(self.columns, cells))]
-        spare = room - sum(least)
-        if spare < 0:
-            return None
-        widths = list(least)
-        for k in sorted((k for k, name in enumerate(self.columns) if name in _WRAPPED), key=lambda k: -full[k]):
-            grow = min(spare, full[k] - widths[k])
-            widths[k] += grow
-            spare -= grow
-        return widths
-
-    def _table(self, widths: Sequence[int], boxed: bool) -> Table:
-        table = Table(title=self.title, title_justify="left")
-        if not boxed:
-            table.box, table.pad_edge = None, False
-        for name, w in zip(self.columns, widths):
-            table.add_column(name, justify="right" if name in _RIGHT else "left", width=w, no_wrap=True)
-        for row in self.rows:
-            table.add_row(*(Text("\n".join(textwrap.wrap(cell, w, break_long_words=False, break_on_hyphens=False)))
-                            if name in _WRAPPED else Text(cell) for name, cell, w in zip(self.columns, row, widths)))
-        return table
+    return FittedTable(title, _SCHEDULE_COLUMNS, rows, wrapped=_WRAPPED, right=_RIGHT)
 
 
 def sources_note(plan: Any, inputs: dict[str, str]) -> str:
