@@ -428,13 +428,13 @@ def test_show_fits_80_columns_without_losing_a_column(tmp_path):
     title, *lines = result.stdout.splitlines()
     assert title == f"TXX store {store.path}"  # a path is printed whole, for copying
     assert max(len(line) for line in lines) <= 80
+    # the drive's longest name (31) does not leave room for the boxed layout at 80: the borderless one
     header = next(line for line in lines if "action" in line)
-    assert [c.strip() for c in header.split("┃")[1:-1]] == ["action", "n", "mean", "std", "out", "window", "stored",
-                                                            "failed"]
+    assert header.split() == ["action", "n", "mean", "std", "out", "window", "stored", "failed"]
     # the drive: 17, 18, 17, 18 → mean 17.5, every deviation 0.5, population std 0.5: all four kept
     row = next(line for line in lines if "!MOVE_BASE_PARAM" in line)
-    assert [c.strip() for c in row.split("│")[2:9]] == ["4", "17.5", "0.5", "0", "4", "4", "0"]
-    assert "PREMANIPULATIONAREAEASTCOUNTER1" in "".join(c.strip() for ln in lines for c in ln.split("│")[1:2])
+    assert row.split()[-7:] == ["4", "17.5", "0.5", "0", "4", "4", "0"]
+    assert "PREMANIPULATIONAREAEASTCOUNTER1" in {w for ln in lines for w in ln.split()}  # whole, on a line
 
 
 def test_exports_carry_no_float_noise(tmp_path):
