@@ -138,3 +138,16 @@ def test_show_wraps_actions_between_names_never_inside_one(tmp_path, columns):
     # the longest name, PREMANIPULATIONAREASOUTHTABLE4 (30), fits any of these widths: no fragment of it is
     # printed as a word of its own
     assert not any(w != n and w in n for w in words for n in names if len(w) > 3), text
+
+
+def test_import_dash_reads_a_pipe_once(tmp_path):
+    """Issue 19.5: `txx import -` from a pipe said 'empty file': the log was read twice (the header and
+    first row are checked before the store is touched), and a pipe cannot be read again."""
+    import subprocess
+    import sys
+    store = tmp_path / "exp.sqlite"
+    argv = [sys.executable, "-c", "from plev_cli.cli import main; main()", "txx", "import", "-", "--store", str(store)]
+    r = subprocess.run(argv, input=LOG, capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.startswith("/dev/stdin: 6 rows, 5 new durations, 1 new unsuccessful rows (failure 1 in the log)")
+    assert run(CliRunner(), "txx", "export", "--store", store).stdout.count("\n") == 1 + 3  # header, 3 actions

@@ -24,7 +24,7 @@ from types import MappingProxyType
 from typing import IO, Any
 
 from plev_cli.errors import DataError, Loc
-from plev_cli.shop2.inputs import InputRefused, open_input, read_input_text
+from plev_cli.shop2.inputs import InputRefused, open_input, read_input, read_input_text
 
 MEASUREMENT_DIGITS = 12  # significant digits kept of a measured value (float noise sits near the 16th)
 
@@ -249,9 +249,23 @@ class CsvStream:
         return _row(self.name, self.header, record)
 
 
+def fifo_bytes(path: str | Path) -> bytes | None:
+    """The bytes of a FIFO (a pipe: ``-``'s /dev/stdin, a ``mkfifo``), read once, since it cannot be read
+    twice; None for anything else (a regular file is read as its records are taken, as often as needed)."""
+    try:
+        if not stat.S_ISFIFO(os.stat(path).st_mode):
+            return None
+    except OSError:
+        return None  # open_csv says why it cannot be read
+    with _read_errors(Loc(str(path), 1, 1)):
+        return read_input(path)
+
+
 @contextmanager
-def open_csv(path: str | Path, required: tuple[str, ...], optional: tuple[str, ...] = ()) -> Iterator[CsvStream]:
-    """A headed CSV file (columns in any order, case-insensitive) opened as a :class:`CsvStream`.
+def open_csv(path: str | Path, required: tuple[str, ...], optional: tuple[str, ...] = (),
+             data: bytes | None = None) -> Iterator[CsvStream]:
+    """A headed CSV file (columns in any order, case-insensitive) opened as a :class:`CsvStream`;
+    ``data``: its bytes already read (``fifo_bytes``), named ``path``.
 
     The file is read as its records are taken (a million-row CSV in constant memory).  A missing,
     unknown or repeated column is a DataError at its ``file:line:col`` here; malformed quoting in a
@@ -260,7 +274,7 @@ def open_csv(path: str | Path, required: tuple[str, ...], optional: tuple[str, .
     name = str(path)
     where = Loc(name, 1, 1)
     with _read_errors(where):
-        raw = open_input(path)
+        raw: IO[bytes] = io.BytesIO(data) if data is not None else open_input(path)
     with io.TextIOWrapper(raw, encoding="utf-8", newline="\n") as stream:   # lines end only at \n
         yield CsvStream(name, _without_bom(stream), required, optional)
 

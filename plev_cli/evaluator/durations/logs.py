@@ -16,7 +16,7 @@ from pathlib import Path
 
 from plev_cli.errors import DataError, Loc
 from plev_cli.evaluator.durations.table import OPERATORS_KEPT, make_key, operator_name, parse_arguments, parse_operator
-from plev_cli.evaluator.files import MAX_SECONDS, Cell, CsvRow, finite_number, open_csv, seconds
+from plev_cli.evaluator.files import MAX_SECONDS, Cell, CsvRow, fifo_bytes, finite_number, open_csv, seconds
 
 OUTCOMES = ("success", "failure", "collision", "precondition")
 LOG_COLUMNS = ("operator", "arguments")
@@ -135,11 +135,12 @@ class LogStream:
     def __init__(self, path: str | Path) -> None:
         self.path, self.name = path, str(path)
         self.notes: tuple[str, ...] = ()
+        self._data = fifo_bytes(path)  # a pipe (``txx import -``) is read once, then iterated from memory
 
     def __iter__(self) -> Iterator[Record]:
         name, checked, count = self.name, False, 0
         seen: dict[str, int] = {}
-        with open_csv(self.path, LOG_COLUMNS, LOG_OPTIONAL) as stream:
+        with open_csv(self.path, LOG_COLUMNS, LOG_OPTIONAL, self._data) as stream:
             plain, width, reader = _PlainRows(stream.columns), len(stream.header), stream.reader
             for values in stream:
                 record = None
