@@ -52,7 +52,10 @@ def test_the_command_writes_standard_output_or_a_file(tmp_path):
     out = tmp_path / "t3.lisp"
     r = CliRunner().invoke(main, ["scenario", "tour", "--legs", "3", "--start", "counter1", "--out", str(out)])
     assert r.exit_code == 0 and r.stdout == "" and out.read_text() == tour_problem(Tour(3, "counter1"))
+    assert r.stderr == f"plev: wrote {out} (problem, a tour of 3 legs)\n"  # the one 'wrote' line (issue 19.5)
     assert [p.name for p in tmp_path.iterdir()] == ["t3.lisp"]  # no temporary file left
+    quiet = CliRunner().invoke(main, ["-q", "scenario", "tour", "--legs", "3", "--out", str(out)])
+    assert quiet.exit_code == 0 and quiet.stderr == ""
 
 
 @pytest.mark.parametrize("args,message", [

@@ -5,6 +5,7 @@ from __future__ import annotations
 import click
 
 from plev_cli import api
+from plev_cli.commands import common
 
 
 @click.group("scenario")
@@ -31,3 +32,5 @@ def tour(legs: int, start: str, out: str | None) -> None:
     text = api.tour(legs, start, out)
     if out is None:
         click.echo(text, nl=False)
+    else:
+        common.wrote(out, f"problem, a tour of {legs} legs")
