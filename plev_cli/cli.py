@@ -178,6 +178,9 @@ class PlevGroup(click.Group):
         except PlevError as e:
             print_error(error_text(e))
             sys.exit(USAGE_ERROR)
+        except MemoryError:   # the address space is full (ulimit -v): what a domain asked for, one line
+            print_error("plev: error: out of memory (does the domain's search or data grow without end?)")
+            sys.exit(USAGE_ERROR)
         except BrokenPipeError:   # before click's own handler, which would exit 1
             _quiet_stdout()
             sys.exit(BROKEN_PIPE)

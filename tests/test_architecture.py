@@ -17,12 +17,13 @@ PACKAGES = ("plev_cli", "sim")
 ALIASES = {"plev_sim": "sim"}
 
 # room → the rooms it may import (its own always allowed).  Base modules come first.
-BASE = ("plev_cli.errors", "plev_cli.paths", "plev_cli.optional")
+BASE = ("plev_cli.errors", "plev_cli.clock", "plev_cli.paths", "plev_cli.optional")
 ALLOWED: dict[str, tuple[str, ...]] = {
     "plev_cli.errors": (),
+    "plev_cli.clock": ("plev_cli.errors",),   # the running command's --time-limit, read by every layer
     "plev_cli.paths": ("plev_cli.errors",),
     "plev_cli.optional": ("plev_cli.errors",),
-    "plev_cli.shop2": ("plev_cli.errors",),
+    "plev_cli.shop2": ("plev_cli.errors", "plev_cli.clock"),
     "plev_cli.evaluator": BASE + ("plev_cli.shop2",),
     "sim": BASE + ("plev_cli.evaluator",),
     "plev_cli.analysis": BASE + ("plev_cli.shop2", "plev_cli.evaluator"),

@@ -10,16 +10,13 @@ from __future__ import annotations
 
 import functools
 import math
-import signal
-import threading
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from collections.abc import Callable
+from contextlib import AbstractContextManager
 from typing import Any, TypeVar
 
 import click
 
-from plev_cli import paths
-from plev_cli.errors import LimitReached, Loc
+from plev_cli import clock, paths
 
 F = TypeVar("F", bound=Callable[..., Any])
 
@@ -130,25 +127,11 @@ def plan_limit_option(default: int | None, what: str = "Evaluate at most this ma
                         help=f"{what}.{said}")
 
 
-@contextmanager
-def stop_after(seconds: float | None, grace: float = 0.0) -> Iterator[None]:
-    """Run the block under ``--time-limit``: past ``seconds`` (+ ``grace``) it ends with LimitReached
-    wherever it is — reading, loading, planning or evaluating.  A no-op without a limit, or off the
-    main thread (where Python delivers no signals)."""
-    if seconds is None or threading.current_thread() is not threading.main_thread() or not hasattr(signal, "SIGALRM"):
-        yield
-        return
-
-    def expired(signum: int, frame: object) -> None:
-        raise LimitReached(f"stopped at the time limit of {seconds:g} s (--time-limit): no result", Loc("plev"))
-
-    previous = signal.signal(signal.SIGALRM, expired)
-    signal.setitimer(signal.ITIMER_REAL, seconds + grace)
-    try:
-        yield
-    finally:
-        signal.setitimer(signal.ITIMER_REAL, 0)
-        signal.signal(signal.SIGALRM, previous)
+def stop_after(seconds: float | None, grace: float = 0.0) -> AbstractContextManager[None]:
+    """Run the block under ``--time-limit``: past ``seconds`` (+ ``grace``) the cooperative checks of
+    reading, loading, planning and evaluating end it with LimitReached (:mod:`plev_cli.clock`; a
+    watchdog ends the process with the same line should none be reached).  A no-op without a limit."""
+    return clock.time_limit(seconds, grace)
 
 
 def time_limited(f: F) -> F:

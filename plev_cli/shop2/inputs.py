@@ -13,6 +13,8 @@ import stat
 from pathlib import Path
 from typing import BinaryIO
 
+from plev_cli import clock
+
 MAX_INPUT_BYTES = 128 * 2**20   # 128 MiB: 3 million facts, or a CSV of 2.5 million rows
 READ_CHUNK = 2**20              # bytes read at a time
 
@@ -50,6 +52,7 @@ def read_input(path: str | Path, limit: int = MAX_INPUT_BYTES) -> bytes:
         while size <= limit and (chunk := stream.read(min(READ_CHUNK, limit + 1 - size))):
             chunks.append(chunk)
             size += len(chunk)
+            clock.check()   # a slow FIFO stops at the --time-limit
     data = b"".join(chunks)
     if len(data) > limit:
         raise InputRefused(f"larger than plev's limit of {limit // 2**20} MiB for one input file")

@@ -23,6 +23,7 @@ kept per prover.
 
 from __future__ import annotations
 
+import contextvars
 import functools
 import threading
 import time
@@ -32,7 +33,7 @@ from typing import Any
 from plev_cli.errors import Loc, PlanningError
 from plev_cli.shop2.compiler import Ctx, EvalError, FuncRef, Pre, goal_list, to_form
 from plev_cli.shop2.lisp import whitelist as lisp
-from plev_cli.shop2.lisp.runtime import TimeLimitReached
+from plev_cli.shop2.lisp.runtime import expired
 from plev_cli.shop2.solvers import SOLVERS, Answer, Answers, Axioms, Cont, Goals, MemoKey, Proj, Qv, dedup_rev
 from plev_cli.shop2.state import State
 from plev_cli.shop2.terms import UNB, Env, Var, bind, deref, has_var
@@ -170,10 +171,17 @@ class Prover:
             raise PlanningError(f"a proof nested deeper than {PROOF_DEPTH_LIMIT} goals (an axiom that never ends?)",
                                 goals[i].loc)
         outcome: list[Answers | BaseException] = []
+        context = contextvars.copy_context()   # the thread runs under the command's --time-limit too
 
         def run() -> None:
             try:
-                outcome.append(self.seek(goals, i, env, then, just1))
+                outcome.append(context.run(self.seek, goals, i, env, then, just1))
+            except (MemoryError, SystemError):
+                # the address space is full (each nested thread's stack, and the C library's malloc arena
+                # of each live thread): CPython 3.11 then fails a call with a SystemError ("returned NULL
+                # without setting an exception") where a frame cannot be allocated, or a MemoryError
+                outcome.append(PlanningError(f"a proof nested {nested} goals deep ran out of memory (an axiom "
+                                             f"that never ends?)", goals[i].loc))
             except BaseException as e:  # handed to the waiting caller, which raises it
                 outcome.append(e)
 
@@ -202,7 +210,7 @@ class Prover:
         self.ticks = CLOCK_EVERY
         self.steps_before += CLOCK_EVERY
         if self.deadline is not None and time.perf_counter() > self.deadline:
-            raise TimeLimitReached()
+            expired()
 
     def steps(self) -> int:
         """Solver steps so far (the memo weighs what an answer cost with it)."""

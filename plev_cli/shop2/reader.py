@@ -28,9 +28,11 @@ import sys
 from bisect import bisect_right
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
+from itertools import accumulate
 from pathlib import Path
 from typing import Any, NoReturn
 
+from plev_cli import clock
 from plev_cli.errors import Loc, ReadError
 from plev_cli.shop2.inputs import InputRefused, read_input_text
 from plev_cli.shop2.lisp.numbersyntax import parse_number
@@ -101,6 +103,7 @@ class SList(list[Any]):
 
 
 MAX_NESTING = 200
+CLOCK_EVERY = 4096   # tokens read between two looks at the --time-limit
 _SKIPPED = object()
 _NOTHING = object()
 _MORE = object()
@@ -159,9 +162,11 @@ class _Reader:
         self.filename = filename
         self.read_eval = read_eval
         self.pos = 0
-        self._line_starts = [0, *(m.end() for m in re.finditer("\n", text))]
+        # where each line starts, in C loops (a generator over re.finditer took a second for 400,000 lines)
+        self._line_starts = [0, *accumulate(map((1).__add__, map(len, text.split("\n")[:-1])))]
         self._last_loc = (-1, Loc(filename))
         self._token_line = 0
+        self._ticks = CLOCK_EVERY
         # the first open '(' that a later line's indentation contradicted, and where: the likely culprit
         # when the file ends with a '(' never closed
         self._suspect: tuple[Loc, Loc] | None = None
@@ -241,6 +246,10 @@ class _Reader:
                 self._token_line = start.line
                 if stack and self._suspect is None:
                     self.check_indentation(stack, start)
+            self._ticks -= 1
+            if not self._ticks:   # the --time-limit covers reading a file of a million facts
+                self._ticks = CLOCK_EVERY
+                clock.check()
             opener = self.opener()
             if type(opener) is _Evaluated:
                 result = self.deliver(stack, opener.value)

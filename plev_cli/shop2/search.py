@@ -26,10 +26,11 @@ from collections.abc import Callable, Generator, Iterator
 from dataclasses import dataclass, field
 from typing import NamedTuple, NoReturn
 
+from plev_cli import clock
 from plev_cli.errors import PlanningError
 from plev_cli.shop2 import reuse
 from plev_cli.shop2.compiler import CMethod, Ctx, Program, TaskT, compile_domain, tasklist
-from plev_cli.shop2.lisp.runtime import TimeLimitReached
+from plev_cli.shop2.lisp.runtime import TimeLimitReached, expired
 from plev_cli.shop2.model import Domain, Problem
 from plev_cli.shop2.operators import (
     Protections,
@@ -88,8 +89,8 @@ __all__ = ["DEFAULT_DEPTH_LIMIT", "Plan", "SearchOptions", "SearchStats", "StepE
 # path costs about 2.6 kB per level (measured on a left-recursive method), so the default also
 # bounds a search's memory: some 260 MB at most.
 DEFAULT_DEPTH_LIMIT = 100_000
-# Expansions between two looks at the clock.
-CLOCK_EVERY = 256
+# Expansions between two looks at the clock (one may splice a long task list: left recursion).
+CLOCK_EVERY = 64
 
 
 @dataclass(slots=True)
@@ -199,7 +200,8 @@ class Search:
         self.start = time.perf_counter()
         self.depth_limit = options.depth_limit   # a caller may lower it between plans (see modes)
         self.last_depth = 0                      # the search depth of the plan yielded last
-        self.deadline = self.start + options.time_limit if options.time_limit else None
+        # the sooner of this search's --time-limit and the command's (plev_cli.clock)
+        self.deadline = clock.sooner(self.start + options.time_limit if options.time_limit else None)
         self.prover = Prover(self.state, program.axioms, self.deadline, mutable_predicates(program))
         self.state.watched = self.prover.mutable   # the predicates whose order a query can read (reuse.py)
         program.library.state_view = self.state.atoms   # what print-current-state shows
@@ -246,7 +248,7 @@ class Search:
                 stats.expansions += 1
                 if self.deadline is not None and stats.expansions % CLOCK_EVERY == 0 \
                         and time.perf_counter() > self.deadline:
-                    raise TimeLimitReached()
+                    expired()
                 if not child.top:
                     if entry is not None:
                         entry.edges.append(reuse.edge(node.plan, child.plan, None))
@@ -304,7 +306,7 @@ class Search:
             entry.deepest = max(entry.deepest, known.deepest + 1)
         for end in reuse.replay(known, child.plan, child.cost, self._add_cost):
             if self.deadline is not None and stats.plans % CLOCK_EVERY == 0 and time.perf_counter() > self.deadline:
-                raise TimeLimitReached()
+                expired()
             stats.plans += 1
             stats.elapsed = time.perf_counter() - self.start
             yield unlink(end, (), self.options.effects)

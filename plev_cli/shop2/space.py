@@ -32,6 +32,7 @@ from collections.abc import Iterator
 from dataclasses import dataclass, field
 from typing import NamedTuple, Union
 
+from plev_cli import clock
 from plev_cli.shop2.compiler import INOP, Program
 from plev_cli.shop2.model import Problem
 from plev_cli.shop2.operators import StepEffects, mutable_predicates
@@ -294,6 +295,7 @@ def explore(program: Program, problem: Problem, node_limit: int = NODE_LIMIT) ->
                 finished[nid] = True
                 continue
             graph.expanded += 1
+            clock.check()   # the command's --time-limit, at every expansion (a node key walks the state)
             step, effects = _step(node, child)
             key = node_key(state, preds, child)
             cid = ids.get(key)

@@ -2,10 +2,12 @@
 
     PYTHONPATH=tests python -m fuzz.run --cases 10000 --seed 0 --jobs 1
     PYTHONPATH=tests python -m fuzz.run --generated --cases 10000 --jobs 1
+    PYTHONPATH=tests python -m fuzz.run --generated --fork --cases 10000 --json fuzz.json
 
 Without ``--generated``: mutated seed files (corpus.py) in worker processes (harness.py).  With it:
 grammar-generated domains (generate.py), each through every command that plans as its own
-``plev`` process under a 1 GB memory cap and ``--time-limit`` (subproc.py).
+``plev`` process under a 1 GB memory cap and ``--time-limit`` (subproc.py); with ``--fork`` too: one
+command per case, each in a child forked from a server that imported plev once (forkserver.py).
 
 Prints the number of cases, of failed cases, of tracebacks, and every distinct cause with its
 count, the first case that showed it and a shrunk reproducer (its file and command).  With
@@ -20,7 +22,7 @@ import sys
 import time
 from pathlib import Path
 
-from . import subproc
+from . import forkserver, subproc
 from .corpus import Case, make_case
 from .harness import DEFAULT_MEMORY_MB, DEFAULT_TIMEOUT, Cause, Pool, Report, is_traceback
 
@@ -41,6 +43,9 @@ def _parser() -> argparse.ArgumentParser:
                    help="grammar-generated domains through every planning command as plev processes (subproc.py)")
     p.add_argument("--stop-by", type=float, default=None, metavar="SECONDS",
                    help="with --generated: start no case after this many seconds (the count run is reported)")
+    p.add_argument("--fork", action="store_true",
+                   help="with --generated: one command per case, forked from a server that imported plev once")
+    p.add_argument("--json", type=Path, default=None, help="with --generated --fork: write the figures here")
     p.add_argument("--save", type=Path, default=None, help="write each cause's reproducer under this directory")
     return p
 
@@ -103,8 +108,31 @@ def generated(options: argparse.Namespace) -> int:
     return 1 if tally.failures else 0
 
 
+def forked(options: argparse.Namespace) -> int:
+    """The ``--generated --fork`` run: figures printed (and written as JSON), every failing run."""
+    def progress(tally: forkserver.Tally) -> None:
+        if tally.cases % 100 == 0:
+            print(f"  … {tally.cases} cases in {tally.seconds:.0f} s, {tally.tracebacks} tracebacks, "
+                  f"{tally.over_time} over time, {tally.over_memory} over memory, {tally.backstops} backstops, "
+                  f"max RSS {tally.max_rss_mb:.0f} MB", file=sys.stderr, flush=True)
+            if options.json:
+                forkserver.write_json(tally, options.json)
+
+    deadline = time.monotonic() + options.stop_by if options.stop_by else None
+    tally = forkserver.run_many(options.seed, options.start, options.cases, deadline, progress)
+    forkserver.summary(tally, sys.stdout)
+    if options.json:
+        forkserver.write_json(tally, options.json)
+    if options.save:
+        wanted = {int(str(f["index"])) for f in tally.failures}
+        subproc.save(options.seed, wanted | ({options.start} if options.cases == 1 else set()), options.save)
+    return 1 if tally.failures else 0
+
+
 def main(argv: list[str] | None = None) -> int:
     options = _parser().parse_args(argv)
+    if options.generated and options.fork:
+        return forked(options)
     if options.generated:
         return generated(options)
     pool = Pool(options.jobs, options.timeout, options.memory_mb)

@@ -160,8 +160,6 @@ def expt(base_value: object, power_value: object) -> Number:
         result = float_result(lambda p, q: p ** q, base, power)
     except ZeroDivisionError:
         raise ArithmeticError("the result is not a finite float") from None
-    if isinstance(result, complex):
-        raise ArithmeticError("the result is a complex number, which plev does not support")
     return bounded(result)
 
 

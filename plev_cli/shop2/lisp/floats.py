@@ -37,6 +37,8 @@ def float_result(op: Callable[[float, float], float | Fraction], a: float | Frac
         result = op(float(a), float(b))
     except OverflowError:
         raise ArithmeticError("the result is not a finite float") from None
+    if isinstance(result, complex):   # (expt -8.0 1/3): CL's answer is a complex number
+        raise ArithmeticError("the result is a complex number, which plev does not support")
     return DoubleFloat(result) if double else to_single(result)
 
 

@@ -16,6 +16,7 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any, TypeAlias
 
+from plev_cli import clock
 from plev_cli.errors import Loc
 from plev_cli.shop2.lisp import whitelist as lisp
 from plev_cli.shop2.lisp.output import Output, printers, state_text
@@ -64,6 +65,14 @@ class TimeLimitReached(Exception):
     """The search's deadline passed during a proof or a Lisp evaluation."""
 
 
+def expired() -> None:
+    """A deadline read inside an evaluation or a proof has passed: the command's ``--time-limit``
+    (:func:`plev_cli.clock.check` raises its LimitReached) or else the search's own (TimeLimitReached,
+    which ends the search with the plans found so far)."""
+    clock.check()
+    raise TimeLimitReached()
+
+
 @dataclass(slots=True)
 class Run:
     """Steps taken and the current call depth of one evaluation (its budget); ``deadline`` the
@@ -72,7 +81,7 @@ class Run:
 
     steps: int = 0
     depth: int = 0
-    deadline: float | None = None
+    deadline: float | None = field(default_factory=clock.deadline)
     sizes: dict[int, tuple[object, int, int]] = field(default_factory=dict)
 
     def step(self, where: str) -> None:
@@ -82,7 +91,7 @@ class Run:
             raise EvalError(f"Lisp evaluation took more than {STEP_LIMIT:,} steps in {where} "
                             f"(a helper that loops forever?)")
         if self.deadline is not None and not self.steps % CLOCK_EVERY and time.perf_counter() > self.deadline:
-            raise TimeLimitReached()
+            expired()
 
     def charge(self, work: int, where: str) -> None:
         """Count the steps of a built-in call that took or made ``work`` elements or characters."""
@@ -95,7 +104,7 @@ class Run:
                             f"(its data grows without end?)")
         if self.deadline is not None and before // CLOCK_EVERY != self.steps // CLOCK_EVERY \
                 and time.perf_counter() > self.deadline:
-            raise TimeLimitReached()
+            expired()
 
     def enter(self, where: str) -> None:
         """One call deeper; past :data:`DEPTH_LIMIT` the evaluation stops with an error."""
@@ -256,7 +265,7 @@ class Library:
 
     def new_run(self) -> Run:
         """The budget of one evaluation that starts outside any, under the search's deadline."""
-        return Run(deadline=self.deadline)
+        return Run(deadline=clock.sooner(self.deadline))
 
     def function_value(self, name: str) -> FuncRef | None:
         """The function a symbol names (for ``funcall``/``apply``/``#'f``), or None."""

@@ -1,0 +1,91 @@
+"""Tracebacks the generated fuzz run (``make fuzz FUZZ_ARGS='--generated --fork'``, issue 20) found, one
+test each: the input that showed it and the one documented line it must give instead."""
+
+from __future__ import annotations
+
+import resource
+import subprocess
+import sys
+import threading
+from pathlib import Path
+
+from click.testing import CliRunner
+
+from plev_cli.cli import main
+from plev_cli.shop2 import prover, reader
+
+ROOT = Path(__file__).resolve().parent.parent
+
+DEEP = ("(defdomain d ((:- (down ?n) ((call > ?n 0) (assign ?m (- ?n 1)) (down ?m)))\n (:operator (!a) () () ())\n"
+        " (:method (g) ((down 100000)) ((!a)))))\n(defproblem p d () ((g)))\n")
+
+
+def _cap_memory() -> None:
+    resource.setrlimit(resource.RLIMIT_AS, (2**30, 2**30))
+
+
+def test_a_proof_that_fills_the_address_space_is_one_line(tmp_path):
+    """Case 447 of seed 0 (show), and 13 more like it: an axiom recursing 100,000 deep under a 1 GB
+    address space, with numpy loaded as in a command that evaluates.  Each proof thread's stack and the C
+    library's malloc arena of each live thread fill the space near 2,750 goals (16 arenas on 2 cores);
+    CPython 3.11 then failed calls with "SystemError: ... returned NULL without setting an exception".
+    Now: one positioned line, the memory or (with more room) the documented depth limit of 20,000 goals."""
+    path = tmp_path / "deep.lisp"
+    path.write_text(DEEP)
+    script = ("import sys, numpy\nfrom plev_cli.cli import main\n"
+              f"sys.argv = ['plev', 'evaluate', '--domain', {str(path)!r}, '--problem', {str(path)!r}, '--time-limit', '60']\n"
+              "main(prog_name='plev')\n")
+    run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120,
+                         preexec_fn=_cap_memory, cwd=ROOT)
+    assert run.returncode == 2, run.stderr
+    assert len(run.stderr.splitlines()) == 1, run.stderr
+    first = run.stderr.splitlines()[0]
+    assert first.startswith(f"{path}:1:") and ": a proof nested " in first, first
+    assert first.endswith(("goals deep ran out of memory (an axiom that never ends?)",
+                           "a proof nested deeper than 20000 goals (an axiom that never ends?)")), first
+
+
+def test_a_failed_frame_in_a_proof_thread_is_the_memory_line(tmp_path, monkeypatch):
+    """The same, deterministic: every call of ``seek`` in a proof thread fails as CPython 3.11's does when
+    no frame can be allocated (a SystemError)."""
+    path = tmp_path / "deep.lisp"
+    path.write_text(DEEP)
+    seek = prover.Prover.seek
+
+    def failing(self, *args, **kwargs):
+        if threading.current_thread().name == "plev-proof":
+            raise SystemError("<function Prover.seek> returned NULL without setting an exception")
+        return seek(self, *args, **kwargs)
+
+    monkeypatch.setattr(prover.Prover, "seek", failing)
+    result = CliRunner().invoke(main, ["find-plans", str(path), str(path)])
+    assert result.exit_code == 2
+    where, _, message = result.output.partition(": ")   # the goal that started the thread: line 1 of the file
+    assert where.startswith(f"{path}:1:"), result.output
+    assert message == "a proof nested 125 goals deep ran out of memory (an axiom that never ends?)\n"
+
+
+def test_memory_running_out_anywhere_is_one_line(tmp_path, monkeypatch):
+    """A MemoryError outside a proof (case 447's first run: in the Lisp compiler) ends with one line too."""
+    path = tmp_path / "d.lisp"
+    path.write_text(DEEP)
+
+    def full(*args, **kwargs):
+        raise MemoryError()
+
+    monkeypatch.setattr(reader, "read_input_text", full)
+    result = CliRunner().invoke(main, ["find-plans", str(path), str(path)])
+    assert (result.exit_code, result.output) == (
+        2, "plev: error: out of memory (does the domain's search or data grow without end?)\n")
+
+
+def test_a_complex_float_power_is_a_positioned_error(tmp_path):
+    """Case 172 of seed 0 (and 6 more): ``(expt -8.0 1/3)`` is a complex number in Common Lisp (CLHS
+    expt), which plev does not support; Python's ``-8.0 ** (1/3)`` is complex too and was handed to the
+    single-float rounding: "struct.error: required argument is not a float"."""
+    path = tmp_path / "d.lisp"
+    path.write_text("(defdomain d ((:operator (!go ?v) () () ()) (:method (g) ((assign ?v (expt -8.0 1/3))) ((!go ?v)))))\n"
+                    "(defproblem p d () ((g)))\n")
+    result = CliRunner().invoke(main, ["find-plans", str(path), str(path)])
+    assert (result.exit_code, result.output) == (
+        2, f"{path}:1:59: (EXPT -8.0 1/3): the result is a complex number, which plev does not support\n")
