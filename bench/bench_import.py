@@ -58,13 +58,20 @@ def measure(code: str, *args: str) -> tuple[float, float, float, str]:
     return wall, cpu, int(peak_kib) / 1024, printed
 
 
-def report(what: str, rows: int, size: int, result: tuple[float, float, float, str]) -> None:
+GOAL_ROWS_PER_SECOND = 100_000
+GOAL_PEAK_MB = 300
+
+
+def report(what: str, rows: int, size: int, result: tuple[float, float, float, str]) -> str:
     """One line: rows/s of wall time (what a user waits) and of CPU time (what the machine's load does not
-    change), peak memory, and the load average the figures were taken at."""
+    change), peak memory, and the load average the figures were taken at; returns the gate's verdict."""
     wall, cpu, peak, printed = result
     print(f"{what}: {rows:,} rows ({size / 1e6:.0f} MB) in {wall:.1f} s: {rows / wall:,.0f} rows/s "
           f"({rows / cpu:,.0f} rows per CPU second), peak {peak:.0f} MB ({printed}); "
-          f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
+          f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores", flush=True)
+    verdict = "pass" if rows / wall >= GOAL_ROWS_PER_SECOND and peak < GOAL_PEAK_MB else \
+        "pass by CPU time only" if rows / cpu >= GOAL_ROWS_PER_SECOND and peak < GOAL_PEAK_MB else "FAIL"
+    return f"{what} {verdict}"
 
 
 def main() -> None:
@@ -76,9 +83,10 @@ def main() -> None:
         csv_path, log_path = folder / "durations.csv", folder / "log.csv"
         durations_csv(csv_path, args.rows)
         log_csv(log_path, args.rows)
-        report("durations CSV loaded", args.rows, csv_path.stat().st_size, measure(LOAD_CSV, str(csv_path)))
-        report("log imported", args.rows, log_path.stat().st_size,
-               measure(IMPORT, str(log_path), str(folder / "store.sqlite")))
+        verdicts = [report("durations CSV loaded", args.rows, csv_path.stat().st_size, measure(LOAD_CSV, str(csv_path))),
+                    report("log imported", args.rows, log_path.stat().st_size,
+                           measure(IMPORT, str(log_path), str(folder / "store.sqlite")))]
+        print(f"gate (at least {GOAL_ROWS_PER_SECOND:,} rows/s, under {GOAL_PEAK_MB} MB peak): " + "; ".join(verdicts))
 
 
 if __name__ == "__main__":

@@ -8,21 +8,37 @@ import os
 import sys
 from collections.abc import Iterator
 
-from rich.console import Console
+from rich.console import Console, ConsoleOptions, RenderableType
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+from rich.segment import Segment
 
-from plev_cli.commands.common import QUIET, verbosity
+from plev_cli.commands.common import QUIET, escape, verbosity
 
 PIPE_WIDTH = 120  # columns for tables written to a file or pipe (no terminal to fit)
 
 
+class EscapingConsole(Console):
+    """A console whose text never carries a control character of its own: a BEL or ESC in a domain's
+    symbol (in a tree, a table, a chart) is printed as ``\\x07``/``\\x1b``, as in error lines, not sent to
+    the terminal raw (rich's own styling is not text: it is added after this, from the segments' styles)."""
+
+    def render(self, renderable: RenderableType, options: ConsoleOptions | None = None) -> Iterator[Segment]:
+        for segment in super().render(renderable, options):
+            text = segment.text
+            if segment.control is None and not text.isprintable() and text != "\n":
+                yield Segment("\n".join(escape(part) for part in text.split("\n")), segment.style)
+            else:
+                yield segment
+
+
 def console(err: bool = False) -> Console:
-    """Rich output that interprets nothing in the text (no markup, emoji or highlighting).  On a terminal
-    (or with COLUMNS set) tables fit its width; written to a file or pipe they get PIPE_WIDTH columns."""
+    """Rich output that interprets nothing in the text (no markup, emoji or highlighting) and escapes
+    control characters.  On a terminal (or with COLUMNS set) tables fit its width; written to a file or
+    pipe they get PIPE_WIDTH columns."""
     stream = sys.stderr if err else sys.stdout
     fits = stream.isatty() or os.environ.get("COLUMNS", "").isdigit()
-    return Console(file=stream, markup=False, emoji=False, highlight=False, soft_wrap=False,
-                   width=None if fits else PIPE_WIDTH)
+    return EscapingConsole(file=stream, markup=False, emoji=False, highlight=False, soft_wrap=False,
+                           width=None if fits else PIPE_WIDTH)
 
 
 @contextlib.contextmanager

@@ -58,7 +58,7 @@ def show_command(problem: str | None, number: int, domain: str | None, durations
     console = output.console()
     console.print(decomposition_tree(ev.problem, plan, roots))
     click.echo("")
-    click.echo(listing(plan, schedule))
+    click.echo("\n".join(common.escape(line) for line in listing(plan, schedule).split("\n")))
     click.echo("")
     console.print(schedule_table(plan, schedule, model.holds, model.resources))
     inputs = {"csv": str(durations or paths.DEFAULT_DURATIONS), **({"store": store} if store else {})}
