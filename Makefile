@@ -53,7 +53,7 @@ BASE ?= main
 bench-compare: install
 	$(BIN)/python bench/compare.py $(BASE) $(COMPARE_ARGS)
 
-fuzz: install  # the long fuzz run, 10,000 cases by default (docs/fuzz.md); e.g. make fuzz FUZZ_ARGS='--cases 50000 --jobs 2'; generated domains as plev processes: FUZZ_ARGS='--generated --stop-by 1800'
+fuzz: install  # the long fuzz run, 10,000 cases by default (docs/fuzz.md); e.g. make fuzz FUZZ_ARGS='--cases 50000 --jobs 2'; generated domains as plev processes: FUZZ_ARGS='--generated --stop-by 1800', forked from one import: FUZZ_ARGS='--generated --fork --json fuzz.json'
 	PYTHONPATH=tests $(BIN)/python -m fuzz.run $(FUZZ_ARGS)
 
 # constraints.txt afresh from pyproject.toml's ranges, for every Python named (tools/constraints.py)
