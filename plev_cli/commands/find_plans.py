@@ -142,6 +142,8 @@ def _note_unrun(program: api.Program) -> None:
     plan-found-hook, which plev does not call."""
     for (loc, _), why in program.library.refused.items():
         common.note(f"{loc}: note: {why}; loaded and not run (planning never reached this call)")
+    for where, what in program.library.notes.items():
+        common.note(f"{where}: note: {what}")
     if "PLAN-FOUND-HOOK" in program.library.function_names:
         common.note("plev: note: the domain file defines plan-found-hook; plev prints plans itself and does not "
                     "call it")

@@ -19,6 +19,7 @@ from plev_cli.shop2.goals import Goal, Pre, _loc, _qv, expr, goal_list, precondi
 from plev_cli.shop2.lisp import whitelist as lisp
 from plev_cli.shop2.lisp.defs import build_library
 from plev_cli.shop2.lisp.runtime import EvalError, Library
+from plev_cli.shop2.lisp.values import fmt_readably
 from plev_cli.shop2.model import Axiom, Domain, Method, Operator, is_var
 from plev_cli.shop2.reader import NIL, SList
 from plev_cli.shop2.terms import Slot
@@ -210,7 +211,25 @@ def compile_operator(op: Operator, library: Library | None = None, warnings: lis
         pre = _failing(pre, e)
         dels = adds = Effects()
     cost = expr(op.cost, ctx, op.loc) if op.cost is not None else None
+    if cost is not None and library is not None:
+        cost = _noting_cost(cost, library, op)
     return COperator(op.name, ctx.nvars, head, pre, dels, adds, cost, op.loc)
+
+
+def _noting_cost(cost: Callable[[Any], object], library: Library, op: Operator) -> Callable[[Any], object]:
+    """The cost expression, noting (for -v) the first value of it that is not a number: SHOP3 then counts
+    the step's cost as 1 (operators._cost does the same), silently."""
+    name = op.name.lower()
+
+    def noted(env: Any) -> object:
+        value = cost(env)
+        if not lisp.is_number(value) and op.loc not in library.notes:
+            text = fmt_readably(value)
+            text = text if len(text) <= 60 else text[:57] + "..."
+            library.notes[op.loc] = f"the cost of operator {name} is {text}, not a number: counted as 1, as SHOP3 counts it"
+
+        return value
+    return noted
 
 
 def _check_effect_vars(op: Operator) -> None:

@@ -262,6 +262,7 @@ class Library:
     refused: dict[tuple[Loc | None, str], str] = field(default_factory=dict)   # calls refused if reached: (where, what): why
     state_view: Callable[[], Sequence[object]] | None = None     # the planner's current facts (print-current-state)
     deadline: float | None = None   # the running search's time limit (time.perf_counter()), read inside evaluations
+    notes: dict[Loc, str] = field(default_factory=dict)   # what planning met and took as SHOP3 does (-v): where: what
 
     def new_run(self) -> Run:
         """The budget of one evaluation that starts outside any, under the search's deadline."""
