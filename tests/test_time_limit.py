@@ -33,15 +33,16 @@ def line(seconds: str) -> str:
 
 
 # domains that run until a limit stops them, each in a different loop: the search (left recursion),
-# the Lisp evaluator (a helper's loop, every expansion), the prover (an axiom that recurses without end,
-# through the prover's deeper threads) and reading a file of 150,000 facts
+# the Lisp evaluator (a helper's loop, every expansion), the prover (an axiom over 100^4 bindings, none
+# of which holds) and reading a file of 150,000 facts
 RUNAWAY = {
     "search": "(defdomain d ((:operator (!a) () () ()) (:method (g) () ((g) (!a)))))\n(defproblem p d () ((g)))\n",
     "lisp": "(defun burn (n) (dotimes (i 90000) nil) (+ n 1))\n(defdomain d (\n"
             " (:operator (!go ?n ?v) () ((c ?n)) ((c ?v)))\n"
             " (:method (g) ((c ?n) (assign ?v (burn ?n))) ((!go ?n ?v) (g)))))\n(defproblem p d ((c 0)) ((g)))\n",
-    "prover": "(defdomain d ((:- (up ?x) ((up (s ?x))))\n (:operator (!a) () () ())\n"
-              " (:method (g) ((up 0)) ((!a)))))\n(defproblem p d () ((g)))\n",
+    "prover": "(defdomain d ((:- (slow) ((n ?a) (n ?b) (n ?c) (n ?d) (call = ?a -1)))\n (:operator (!a) () () ())\n"
+              " (:method (g) ((slow)) ((!a)))))\n(defproblem p d (" + " ".join(f"(n {i})" for i in range(100))
+              + ") ((g)))\n",
     "reading": "(defdomain d ((:operator (!a) () () ()) (:method (g) () ((!a)))))\n(defproblem p d ("
                + "".join(f"(fact-{i % 97} obj-{i} place-{i % 1013})\n" for i in range(150_000)) + ") ((g)))\n",
 }

@@ -199,6 +199,9 @@ class Prover:
             thread.join()
         finally:
             self.depth, self.room = nested - SEGMENT, 0
+        if not outcome:   # the thread started but could not run (Python: "Exception ignored in thread started by")
+            raise PlanningError(f"a proof nested {nested} goals deep ran out of memory (an axiom that never ends?)",
+                                goals[i].loc)
         result = outcome[0]
         if isinstance(result, BaseException):
             raise result
