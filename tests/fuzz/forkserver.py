@@ -25,6 +25,7 @@ fresh ``plev`` process would hold them itself."""
 
 from __future__ import annotations
 
+import gc
 import io
 import json
 import os
@@ -193,6 +194,8 @@ def warm_up() -> None:
         finally:
             os.environ.clear()
             os.environ.update(old)
+    gc.collect()
+    gc.freeze()   # the server's objects out of the children's collections (a fresh plev has none of them to walk)
 
 
 @dataclass
