@@ -320,6 +320,25 @@ def test_plev_campaign_prints_json_with_every_attempt(tmp_path):
     run = doc["runs"][0]
     assert [a["outcome"] for a in run["attempts"]].count("failed") == 1  # the drive DOOR1 stopped
     assert run["decisions"][0]["choice"] == "replan" and run["clean"]
+    assert json.loads(result.stdout) == doc  # --out holds what --format json prints
+    assert result.stderr.splitlines() == [f"plev: wrote {out} (the campaign, 1 run, as JSON)"]
+
+
+def test_plev_campaign_creates_the_store_it_writes_into_and_says_so(tmp_path):
+    """Issue 19's conventions: a --store that does not exist yet starts empty, as execute's and learn's do
+    (campaign writes into it), and every file written gets its one 'plev: wrote' line."""
+    from click.testing import CliRunner
+
+    from plev_cli.cli import main
+    store, record = tmp_path / "new.sqlite", tmp_path / "rec"
+    result = CliRunner().invoke(main, ["campaign", "--problem", "door", "--faults",
+                                       '{"events": [{"at": 5, "close": "DOOR1"}]}', "--runs", "1",
+                                       "--store", str(store), "--record", str(record)])
+    assert result.exit_code == 0, result.output
+    lines = result.stderr.splitlines()
+    assert lines[0] == f"plev: wrote {record / 'report.html'} (the showcase run as a page)"
+    assert lines[1].startswith(f"plev: wrote {store} (experience store, ") and lines[1].endswith(" measured rows)")
+    assert store.is_file() and (record / "report.html").is_file()
 
 
 def test_plev_campaign_reports_a_bad_spec_in_one_line(tmp_path):

@@ -74,7 +74,16 @@ if TYPE_CHECKING:
         world_geometry,
     )
     from plev_cli.api.docs import doc_text, doc_topics
-    from plev_cli.api.missions import Campaign, FaultLearning, FaultRun, campaign, learn_under_faults, write_report
+    from plev_cli.api.missions import (
+        Campaign,
+        FaultLearning,
+        FaultRun,
+        campaign,
+        campaign_json,
+        learn_under_faults,
+        write_campaign,
+        write_report,
+    )
     from plev_cli.api.output import domain_output_silenced
     from plev_cli.api.planning import (
         DEFAULT_DEPTH_LIMIT,
@@ -141,7 +150,8 @@ _MODULES: dict[str, tuple[str, ...]] = {
                  "parse_vary", "plan_numbers", "read_log", "save_gantt", "sensitivity", "sensitivity_plot"),
     "running": ("DEFAULT_DT", "DEFAULT_TIMEOUT", "Executed", "Execution", "ExecutorFault", "Learning", "SIM",
                 "StepExecutor", "Stepped", "execute", "learn"),
-    "missions": ("Campaign", "FaultLearning", "FaultRun", "campaign", "learn_under_faults", "write_report"),
+    "missions": ("Campaign", "FaultLearning", "FaultRun", "campaign", "campaign_json", "learn_under_faults", "write_campaign",
+                 "write_report"),
     "store": ("ActionStats", "ImportReport", "Imported", "Key", "Stored", "TxxStore", "WINDOW", "action_key",
               "store_path", "txx_export", "txx_import", "txx_remove", "txx_show"),
     "catalogue": ("ShippedProblem", "TOUR_STARTS", "problems", "tour"),
@@ -159,7 +169,7 @@ __all__ = ["action_key", "ActionStats", "Analysis", "Bound", "Campaign", "campai
            "Executed", "Execution", "ExecutorFault", "Explore", "ExtensionError", "extensions", "FaultLearning",
            "FaultRun",
            "find_plans", "Found", "gantt", "Geometry", "Imported", "ImportReport", "init_robot", "Initialised",
-           "Key", "LARGE_SPACE", "learn", "learn_under_faults", "Learning", "LogRow", "Metric", "METRIC_NAMES", "MetricError",
+           "Key", "LARGE_SPACE", "learn", "learn_under_faults", "Learning", "campaign_json", "LogRow", "Metric", "METRIC_NAMES", "MetricError",
            "MetricName", "METRICS", "OperatorCheck", "Optimize", "output_format", "parse_metric", "parse_range",
            "parse_vary", "Plan", "plan", "plan_numbers", "PlanResult", "PlanTree", "Problem", "ProblemFiles",
            "problems", "Program", "read_log", "read_problems", "resource_model", "resource_warning",
@@ -167,7 +177,7 @@ __all__ = ["action_key", "ActionStats", "Analysis", "Bound", "Campaign", "campai
            "sensitivity_plot", "Settings", "ShippedProblem", "show", "Shown", "SIM", "spelling", "StepExecutor",
            "Stepped", "StochasticChoice", "store_path", "Stored", "ThesisMetric", "tour", "TOUR_STARTS",
            "TreeNode", "txx_export", "txx_import", "txx_remove", "txx_show", "TxxStore", "Unknown", "VarySpec",
-           "VOCABULARY", "Which", "WINDOW", "with_deadline", "world_geometry", "write_report"]
+           "VOCABULARY", "Which", "WINDOW", "with_deadline", "world_geometry", "write_campaign", "write_report"]
 
 
 def __getattr__(name: str) -> object:

@@ -7,7 +7,7 @@ from __future__ import annotations
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import cast
+from typing import IO, cast
 
 from plev_cli import paths
 from plev_cli.api.running import Execution
@@ -15,11 +15,13 @@ from plev_cli.api.vocabulary import MetricName
 from plev_cli.errors import DataError, Loc
 from plev_cli.evaluator.choice.evaluation import Settings
 from plev_cli.evaluator.durations import sources as durations_mod
+from plev_cli.evaluator.files import write_atomically
 from plev_cli.evaluator.loop import Experience, Learning, Options, Problem, Round, round_record
 from plev_cli.evaluator.parallel.parallelize import load_resources
 from plev_cli.evaluator.pipeline import Sources, load_problem
 from plev_cli.evaluator.replan import Executed, Mission, Segment
 from plev_cli.render.explanation import explain_text
+from plev_cli.render.json import dumps
 from plev_cli.render.report import render_report
 from plev_sim import log as simlog
 from plev_sim.campaign import FaultRun, fault_campaign, fault_records, fault_rows, fault_run, summary
@@ -27,7 +29,8 @@ from plev_sim.executor import DEFAULT_DT, Simulator
 from plev_sim.faults import load_spec
 from plev_sim.world import load_world
 
-__all__ = ["Campaign", "FaultLearning", "FaultRun", "campaign", "learn_under_faults", "write_report"]
+__all__ = ["Campaign", "FaultLearning", "FaultRun", "campaign", "campaign_json", "learn_under_faults", "write_campaign",
+           "write_report"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -49,7 +52,9 @@ def campaign(problems: Sequence[str | None] = ("door",), *, faults: str, runs: i
     ``store`` given (not ``none``), every attempt the missions measured goes into it afterwards, in one
     transaction (the durations chosen with are the store's as it was before: runs stay reproducible)."""
     spec = load_spec(faults)
-    table = durations_mod.load_table(durations, store)
+    # a store the campaign writes into starts empty where it does not exist yet, as execute's and learn's do
+    table = durations_mod.load_table(durations, None) if store is None else \
+        Experience(durations_mod.store_or_none(store), durations).table()
     loaded = [load_problem(Sources(p, str(paths.resolve_domain(domain)) if domain else None)) for p in problems]
     out = fault_campaign(loaded, table, spec, runs, seed, load_world(world), settings, metric, dt, done)
     report = write_report(Path(record), _showcase(out), metric) if record else None
@@ -98,6 +103,34 @@ class FaultLearning:
     learning: Learning
     runs: tuple[FaultRun, ...]
     figures: dict[str, object]
+
+
+def campaign_json(result: Campaign) -> dict[str, object]:
+    """The campaign as the JSON document ``plev campaign --format json`` prints and ``--out`` writes
+    (docs/replanning.md): ``figures``, then every run with its attempts and decisions."""
+    return {"figures": result.figures,
+            "runs": [{"problem": r.problem, "seed": r.seed, "succeeded": r.mission.succeeded, "reason": r.mission.reason,
+                      "replans": r.mission.replans, "latencies": r.mission.latencies, "makespan": r.mission.end,
+                      "fault_free": r.baseline, "clean": r.clean, "faults": [list(f) for f in r.faults],
+                      "attempts": [{"segment": x.segment, "step": x.step, "action": x.action, "start": x.start,
+                                    "end": x.end, "outcome": x.outcome, "predicted": x.predicted, "std": x.std}
+                                   for x in r.mission.executed],
+                      "decisions": [{"time": d.time, "step": d.step, "cause": d.cause, "choice": d.choice,
+                                     "reason": d.reason} for d in r.mission.decisions]}
+                     for r in result.runs]}
+
+
+def write_campaign(result: Campaign, out: str | Path) -> Path:
+    """:func:`campaign_json` written to ``out`` whole or not at all, by the output rules of every file plev
+    writes (``files.write_atomically``: a device or FIFO written in place, a symlink followed)."""
+    text = dumps(campaign_json(result)) + "\n"
+
+    def write(stream: IO[str]) -> None:
+        stream.write(text)
+
+    target = Path(out)
+    write_atomically(target, write)
+    return target
 
 
 def learn_under_faults(problems: Sequence[str | None] = ("door",), *, faults: str, runs: int = 20,

@@ -3,8 +3,6 @@ parse the options, call the library, print the figures."""
 
 from __future__ import annotations
 
-import json
-
 import click
 
 from plev_cli import api
@@ -18,6 +16,7 @@ from plev_cli.commands.options import (
     store_option,
     world_option,
 )
+from plev_cli.render.json import dumps
 
 
 @click.command("campaign")
@@ -60,25 +59,15 @@ def campaign_command(faults: str, runs: int, problems: tuple[str, ...], out: str
         result = api.campaign(problems or ("door",), faults=faults, runs=runs, seed=seed, durations=durations,
                                        store=store, domain=domain, world=world, dt=dt, record=record,
                                        done=lambda k: progress.advance(task, k))
-    doc = {"figures": result.figures,
-           "runs": [{"problem": r.problem, "seed": r.seed, "succeeded": r.mission.succeeded, "reason": r.mission.reason,
-                     "replans": r.mission.replans, "latencies": r.mission.latencies, "makespan": r.mission.end,
-                     "fault_free": r.baseline, "clean": r.clean, "faults": [list(f) for f in r.faults],
-                     "attempts": [{"segment": x.segment, "step": x.step, "action": x.action, "start": x.start,
-                                   "end": x.end, "outcome": x.outcome, "predicted": x.predicted, "std": x.std}
-                                  for x in r.mission.executed],
-                     "decisions": [{"time": d.time, "step": d.step, "cause": d.cause, "choice": d.choice,
-                                    "reason": d.reason} for d in r.mission.decisions]}
-                    for r in result.runs]}
+    doc = api.campaign_json(result)
     if out:
-        with open(out, "w", encoding="utf-8") as f:
-            json.dump(doc, f, indent=1)
-    if result.report is not None and common.verbosity() > common.QUIET:
-        click.echo(f"plev: wrote {result.report}", err=True)
+        common.wrote(api.write_campaign(result, out), f"the campaign, {len(result.runs)} run{'' if len(result.runs) == 1 else 's'}, as JSON")
+    if result.report is not None:
+        common.wrote(result.report, "the showcase run as a page")
     if result.store is not None:
         common.wrote(result.store, f"experience store, {result.recorded} measured rows")
     if fmt == "json":
-        click.echo(json.dumps(doc, indent=1))
+        click.echo(dumps(doc))
         return
     for key, value in result.figures.items():
         click.echo(f"{key:36} {value if not isinstance(value, float) else round(value, 4)}")
