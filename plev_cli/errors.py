@@ -5,17 +5,22 @@ The CLI prints ``str(error)`` as one line, ``file:line:col: message``, and exits
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from plev_cli.records import Frozen, setfield
 
 
-@dataclass(frozen=True, slots=True)
-class Loc:
+class Loc(Frozen):
     """A position in a source file (1-based line and column), or a whole file (line 0: no position, as
     for a file that does not exist or a world that lacks something)."""
 
+    __slots__ = ("file", "line", "col")
     file: str
-    line: int = 0
-    col: int = 0
+    line: int
+    col: int
+
+    def __init__(self, file: str, line: int = 0, col: int = 0) -> None:
+        setfield(self, "file", file)
+        setfield(self, "line", line)
+        setfield(self, "col", col)
 
     def __str__(self) -> str:
         return f"{self.file}:{self.line}:{self.col}" if self.line > 0 else self.file

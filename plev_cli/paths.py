@@ -9,7 +9,6 @@ pyproject.toml maps them into the package when a wheel is built.
 
 from __future__ import annotations
 
-import difflib
 import importlib.util
 from pathlib import Path
 
@@ -63,12 +62,6 @@ def resolve_problem(name_or_path: str) -> Path:
     own problem (``shop2_domains/basic.lisp``); an existing file is taken as it is."""
     found = shipped(name_or_path, PROBLEMS)
     return found if found.is_file() else shipped(name_or_path, DOMAINS)
-
-
-def did_you_mean(name: str, folder: Path) -> str:
-    """`` (did you mean door?)`` for a mistyped shipped name of ``folder``; empty when nothing is close."""
-    close = difflib.get_close_matches(Path(name).stem, sorted(p.stem for p in folder.glob("*.lisp")), n=1)
-    return f" (did you mean {close[0]}?)" if close else ""
 
 
 def resolve_domain(name_or_path: str) -> Path:

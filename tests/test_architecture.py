@@ -16,13 +16,15 @@ PACKAGES = ("plev_cli", "sim")
 # the repository's sim/ is installed as plev_sim (pyproject.toml's package-dir): one room, two spellings
 ALIASES = {"plev_sim": "sim"}
 
-# room → the rooms it may import (its own always allowed).  Base modules come first.
-BASE = ("plev_cli.errors", "plev_cli.paths", "plev_cli.optional")
+# room → the rooms it may import (its own always allowed).  Base modules come first; plev_cli.records
+# (value classes without dataclasses' cost at import) imports nothing of plev's and every room may use it.
+BASE = ("plev_cli.records", "plev_cli.errors", "plev_cli.paths", "plev_cli.optional")
 ALLOWED: dict[str, tuple[str, ...]] = {
-    "plev_cli.errors": (),
-    "plev_cli.paths": ("plev_cli.errors",),
-    "plev_cli.optional": ("plev_cli.errors",),
-    "plev_cli.shop2": ("plev_cli.errors",),
+    "plev_cli.records": (),
+    "plev_cli.errors": ("plev_cli.records",),
+    "plev_cli.paths": ("plev_cli.records", "plev_cli.errors"),
+    "plev_cli.optional": ("plev_cli.records", "plev_cli.errors"),
+    "plev_cli.shop2": ("plev_cli.records", "plev_cli.errors"),
     "plev_cli.evaluator": BASE + ("plev_cli.shop2",),
     "sim": BASE + ("plev_cli.evaluator",),
     "plev_cli.analysis": BASE + ("plev_cli.shop2", "plev_cli.evaluator"),

@@ -15,7 +15,7 @@ names are typed (``MetricName``, ``Schedule``, ``Unknown``, ``Explore``, ``Which
 
 The functions live in modules by what they need: ``planning`` (the SHOP2 interpreter only),
 ``choosing`` and ``analyses`` (the evaluator, numpy), ``running`` (the simulator), ``store``,
-``catalogue``, ``vocabulary``.  Each is imported the first time one of its names is used (``__getattr__``
+``catalogue``, ``scenarios``, ``vocabulary``.  Each is imported the first time one of its names is used (``__getattr__``
 below), so ``plev find-plans`` never loads numpy and ``plev evaluate`` never loads the simulator.
 """
 
@@ -41,7 +41,7 @@ if TYPE_CHECKING:
         sensitivity,
         sensitivity_plot,
     )
-    from plev_cli.api.catalogue import TOUR_STARTS, ShippedProblem, problems, tour
+    from plev_cli.api.catalogue import ShippedProblem, problems
     from plev_cli.api.choosing import (
         DEFAULT_SAMPLES,
         LARGE_SPACE,
@@ -110,6 +110,7 @@ if TYPE_CHECKING:
         execute,
         learn,
     )
+    from plev_cli.api.scenarios import TOUR_STARTS, tour
     from plev_cli.api.store import (
         WINDOW,
         ActionStats,
@@ -144,7 +145,8 @@ _MODULES: dict[str, tuple[str, ...]] = {
     "missions": ("Campaign", "FaultLearning", "FaultRun", "campaign", "learn_under_faults", "write_report"),
     "store": ("ActionStats", "ImportReport", "Imported", "Key", "Stored", "TxxStore", "WINDOW", "action_key",
               "store_path", "txx_export", "txx_import", "txx_remove", "txx_show"),
-    "catalogue": ("ShippedProblem", "TOUR_STARTS", "problems", "tour"),
+    "catalogue": ("ShippedProblem", "problems"),
+    "scenarios": ("TOUR_STARTS", "tour"),
     "docs": ("doc_text", "doc_topics"),
     "robot": ("Initialised", "OperatorCheck", "RobotCheck", "check_robot", "init_robot"),
     "vocabulary": ("Explore", "MetricName", "Schedule", "Unknown", "Which"),

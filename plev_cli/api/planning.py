@@ -6,13 +6,13 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
 from fractions import Fraction
 from pathlib import Path
 from typing import Any, Union
 
 from plev_cli import paths
 from plev_cli.api.vocabulary import Which
+from plev_cli.records import Frozen, setfield
 from plev_cli.shop2 import hddl
 from plev_cli.shop2.compiler import Program
 from plev_cli.shop2.compiler import compile_domain as _compile
@@ -34,10 +34,10 @@ __all__ = ["DEFAULT_DEPTH_LIMIT", "DEFAULT_PLAN_LIMIT", "Domain", "ExtensionErro
            "find_plans", "read_problems", "search", "spelling"]
 
 
-@dataclass(frozen=True, slots=True)
-class ProblemFiles:
+class ProblemFiles(Frozen):
     """A domain file and a problem file, read: the problems asked for (one, or a ``def-problem-set``'s)."""
 
+    __slots__ = ("domain_path", "problem_path", "domain", "problems", "set_name", "notes")
     domain_path: Path
     problem_path: Path
     domain: Domain
@@ -45,17 +45,34 @@ class ProblemFiles:
     set_name: str | None  # the def-problem-set's name, when the problem named one
     notes: tuple[str, ...]  # forms the reader ignored (``plev -v`` prints them)
 
+    def __init__(self, domain_path: Path, problem_path: Path, domain: Domain, problems: tuple[Problem, ...],
+                 set_name: str | None, notes: tuple[str, ...]) -> None:
+        setfield(self, "domain_path", domain_path)
+        setfield(self, "problem_path", problem_path)
+        setfield(self, "domain", domain)
+        setfield(self, "problems", problems)
+        setfield(self, "set_name", set_name)
+        setfield(self, "notes", notes)
 
-@dataclass(frozen=True, slots=True)
-class Found:
+
+class Found(Frozen):
     """One problem's search: its plans in SHOP3's order, the search's counters, the seconds it took, and
     with ``tree`` each plan's tree in SHOP3's form."""
 
+    __slots__ = ("problem", "plans", "stats", "elapsed", "trees")
     problem: Problem
     plans: tuple[Plan, ...]
     stats: SearchStats
     elapsed: float
-    trees: tuple[PlanTree, ...] | None = None
+    trees: tuple[PlanTree, ...] | None
+
+    def __init__(self, problem: Problem, plans: tuple[Plan, ...], stats: SearchStats, elapsed: float,
+                 trees: tuple[PlanTree, ...] | None = None) -> None:
+        setfield(self, "problem", problem)
+        setfield(self, "plans", plans)
+        setfield(self, "stats", stats)
+        setfield(self, "elapsed", elapsed)
+        setfield(self, "trees", trees)
 
 
 def extensions(specs: Sequence[str] = ()) -> dict[str, Callable[..., object]]:

@@ -5,16 +5,21 @@ command's own docstring).  Add a command here to expose it."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from plev_cli.records import Frozen, setfield
 
 
-@dataclass(frozen=True, slots=True)
-class Entry:
+class Entry(Frozen):
     """Where a command is defined, and what ``plev --help`` says of it."""
 
+    __slots__ = ("module", "attr", "summary")
     module: str  # a module of plev_cli.commands
     attr: str  # the click command in it
     summary: str  # the first paragraph of the command's help
+
+    def __init__(self, module: str, attr: str, summary: str) -> None:
+        setfield(self, "module", module)
+        setfield(self, "attr", attr)
+        setfield(self, "summary", summary)
 
 
 COMMANDS: dict[str, Entry] = {

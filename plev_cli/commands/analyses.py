@@ -116,7 +116,7 @@ def sensitivity_command(problem: str | None, domain: str | None, durations: str 
     for table in envelope_tables(a, ev):
         console.print(table)
     _note_estimates(ev)
-    common.say_durations(api.durations_used(ev, durations, store))
+    output.say_durations(api.durations_used(ev, durations, store))
     if out:
         common.wrote(out, "switch-point plot")
 
@@ -173,7 +173,7 @@ def gantt_command(problem: str | None, domain: str | None, durations: str | None
     if choice.scores is not None:
         console.print(scores_table(choice, ev))
     if out:
-        common.say_durations(api.durations_used(ev, durations, store))
+        output.say_durations(api.durations_used(ev, durations, store))
         common.wrote(out, "Gantt chart")
         return
     horizon = max(chart.horizon for _, chart in drawn)            # one time axis for every panel
@@ -183,5 +183,5 @@ def gantt_command(problem: str | None, domain: str | None, durations: str | None
             console.print(line)
         console.print(gantt_legend(chart))
     _note_estimates(ev)
-    common.say_durations(api.durations_used(ev, durations, store))
+    output.say_durations(api.durations_used(ev, durations, store))
 

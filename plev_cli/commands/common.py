@@ -1,17 +1,15 @@
 """What every command shares on its way out: how talkative to be, and the one way to print a note, a
 warning, an error line (plain text, never rich markup or emoji codes, control characters escaped).
-Tables and progress bars (rich) are ``commands/output.py``'s, imported only by commands that print them."""
+Tables, progress bars (rich) and the durations line are ``commands/output.py``'s, imported only by commands
+that print them."""
 
 from __future__ import annotations
 
 import os
-import shutil
 import sys
-import textwrap
 import unicodedata
 from collections.abc import Iterator
 from contextlib import contextmanager, nullcontext
-from typing import Any
 
 import click
 
@@ -75,15 +73,6 @@ def warn_resources(line: str | None) -> None:
         warn(line)
 
 
-def say_durations(used: Any) -> None:
-    """The durations an evaluation used (``api.DurationsUsed``): the line on stdout, the full paths with -v."""
-    fits = sys.stdout.isatty() or os.environ.get("COLUMNS", "").isdigit()
-    width = terminal_width() if fits else PIPE_WIDTH
-    click.echo(textwrap.fill(escape(used.text()), width=max(width, 40), subsequent_indent="  ",
-                             break_long_words=False, break_on_hyphens=False))
-    note("plev: " + used.text(full=True))
-
-
 def wrote(path: object, what: str = "") -> None:
     """The one line for every file a command wrote: ``plev: wrote PATH (what)``, on stderr unless -q."""
     inform(f"plev: wrote {path}" + (f" ({what})" if what else ""))
@@ -97,6 +86,8 @@ def inform(line: str) -> None:
 
 def escape(text: str) -> str:
     """``text`` on one line: control, format and line/paragraph separator characters as escapes."""
+    if text.isprintable():   # no character of those categories (each is not printable): nothing to escape
+        return text
     out = []
     for ch in text:
         if unicodedata.category(ch) in ("Cc", "Cf", "Zl", "Zp"):
@@ -139,7 +130,17 @@ def print_error(line: str) -> None:
 
 def terminal_width() -> int:
     """The terminal's width in columns as rich measures it ($COLUMNS first, 80 on a dumb terminal), without
-    importing rich."""
+    importing rich (nor shutil, whose ``get_terminal_size`` this is: a start's 6 million instructions)."""
     if os.environ.get("TERM") in ("dumb", "unknown"):
         return 80
-    return shutil.get_terminal_size((80, 25)).columns
+    try:
+        columns = int(os.environ["COLUMNS"])
+    except (KeyError, ValueError):
+        columns = 0
+    if columns > 0:
+        return columns
+    try:
+        columns = os.get_terminal_size(sys.__stdout__.fileno()).columns  # type: ignore[union-attr]
+    except (AttributeError, ValueError, OSError):   # no stdout, closed, detached, not a terminal
+        columns = 0
+    return columns or 80

@@ -77,7 +77,7 @@ def _print_notes(ev: api.Evaluation, shown: Sequence[api.PlanResult], used: api.
     for note in (sources_note(shown), estimated_note(ev), search_note(ev)):
         if note:
             click.echo(note)
-    common.say_durations(used)
+    output.say_durations(used)
 
 
 @click.command("plan")

@@ -204,7 +204,7 @@ def _report_execution(done: api.Execution, metric: api.MetricName, mode: api.Sch
     if done.failure:
         console.print(f"FAILED: {done.failure}")
     _print_search_note(console, ev)
-    common.say_durations(used)
+    output.say_durations(used)
 
 
 # --------------------------------------------------------------------------- plev learn
@@ -323,7 +323,7 @@ def _report_learning(learned: api.Learning, metric: api.MetricName, fmt: str, us
         console.print("Choices now: " + ", ".join(f"{api.METRIC_NAMES[m]} {_final_choice(final, m)}"
                                                   for m in api.METRICS))
         _print_search_note(console, final)
-        common.say_durations(u)
+        output.say_durations(u)
     if faults is not None:
         console.print("Under faults (every episode; no fault-free runs beside them, so no makespan overhead):")
         for key, value in faults.items():

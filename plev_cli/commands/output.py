@@ -6,12 +6,15 @@ from __future__ import annotations
 import contextlib
 import os
 import sys
+import textwrap
 from collections.abc import Iterator
+from typing import Any
 
+import click
 from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
-from plev_cli.commands.common import QUIET, verbosity
+from plev_cli.commands.common import QUIET, escape, note, terminal_width, verbosity
 
 PIPE_WIDTH = 120  # columns for tables written to a file or pipe (no terminal to fit)
 
@@ -37,3 +40,12 @@ def progress(label: str, total: int | None = None) -> Iterator[Progress | None]:
     with bar:
         bar.add_task(label, total=total)
         yield bar
+
+
+def say_durations(used: Any) -> None:
+    """The durations an evaluation used (``api.DurationsUsed``): the line on stdout, the full paths with -v."""
+    fits = sys.stdout.isatty() or os.environ.get("COLUMNS", "").isdigit()
+    width = terminal_width() if fits else PIPE_WIDTH
+    click.echo(textwrap.fill(escape(used.text()), width=max(width, 40), subsequent_indent="  ",
+                             break_long_words=False, break_on_hyphens=False))
+    note("plev: " + used.text(full=True))

@@ -63,4 +63,4 @@ def show_command(problem: str | None, number: int, domain: str | None, durations
     console.print(schedule_table(plan, schedule, model.holds, model.resources))
     inputs = {"csv": str(durations or paths.DEFAULT_DURATIONS), **({"store": store} if store else {})}
     click.echo(sources_note(plan, inputs))
-    common.say_durations(api.durations_used(ev, durations, store))
+    output.say_durations(api.durations_used(ev, durations, store))

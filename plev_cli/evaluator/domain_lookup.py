@@ -1,10 +1,12 @@
 """Which domain a problem is for, when no ``--domain`` is given: the domain its ``defproblem`` names,
 found by name beside the problem file (``NAME.lisp``, or a ``.lisp`` file there that defines it) and
 among the shipped domains; the problem file itself when it defines its domain (``basic.lisp``).  A
-domain found nowhere is an error that names it and says to pass ``--domain``."""
+domain found nowhere is an error that names it and says to pass ``--domain``; a shipped name mistyped
+gets a "did you mean" (``did_you_mean``)."""
 
 from __future__ import annotations
 
+import difflib
 import re
 from pathlib import Path
 
@@ -44,3 +46,9 @@ def _defining(folder: Path, name: str) -> Path | None:
         if pattern.search(text):
             return candidate
     return None
+
+
+def did_you_mean(name: str, folder: Path) -> str:
+    """`` (did you mean door?)`` for a mistyped shipped name of ``folder``; empty when nothing is close."""
+    close = difflib.get_close_matches(Path(name).stem, sorted(p.stem for p in folder.glob("*.lisp")), n=1)
+    return f" (did you mean {close[0]}?)" if close else ""

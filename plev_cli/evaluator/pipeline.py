@@ -40,7 +40,7 @@ from plev_cli.evaluator.choice.evaluation import (
 )
 from plev_cli.evaluator.choice.metrics import METRICS, ThesisMetric
 from plev_cli.evaluator.choice.optimise import Incumbent, Partial, bound_extender, optimise
-from plev_cli.evaluator.domain_lookup import domain_for
+from plev_cli.evaluator.domain_lookup import did_you_mean, domain_for
 from plev_cli.evaluator.durations import estimate as est_mod
 from plev_cli.evaluator.durations import sources as durations_mod
 from plev_cli.evaluator.durations.estimate import Geometry
@@ -93,7 +93,7 @@ class Loaded:
 def load_problem(sources: Sources) -> Loaded:
     """Read the domain and problem files (names resolved as in ``--problem door``)."""
     if sources.domain and not Path(sources.domain).is_file():
-        raise DataError(f"no such domain file {sources.domain}{paths.did_you_mean(sources.domain, paths.DOMAINS)}",
+        raise DataError(f"no such domain file {sources.domain}{did_you_mean(sources.domain, paths.DOMAINS)}",
                         Loc("--domain"))
     if sources.problem is None and sources.domain:  # a domain of its own: its own problem, or say which
         if not load_source(sources.domain).problems:
@@ -103,7 +103,7 @@ def load_problem(sources: Sources) -> Loaded:
     else:
         problem_path = paths.resolve_problem(sources.problem or paths.DEFAULT_PROBLEM)
     if not problem_path.is_file():
-        raise DataError(f"no such problem or file {sources.problem}{paths.did_you_mean(str(sources.problem), paths.PROBLEMS)}"
+        raise DataError(f"no such problem or file {sources.problem}{did_you_mean(str(sources.problem), paths.PROBLEMS)}"
                         f" (plev problems lists the shipped ones)", Loc("--problem"))
     domain_path = Path(sources.domain) if sources.domain else domain_for(problem_path)
     domain, problem = loader.load(domain_path, problem_path)

@@ -40,6 +40,7 @@ from plev_cli.evaluator.monitor import Decision, Monitor, Prediction
 from plev_cli.evaluator.parallel.schedule import predecessors
 from plev_cli.evaluator.pipeline import Loaded, Sources, evaluate_problem, prepare_loaded
 from plev_cli.evaluator.protocol import Answer, Cancel, Done, Fact, Log, Outcome, StepExecutor
+from plev_cli.records import replace as replace_record
 from plev_cli.shop2 import search
 from plev_cli.shop2.plans import Step, plan_tree
 from plev_cli.shop2.reader import SList
@@ -193,7 +194,7 @@ def _atom(a: Iterable[object]) -> Atom:
 
 def problem_at(loaded: Loaded, state: Sequence[Atom], tasks: Sequence[Atom]) -> Loaded:
     """The loaded problem with its initial state and task list replaced."""
-    problem = replace(loaded.problem, state=tuple(SList(f) for f in state), tasks=SList(SList(t) for t in tasks))
+    problem = replace_record(loaded.problem, state=tuple(SList(f) for f in state), tasks=SList(SList(t) for t in tasks))
     return replace(loaded, problem=problem)
 
 

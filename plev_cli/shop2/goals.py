@@ -6,10 +6,10 @@ anything runs."""
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
 from typing import Any
 
 from plev_cli.errors import DomainError, Loc, PlanningError
+from plev_cli.records import Frozen, setfield
 from plev_cli.shop2.clause import Ctx, cterm, term_vars, value
 from plev_cli.shop2.lisp import whitelist as lisp
 from plev_cli.shop2.lisp.compile import PYTHON_ERRORS, LispCompiler, error_text
@@ -21,31 +21,52 @@ Expr = Callable[[list[object]], object]
 GoalCompiler = Callable[[SList, Ctx, Loc], "Goal"]
 
 
-@dataclass(frozen=True, slots=True)
-class Goal:
+class Goal(Frozen):
     """One compiled condition: ``kind`` picks the prover's solver; the other fields are what
     that solver reads."""
 
+    __slots__ = ("kind", "loc", "pred", "args", "sub", "qv", "expr", "slot", "extra")
     kind: str
     loc: Loc | None
-    pred: str = ""
-    args: tuple[Any, ...] = ()
-    sub: tuple[tuple[Goal, ...], ...] = ()   # sub goal lists
-    qv: tuple[Any, ...] = ()                 # query variable slots of sub-queries (tuples of them for OR)
-    expr: object = None      # compiled expression
-    slot: int = -1
-    extra: object = None
+    pred: str
+    args: tuple[Any, ...]
+    sub: tuple[tuple[Goal, ...], ...]   # sub goal lists
+    qv: tuple[Any, ...]                 # query variable slots of sub-queries (tuples of them for OR)
+    expr: object      # compiled expression
+    slot: int
+    extra: object
+
+    def __init__(self, kind: str, loc: Loc | None, pred: str = "", args: tuple[Any, ...] = (),
+                 sub: tuple[tuple[Goal, ...], ...] = (), qv: tuple[Any, ...] = (), expr: object = None, slot: int = -1,
+                 extra: object = None) -> None:
+        setfield(self, "kind", kind)
+        setfield(self, "loc", loc)
+        setfield(self, "pred", pred)
+        setfield(self, "args", args)
+        setfield(self, "sub", sub)
+        setfield(self, "qv", qv)
+        setfield(self, "expr", expr)
+        setfield(self, "slot", slot)
+        setfield(self, "extra", extra)
 
 
-@dataclass(frozen=True, slots=True)
-class Pre:
+class Pre(Frozen):
     """A compiled precondition: plain goal list, ``:first`` or ``:sort-by``."""
 
+    __slots__ = ("mode", "goals", "qv", "key", "cmp")
     mode: str                # "plain" | "first" | "sort"
     goals: tuple[Goal, ...]
     qv: tuple[int, ...]      # slots of the query's variables
-    key: object = None       # :sort-by key expression
-    cmp: object = None       # :sort-by comparator callable (None → <)
+    key: object       # :sort-by key expression
+    cmp: object       # :sort-by comparator callable (None → <)
+
+    def __init__(self, mode: str, goals: tuple[Goal, ...], qv: tuple[int, ...], key: object = None,
+                 cmp: object = None) -> None:
+        setfield(self, "mode", mode)
+        setfield(self, "goals", goals)
+        setfield(self, "qv", qv)
+        setfield(self, "key", key)
+        setfield(self, "cmp", cmp)
 
 
 def _loc(form: object, default: Loc) -> Loc:

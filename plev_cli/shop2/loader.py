@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-from dataclasses import replace
 from pathlib import Path
 
 from plev_cli.errors import DomainError, Loc
+from plev_cli.records import replace
 from plev_cli.shop2 import hddl
 from plev_cli.shop2.compiler import Program, compile_domain
 from plev_cli.shop2.model import Domain, Problem, SourceFile, load_source

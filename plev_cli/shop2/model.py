@@ -8,10 +8,10 @@ for the interpreter to compile.  Every error names file, line and column.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from plev_cli.errors import DomainError, Loc
+from plev_cli.records import Record, replace
 from plev_cli.shop2 import domainclass, hddl
 from plev_cli.shop2.items import (
     parse_axiom,
@@ -54,16 +54,29 @@ NOT_RUN = {
 }
 
 
-@dataclass(slots=True)
-class SourceFile:
+class SourceFile(Record):
+    __slots__ = ("path", "domains", "problems", "problem_sets", "notes", "definitions", "language", "classes")
     path: str
-    domains: list[Domain] = field(default_factory=list)
-    problems: list[Problem] = field(default_factory=list)
-    problem_sets: dict[str, tuple[str, ...]] = field(default_factory=dict)   # def-problem-set name → problem names
-    notes: list[str] = field(default_factory=list)
-    definitions: list[SList] = field(default_factory=list)    # top-level Lisp definitions, in file order
-    language: str = "shop2"   # or "hddl" (recognised by content: hddl.is_hddl)
-    classes: domainclass.Classes = field(default_factory=dict)   # the file's defclass forms, for defdomain :type
+    domains: list[Domain]
+    problems: list[Problem]
+    problem_sets: dict[str, tuple[str, ...]]   # def-problem-set name → problem names
+    notes: list[str]
+    definitions: list[SList]    # top-level Lisp definitions, in file order
+    language: str   # or "hddl" (recognised by content: hddl.is_hddl)
+    classes: domainclass.Classes   # the file's defclass forms, for defdomain :type
+
+    def __init__(self, path: str, domains: list[Domain] | None = None, problems: list[Problem] | None = None,
+                 problem_sets: dict[str, tuple[str, ...]] | None = None, notes: list[str] | None = None,
+                 definitions: list[SList] | None = None, language: str = "shop2",
+                 classes: domainclass.Classes | None = None) -> None:
+        self.path = path
+        self.domains = list() if domains is None else domains
+        self.problems = list() if problems is None else problems
+        self.problem_sets = dict() if problem_sets is None else problem_sets
+        self.notes = list() if notes is None else notes
+        self.definitions = list() if definitions is None else definitions
+        self.language = language
+        self.classes = dict() if classes is None else classes
 
 
 # ---------------------------------------------------------------------------------------

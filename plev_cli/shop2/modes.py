@@ -35,10 +35,10 @@ from __future__ import annotations
 
 import time
 from collections.abc import Iterator
-from dataclasses import dataclass, field
 from fractions import Fraction
 from typing import Literal, Union
 
+from plev_cli.records import Frozen, Record, setfield
 from plev_cli.shop2.compiler import Program
 from plev_cli.shop2.model import Problem
 from plev_cli.shop2.plans import Cost, Plan
@@ -53,21 +53,34 @@ Optimize = Union[bool, int, float, Fraction]   # False: off; True: the least cos
 __all__ = ["WHICH", "Found", "ModeOptions", "Optimize", "Which", "find_plans", "plan_cost"]
 
 
-@dataclass(frozen=True, slots=True)
-class ModeOptions:
+class ModeOptions(Frozen):
     """What ``find-plans`` is asked for: ``which`` and ``optimize`` as SHOP3 takes them, ``tree``
     (SHOP3's ``:plan-tree``, which changes what ``optimize`` keeps, see the module's docstring), and
     the search's limits and state encoding.  ``plan_limit`` stops the search after that many plans
     found (``first`` without ``optimize``: how many first plans)."""
 
-    which: Which = "first"
-    optimize: Optimize = False
-    tree: bool = False
-    plan_limit: int | None = None
-    depth_limit: int = DEFAULT_DEPTH_LIMIT
-    time_limit: float | None = None
-    encoding: str = "indexed"
-    stats: SearchStats | None = field(default=None, compare=False)
+    __slots__ = ("which", "optimize", "tree", "plan_limit", "depth_limit", "time_limit", "encoding", "stats")
+    _uncompared = ("stats",)  # as field(compare=False)
+    which: Which
+    optimize: Optimize
+    tree: bool
+    plan_limit: int | None
+    depth_limit: int
+    time_limit: float | None
+    encoding: str
+    stats: SearchStats | None
+
+    def __init__(self, which: Which = "first", optimize: Optimize = False, tree: bool = False,
+                 plan_limit: int | None = None, depth_limit: int = DEFAULT_DEPTH_LIMIT, time_limit: float | None = None,
+                 encoding: str = "indexed", stats: SearchStats | None = None) -> None:
+        setfield(self, "which", which)
+        setfield(self, "optimize", optimize)
+        setfield(self, "tree", tree)
+        setfield(self, "plan_limit", plan_limit)
+        setfield(self, "depth_limit", depth_limit)
+        setfield(self, "time_limit", time_limit)
+        setfield(self, "encoding", encoding)
+        setfield(self, "stats", stats)
 
 
 def plan_cost(plan: Plan) -> Cost:
@@ -84,18 +97,28 @@ def _eql(a: Cost | None, b: Cost) -> bool:
     return a is not None and type(a) is type(b) and a == b
 
 
-@dataclass(slots=True)
-class Kept:
+class Kept(Record):
     """SHOP3's bookkeeping of the plans found (``*plans-found*``, ``*optimal-cost*``, the depth
     cutoff): what each plan found does to it, and when the search may stop."""
 
+    __slots__ = ("which", "optimize", "states", "plans", "optimal", "cutoff", "old_depth")
     which: Which
     optimize: Optimize
     states: bool                          # SHOP3 records final states (with plan trees)
-    plans: list[Plan] = field(default_factory=list)
-    optimal: Cost | None = None           # the least cost of an acceptable plan so far
-    cutoff: int | None = None             # the depth cutoff the plans set (None: the user's)
-    old_depth: int = -1                   # iterative deepening: the previous cutoff
+    plans: list[Plan]
+    optimal: Cost | None           # the least cost of an acceptable plan so far
+    cutoff: int | None             # the depth cutoff the plans set (None: the user's)
+    old_depth: int                   # iterative deepening: the previous cutoff
+
+    def __init__(self, which: Which, optimize: Optimize, states: bool, plans: list[Plan] | None = None,
+                 optimal: Cost | None = None, cutoff: int | None = None, old_depth: int = -1) -> None:
+        self.which = which
+        self.optimize = optimize
+        self.states = states
+        self.plans = list() if plans is None else plans
+        self.optimal = optimal
+        self.cutoff = cutoff
+        self.old_depth = old_depth
 
     @property
     def optimizing(self) -> bool:
@@ -153,13 +176,17 @@ class Kept:
         self.plans = [p for p in self.plans if self.acceptable(plan_cost(p))] if self.states else []
 
 
-@dataclass(frozen=True, slots=True)
-class Found:
+class Found(Frozen):
     """What ``find-plans`` returns: the plans, and with ``tree`` each plan's tree (SHOP3's form,
     see :mod:`trees`)."""
 
+    __slots__ = ("plans", "trees")
     plans: tuple[Plan, ...]
-    trees: tuple[list[Json], ...] | None = None
+    trees: tuple[list[Json], ...] | None
+
+    def __init__(self, plans: tuple[Plan, ...], trees: tuple[list[Json], ...] | None = None) -> None:
+        setfield(self, "plans", plans)
+        setfield(self, "trees", trees)
 
 
 def find_plans(program: Program, problem: Problem, options: ModeOptions = ModeOptions()) -> Found:

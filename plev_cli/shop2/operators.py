@@ -8,11 +8,11 @@ tells the parallelizer which atoms a step read, required absent, added and delet
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
 from fractions import Fraction
 from typing import Union
 
 from plev_cli.errors import PlanningError
+from plev_cli.records import Frozen, setfield
 from plev_cli.shop2.compiler import COperator, Effects, EvalError, Goal, Program, compile_domain, value
 from plev_cli.shop2.lisp import whitelist as lisp
 from plev_cli.shop2.model import Domain, Problem
@@ -29,29 +29,43 @@ Protections = tuple[tuple[Atom, int], ...]   # ((atom, count), ...)
 Outcome = Union[tuple[Step, Cost, list[Atom], list[Atom]], tuple[()]]
 
 
-@dataclass(frozen=True, slots=True)
-class Applied:
+class Applied(Frozen):
     """An operator applied: the plan step, its cost, the protections after it, its bindings."""
 
+    __slots__ = ("step", "cost", "protections", "env")
     step: Step
     cost: Cost
     protections: Protections
     env: Env
 
+    def __init__(self, step: Step, cost: Cost, protections: Protections, env: Env) -> None:
+        setfield(self, "step", step)
+        setfield(self, "cost", cost)
+        setfield(self, "protections", protections)
+        setfield(self, "env", env)
 
-@dataclass(frozen=True, slots=True)
-class StepEffects:
+
+class StepEffects(Frozen):
     """What one plan step read and changed, for the parallelizer.
 
     ``reads``: ground atoms its precondition matched; ``absent``: atoms or patterns (variables as
     ``"?"``) its precondition required to be absent, and patterns it read under a quantifier;
     ``adds``/``dels``: the ground atoms the step actually added/deleted in the replayed state."""
 
+    __slots__ = ("step", "reads", "absent", "adds", "dels")
     step: Step
     reads: frozenset[Atom]
     absent: frozenset[Atom]
     adds: frozenset[Atom]
     dels: frozenset[Atom]
+
+    def __init__(self, step: Step, reads: frozenset[Atom], absent: frozenset[Atom], adds: frozenset[Atom],
+                 dels: frozenset[Atom]) -> None:
+        setfield(self, "step", step)
+        setfield(self, "reads", reads)
+        setfield(self, "absent", absent)
+        setfield(self, "adds", adds)
+        setfield(self, "dels", dels)
 
 
 def mutable_predicates(program: Program) -> frozenset[str] | None:

@@ -7,10 +7,10 @@ turns into nested dicts.  JSON values follow the conformance files' form.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from fractions import Fraction
 from typing import NamedTuple, Union
 
+from plev_cli.records import Frozen, setfield
 from plev_cli.shop2.compiler import INOP
 from plev_cli.shop2.lisp import whitelist as lisp
 from plev_cli.shop2.reader import LispChar
@@ -41,15 +41,23 @@ Event = Union[Decomposed, Done]
 Events = Union[tuple[Event, "Events"], None]   # a linked list (event, earlier events) of a search path
 
 
-@dataclass(frozen=True, slots=True)
-class Plan:
+class Plan(Frozen):
     """One plan: its steps ((name, arg, ...), ...), their costs, and what was asked for."""
 
+    __slots__ = ("steps", "costs", "total_cost", "tree", "effects")
     steps: tuple[Step, ...]
     costs: tuple[Cost, ...]
     total_cost: Cost
-    tree: tuple[Event, ...] = ()      # decomposition events, see plan_tree()
-    effects: tuple[object, ...] = ()  # StepEffects per step (with ``effects``), as step_effects() reports them
+    tree: tuple[Event, ...]      # decomposition events, see plan_tree()
+    effects: tuple[object, ...]  # StepEffects per step (with ``effects``), as step_effects() reports them
+
+    def __init__(self, steps: tuple[Step, ...], costs: tuple[Cost, ...], total_cost: Cost, tree: tuple[Event, ...] = (),
+                 effects: tuple[object, ...] = ()) -> None:
+        setfield(self, "steps", steps)
+        setfield(self, "costs", costs)
+        setfield(self, "total_cost", total_cost)
+        setfield(self, "tree", tree)
+        setfield(self, "effects", effects)
 
     @property
     def n_steps(self) -> int:

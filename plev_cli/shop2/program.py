@@ -10,10 +10,10 @@ from __future__ import annotations
 
 import sys
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field
 from typing import Any
 
 from plev_cli.errors import DomainError, Loc
+from plev_cli.records import Frozen, Record, setfield
 from plev_cli.shop2.clause import Ctx, cterm, term_vars, value
 from plev_cli.shop2.goals import Goal, Pre, _loc, _qv, expr, goal_list, precondition
 from plev_cli.shop2.lisp import whitelist as lisp
@@ -31,11 +31,16 @@ EffectItem = tuple[Any, ...]            # ("ATOM", term) | ("PROT", term) | ("FO
 Call = tuple[int, object, Loc]          # a task list's call term: (slot, form, loc)
 
 
-@dataclass(frozen=True, slots=True)
-class Effects:
-    var: object = None                      # a term standing for the whole list
-    items: tuple[EffectItem, ...] = ()      # ("ATOM", term) | ("PROT", term) | ("FORALL", qv, goals, terms)
-    in_order: bool = False                   # applied in the order written (a PDDL action's), not SHOP's reverse
+class Effects(Frozen):
+    __slots__ = ("var", "items", "in_order")
+    var: object                      # a term standing for the whole list
+    items: tuple[EffectItem, ...]      # ("ATOM", term) | ("PROT", term) | ("FORALL", qv, goals, terms)
+    in_order: bool                   # applied in the order written (a PDDL action's), not SHOP's reverse
+
+    def __init__(self, var: object = None, items: tuple[EffectItem, ...] = (), in_order: bool = False) -> None:
+        setfield(self, "var", var)
+        setfield(self, "items", items)
+        setfield(self, "in_order", in_order)
 
 
 def effects(x: object, ctx: Ctx, loc: Loc, in_order: bool = False) -> Effects:
@@ -70,14 +75,20 @@ def effects(x: object, ctx: Ctx, loc: Loc, in_order: bool = False) -> Effects:
     return Effects(items=tuple(items), in_order=in_order)
 
 
-@dataclass(frozen=True, slots=True)
-class TaskT:
+class TaskT(Frozen):
     """A task template: name, immediate flag, compiled arguments."""
 
+    __slots__ = ("name", "imm", "args", "loc")
     name: str
     imm: bool
     args: tuple[object, ...]
     loc: Loc | None
+
+    def __init__(self, name: str, imm: bool, args: tuple[object, ...], loc: Loc | None) -> None:
+        setfield(self, "name", name)
+        setfield(self, "imm", imm)
+        setfield(self, "args", args)
+        setfield(self, "loc", loc)
 
 
 Template = TaskT | tuple[object, ...]   # a compiled task list: a task, or (:ordered|:unordered template ...)
@@ -120,8 +131,8 @@ def _task_argument(arg: object, ctx: Ctx, loc: Loc, calls: list[Call] | None) ->
     return cterm(arg, ctx)
 
 
-@dataclass(frozen=True, slots=True)
-class COperator:
+class COperator(Frozen):
+    __slots__ = ("name", "nvars", "head", "pre", "dels", "adds", "cost", "loc")
     name: str
     nvars: int
     head: tuple[object, ...]
@@ -131,34 +142,65 @@ class COperator:
     cost: object
     loc: Loc
 
+    def __init__(self, name: str, nvars: int, head: tuple[object, ...], pre: Pre | None, dels: Effects, adds: Effects,
+                 cost: object, loc: Loc) -> None:
+        setfield(self, "name", name)
+        setfield(self, "nvars", nvars)
+        setfield(self, "head", head)
+        setfield(self, "pre", pre)
+        setfield(self, "dels", dels)
+        setfield(self, "adds", adds)
+        setfield(self, "cost", cost)
+        setfield(self, "loc", loc)
 
-@dataclass(frozen=True, slots=True)
-class CBranch:
+
+class CBranch(Frozen):
+    __slots__ = ("label", "pre", "tail", "loc")
     label: str
     pre: Pre
     tail: Template
     loc: Loc
 
+    def __init__(self, label: str, pre: Pre, tail: Template, loc: Loc) -> None:
+        setfield(self, "label", label)
+        setfield(self, "pre", pre)
+        setfield(self, "tail", tail)
+        setfield(self, "loc", loc)
 
-@dataclass(frozen=True, slots=True)
-class CMethod:
+
+class CMethod(Frozen):
+    __slots__ = ("name", "nvars", "head", "branches", "loc")
     name: str
     nvars: int
     head: tuple[object, ...]
     branches: tuple[CBranch, ...]
     loc: Loc
 
+    def __init__(self, name: str, nvars: int, head: tuple[object, ...], branches: tuple[CBranch, ...],
+                 loc: Loc) -> None:
+        setfield(self, "name", name)
+        setfield(self, "nvars", nvars)
+        setfield(self, "head", head)
+        setfield(self, "branches", branches)
+        setfield(self, "loc", loc)
 
-@dataclass(frozen=True, slots=True)
-class CAxBranch:
+
+class CAxBranch(Frozen):
+    __slots__ = ("label", "first", "goals", "loc")
     label: str
     first: bool
     goals: tuple[Goal, ...]  # (branch goal, CUT)
     loc: Loc
 
+    def __init__(self, label: str, first: bool, goals: tuple[Goal, ...], loc: Loc) -> None:
+        setfield(self, "label", label)
+        setfield(self, "first", first)
+        setfield(self, "goals", goals)
+        setfield(self, "loc", loc)
 
-@dataclass(frozen=True, slots=True)
-class CAxiom:
+
+class CAxiom(Frozen):
+    __slots__ = ("pred", "nvars", "cut_slot", "head", "branches", "loc")
     pred: str
     nvars: int
     cut_slot: int
@@ -166,19 +208,40 @@ class CAxiom:
     branches: tuple[CAxBranch, ...]
     loc: Loc
 
+    def __init__(self, pred: str, nvars: int, cut_slot: int, head: tuple[object, ...], branches: tuple[CAxBranch, ...],
+                 loc: Loc) -> None:
+        setfield(self, "pred", pred)
+        setfield(self, "nvars", nvars)
+        setfield(self, "cut_slot", cut_slot)
+        setfield(self, "head", head)
+        setfield(self, "branches", branches)
+        setfield(self, "loc", loc)
 
-@dataclass(slots=True)
-class Program:
+
+class Program(Record):
     """A compiled domain: its clauses by name, the Lisp definitions of its file (``library``)
     and the warnings about what SHOP3 accepts but is probably a mistake."""
 
+    __slots__ = ("domain", "operators", "methods", "axioms", "task_locs", "library", "warnings")
     domain: Domain
-    operators: dict[str, COperator] = field(default_factory=dict)
-    methods: dict[str, tuple[CMethod, ...]] = field(default_factory=dict)
-    axioms: dict[str, tuple[CAxiom, ...]] = field(default_factory=dict)
-    task_locs: dict[str, Loc] = field(default_factory=dict)
-    library: Library = field(default_factory=Library)
-    warnings: list[str] = field(default_factory=list)
+    operators: dict[str, COperator]
+    methods: dict[str, tuple[CMethod, ...]]
+    axioms: dict[str, tuple[CAxiom, ...]]
+    task_locs: dict[str, Loc]
+    library: Library
+    warnings: list[str]
+
+    def __init__(self, domain: Domain, operators: dict[str, COperator] | None = None,
+                 methods: dict[str, tuple[CMethod, ...]] | None = None,
+                 axioms: dict[str, tuple[CAxiom, ...]] | None = None, task_locs: dict[str, Loc] | None = None,
+                 library: Library | None = None, warnings: list[str] | None = None) -> None:
+        self.domain = domain
+        self.operators = dict() if operators is None else operators
+        self.methods = dict() if methods is None else methods
+        self.axioms = dict() if axioms is None else axioms
+        self.task_locs = dict() if task_locs is None else task_locs
+        self.library = Library() if library is None else library
+        self.warnings = list() if warnings is None else warnings
 
 
 def _effect_vars(x: object, out: list[str]) -> list[str]:

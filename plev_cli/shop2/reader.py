@@ -27,11 +27,11 @@ import re
 import sys
 from bisect import bisect_right
 from collections.abc import Callable, Iterable
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, NoReturn
 
 from plev_cli.errors import Loc, ReadError
+from plev_cli.records import Frozen, setfield
 from plev_cli.shop2.inputs import InputRefused, read_input_text
 from plev_cli.shop2.lisp.numbersyntax import parse_number
 
@@ -68,10 +68,11 @@ class LispString(str):
     __slots__ = ()
 
 
-@dataclass(frozen=True, slots=True)
 class _Unplaced(Loc):
     """The location of a form built in code rather than read: false, so ``form.loc or default``
     picks the default, as for a form without a location."""
+
+    __slots__ = ()
 
     def __bool__(self) -> bool:
         return False
@@ -127,11 +128,14 @@ class _Open:
         self.bearing: bool | None = None
 
 
-@dataclass(frozen=True, slots=True)
-class LispChar:
+class LispChar(Frozen):
     """A Lisp character (read as hash, backslash, the character): equal, and eql, to the same character (CLHS 13.1.1)."""
 
+    __slots__ = ("char",)
     char: str
+
+    def __init__(self, char: str) -> None:
+        setfield(self, "char", char)
 
 
 # CLHS 13.1.7's names (Newline and Space standard, the others semi-standard), as SBCL reads them
@@ -143,11 +147,14 @@ ReadEval = Callable[[object, Loc], object]
 """``#.``'s evaluator: (the form read after ``#.``, its position) → the object read in its place."""
 
 
-@dataclass(frozen=True, slots=True)
-class _Evaluated:
+class _Evaluated(Frozen):
     """The object a ``#.form`` reads as."""
 
+    __slots__ = ("value",)
     value: object
+
+    def __init__(self, value: object) -> None:
+        setfield(self, "value", value)
 
 
 class _Reader:

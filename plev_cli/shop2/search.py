@@ -23,10 +23,10 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Generator, Iterator
-from dataclasses import dataclass, field
 from typing import NamedTuple, NoReturn
 
 from plev_cli.errors import PlanningError
+from plev_cli.records import Frozen, Record, setfield
 from plev_cli.shop2 import reuse
 from plev_cli.shop2.compiler import CMethod, Ctx, Program, TaskT, compile_domain, tasklist
 from plev_cli.shop2.lisp.runtime import TimeLimitReached
@@ -92,23 +92,35 @@ DEFAULT_DEPTH_LIMIT = 100_000
 CLOCK_EVERY = 256
 
 
-@dataclass(slots=True)
-class SearchStats:
+class SearchStats(Record):
     """What a search did; filled in as it runs."""
 
-    expansions: int = 0
-    depth_cutoffs: int = 0
-    max_depth: int = 0
-    plans: int = 0
-    pruned: int = 0
-    loop_cutoffs: int = 0
-    reused: int = 0       # nodes whose plans were replayed from an equal node's finished subtree
-    elapsed: float = 0.0
-    stopped: str = ""     # "", "plan-limit", "time-limit", "depth-limit", "loop-check"
+    __slots__ = ("expansions", "depth_cutoffs", "max_depth", "plans", "pruned", "loop_cutoffs", "reused", "elapsed",
+                 "stopped")
+    expansions: int
+    depth_cutoffs: int
+    max_depth: int
+    plans: int
+    pruned: int
+    loop_cutoffs: int
+    reused: int       # nodes whose plans were replayed from an equal node's finished subtree
+    elapsed: float
+    stopped: str     # "", "plan-limit", "time-limit", "depth-limit", "loop-check"
+
+    def __init__(self, expansions: int = 0, depth_cutoffs: int = 0, max_depth: int = 0, plans: int = 0, pruned: int = 0,
+                 loop_cutoffs: int = 0, reused: int = 0, elapsed: float = 0.0, stopped: str = "") -> None:
+        self.expansions = expansions
+        self.depth_cutoffs = depth_cutoffs
+        self.max_depth = max_depth
+        self.plans = plans
+        self.pruned = pruned
+        self.loop_cutoffs = loop_cutoffs
+        self.reused = reused
+        self.elapsed = elapsed
+        self.stopped = stopped
 
 
-@dataclass(frozen=True, slots=True)
-class SearchOptions:
+class SearchOptions(Frozen):
     """How to search.
 
     ``which``: "first" or "all"; ``plan_limit``/``depth_limit``/``time_limit`` (seconds): the
@@ -133,21 +145,46 @@ class SearchOptions:
 
     ``stats``: a SearchStats the search fills in (read it after the generator ends)."""
 
-    which: str = "all"
-    plan_limit: int | None = None
-    depth_limit: int = DEFAULT_DEPTH_LIMIT
-    time_limit: float | None = None
-    encoding: str = "indexed"
-    tree: bool = False
-    effects: bool = False
-    extend: Callable[[object, Step], object] | None = None
-    acc0: object = None
-    bound: Callable[[Cost], bool] | None = None
-    record: Callable[[Event, Events], None] | None = None
-    loop_check: bool = True
-    reuse: bool = True
-    task_loops: bool = False
-    stats: SearchStats | None = field(default=None, compare=False)
+    __slots__ = ("which", "plan_limit", "depth_limit", "time_limit", "encoding", "tree", "effects", "extend", "acc0",
+                 "bound", "record", "loop_check", "reuse", "task_loops", "stats")
+    _uncompared = ("stats",)  # as field(compare=False)
+    which: str
+    plan_limit: int | None
+    depth_limit: int
+    time_limit: float | None
+    encoding: str
+    tree: bool
+    effects: bool
+    extend: Callable[[object, Step], object] | None
+    acc0: object
+    bound: Callable[[Cost], bool] | None
+    record: Callable[[Event, Events], None] | None
+    loop_check: bool
+    reuse: bool
+    task_loops: bool
+    stats: SearchStats | None
+
+    def __init__(self, which: str = "all", plan_limit: int | None = None, depth_limit: int = DEFAULT_DEPTH_LIMIT,
+                 time_limit: float | None = None, encoding: str = "indexed", tree: bool = False, effects: bool = False,
+                 extend: Callable[[object, Step], object] | None = None, acc0: object = None,
+                 bound: Callable[[Cost], bool] | None = None, record: Callable[[Event, Events], None] | None = None,
+                 loop_check: bool = True, reuse: bool = True, task_loops: bool = False,
+                 stats: SearchStats | None = None) -> None:
+        setfield(self, "which", which)
+        setfield(self, "plan_limit", plan_limit)
+        setfield(self, "depth_limit", depth_limit)
+        setfield(self, "time_limit", time_limit)
+        setfield(self, "encoding", encoding)
+        setfield(self, "tree", tree)
+        setfield(self, "effects", effects)
+        setfield(self, "extend", extend)
+        setfield(self, "acc0", acc0)
+        setfield(self, "bound", bound)
+        setfield(self, "record", record)
+        setfield(self, "loop_check", loop_check)
+        setfield(self, "reuse", reuse)
+        setfield(self, "task_loops", task_loops)
+        setfield(self, "stats", stats)
 
 
 class Frame(NamedTuple):
@@ -170,10 +207,10 @@ def _finish(frame: Frame | None) -> Frame | None:
     return None
 
 
-@dataclass(slots=True)
-class Node:
+class Node(Record):
     """A search node: the task network left, its top tasks, and the partial plan."""
 
+    __slots__ = ("network", "top", "plan", "cost", "depth", "protections", "events", "acc", "frames")
     network: Network
     top: list[Task]
     plan: Link | None
@@ -181,8 +218,20 @@ class Node:
     depth: int
     protections: Protections
     events: Events         # linked list (event, earlier) with ``tree``
-    acc: object = None     # the caller's bound accumulator (see SearchOptions.extend)
-    frames: Frame | None = None   # the decompositions in progress (with SearchOptions.task_loops)
+    acc: object     # the caller's bound accumulator (see SearchOptions.extend)
+    frames: Frame | None   # the decompositions in progress (with SearchOptions.task_loops)
+
+    def __init__(self, network: Network, top: list[Task], plan: Link | None, cost: Cost, depth: int,
+                 protections: Protections, events: Events, acc: object = None, frames: Frame | None = None) -> None:
+        self.network = network
+        self.top = top
+        self.plan = plan
+        self.cost = cost
+        self.depth = depth
+        self.protections = protections
+        self.events = events
+        self.acc = acc
+        self.frames = frames
 
 
 class Search:

@@ -28,9 +28,9 @@ immediate.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
 from typing import Union
 
+from plev_cli.records import Frozen, Record, setfield
 from plev_cli.shop2.compiler import INOP, CMethod, Program, TaskT
 from plev_cli.shop2.plans import Decomposed, Done, Event, Events, Plan, cost_json, step_json, task_json
 from plev_cli.shop2.tasks import Task, task_leaves
@@ -40,12 +40,16 @@ Json = dict[str, object]
 Key = tuple[object, ...]   # a task's identity as SHOP3 has it (see the module's docstring)
 
 
-@dataclass(frozen=True, slots=True)
-class Step:
+class Step(Frozen):
     """A primitive node of one plan: the step's event and its position."""
 
+    __slots__ = ("done", "position")
     done: Done
     position: int
+
+    def __init__(self, done: Done, position: int) -> None:
+        setfield(self, "done", done)
+        setfield(self, "position", position)
 
 
 Node = Union[Key, Step]
@@ -53,19 +57,33 @@ Node = Union[Key, Step]
 __all__ = ["Json", "TreeLog"]
 
 
-@dataclass(slots=True)
-class TreeLog:
+class TreeLog(Record):
     """SHOP3's tables of one planning run: each subtask's parent and the reduction that made it (in
     the order first recorded), and each primitive task's latest step."""
 
+    __slots__ = ("program", "parents", "last_done", "tasks", "_alias", "_calls", "_runs", "_kids")
     program: Program
-    parents: dict[Key, tuple[Key, Decomposed]] = field(default_factory=dict)
-    last_done: dict[Key, Done] = field(default_factory=dict)
-    tasks: dict[Key, Task] = field(default_factory=dict)          # a task of each identity
-    _alias: dict[int, tuple[Task, Key]] = field(default_factory=dict)   # id(task) -> (task, identity)
-    _calls: dict[tuple[int, int, int], tuple[Events, int]] = field(default_factory=dict)
-    _runs: int = 0
-    _kids: dict[Key, list[Key]] | None = None
+    parents: dict[Key, tuple[Key, Decomposed]]
+    last_done: dict[Key, Done]
+    tasks: dict[Key, Task]          # a task of each identity
+    _alias: dict[int, tuple[Task, Key]]   # id(task) -> (task, identity)
+    _calls: dict[tuple[int, int, int], tuple[Events, int]]
+    _runs: int
+    _kids: dict[Key, list[Key]] | None
+
+    def __init__(self, program: Program, parents: dict[Key, tuple[Key, Decomposed]] | None = None,
+                 last_done: dict[Key, Done] | None = None, tasks: dict[Key, Task] | None = None,
+                 _alias: dict[int, tuple[Task, Key]] | None = None,
+                 _calls: dict[tuple[int, int, int], tuple[Events, int]] | None = None, _runs: int = 0,
+                 _kids: dict[Key, list[Key]] | None = None) -> None:
+        self.program = program
+        self.parents = dict() if parents is None else parents
+        self.last_done = dict() if last_done is None else last_done
+        self.tasks = dict() if tasks is None else tasks
+        self._alias = dict() if _alias is None else _alias
+        self._calls = dict() if _calls is None else _calls
+        self._runs = _runs
+        self._kids = _kids
 
     def new_run(self) -> None:
         """A search begins (iterative deepening searches again: new attempts at the root)."""

@@ -11,10 +11,10 @@ argument values, evaluating defaults in order so a default may use earlier param
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
 from typing import TypeAlias, TypeGuard
 
 from plev_cli.errors import DomainError, Loc
+from plev_cli.records import Record
 from plev_cli.shop2.lisp.runtime import Env, EvalError, Frame, Node, Run, Value
 from plev_cli.shop2.reader import NIL, SList
 
@@ -23,15 +23,22 @@ CompileForm: TypeAlias = Callable[[object, "Scope", "Loc | None"], Node]
 LAMBDA_KEYWORDS = ("&OPTIONAL", "&REST", "&BODY", "&KEY", "&AUX", "&ALLOW-OTHER-KEYS")
 
 
-@dataclass(slots=True)
-class Scope:
+class Scope(Record):
     """The compile-time view of one lexical frame: variable and local-function names mapped to
     their slot in the frame (slot 0 holds the parent frame), and the enclosing scope."""
 
-    parent: Scope | None = None
-    variables: dict[str, int] = field(default_factory=dict)
-    functions: dict[str, int] = field(default_factory=dict)
-    size: int = 0
+    __slots__ = ("parent", "variables", "functions", "size")
+    parent: Scope | None
+    variables: dict[str, int]
+    functions: dict[str, int]
+    size: int
+
+    def __init__(self, parent: Scope | None = None, variables: dict[str, int] | None = None,
+                 functions: dict[str, int] | None = None, size: int = 0) -> None:
+        self.parent = parent
+        self.variables = dict() if variables is None else variables
+        self.functions = dict() if functions is None else functions
+        self.size = size
 
     def add_variable(self, name: str) -> int:
         """A new slot for a variable (a later binding of the same name shadows the earlier)."""
@@ -57,32 +64,54 @@ class Scope:
         return None
 
 
-@dataclass(slots=True)
-class _Optional:
+class _Optional(Record):
+    __slots__ = ("slot", "default", "supplied")
     slot: int
     default: Node | None
     supplied: int | None
 
+    def __init__(self, slot: int, default: Node | None, supplied: int | None) -> None:
+        self.slot = slot
+        self.default = default
+        self.supplied = supplied
 
-@dataclass(slots=True)
-class _Key:
+
+class _Key(Record):
+    __slots__ = ("keyword", "slot", "default", "supplied")
     keyword: str
     slot: int
     default: Node | None
     supplied: int | None
 
+    def __init__(self, keyword: str, slot: int, default: Node | None, supplied: int | None) -> None:
+        self.keyword = keyword
+        self.slot = slot
+        self.default = default
+        self.supplied = supplied
 
-@dataclass(slots=True)
-class _Spec:
+
+class _Spec(Record):
     """What a lambda list declares, in order."""
 
-    required: list[int | Binder] = field(default_factory=list)     # slot numbers or nested binders
-    optional: list[_Optional] = field(default_factory=list)
-    rest: int | None = None
-    takes_keys: bool = False           # &key was given (perhaps with no keys after it)
-    keys: list[_Key] = field(default_factory=list)
-    other_keys: bool = False
-    aux: list[tuple[int, Node | None]] = field(default_factory=list)
+    __slots__ = ("required", "optional", "rest", "takes_keys", "keys", "other_keys", "aux")
+    required: list[int | Binder]     # slot numbers or nested binders
+    optional: list[_Optional]
+    rest: int | None
+    takes_keys: bool           # &key was given (perhaps with no keys after it)
+    keys: list[_Key]
+    other_keys: bool
+    aux: list[tuple[int, Node | None]]
+
+    def __init__(self, required: list[int | Binder] | None = None, optional: list[_Optional] | None = None,
+                 rest: int | None = None, takes_keys: bool = False, keys: list[_Key] | None = None,
+                 other_keys: bool = False, aux: list[tuple[int, Node | None]] | None = None) -> None:
+        self.required = list() if required is None else required
+        self.optional = list() if optional is None else optional
+        self.rest = rest
+        self.takes_keys = takes_keys
+        self.keys = list() if keys is None else keys
+        self.other_keys = other_keys
+        self.aux = list() if aux is None else aux
 
 
 def compile_lambda_list(params: object, scope: Scope, compile_form: CompileForm, loc: Loc | None, what: str,

@@ -16,10 +16,10 @@ iteration.  Other clauses (``and``, destructuring ``for``) are refused at load t
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
 from typing import TypeAlias
 
 from plev_cli.errors import DomainError, Loc
+from plev_cli.records import Record
 from plev_cli.shop2.lisp import whitelist as lisp
 from plev_cli.shop2.lisp.arith import add
 from plev_cli.shop2.lisp.compiling import Compiler, FormHandler
@@ -48,14 +48,21 @@ class LoopEnd(Exception):
         self.result = result
 
 
-@dataclass(slots=True)
-class Accumulator:
+class Accumulator(Record):
     """The value a loop's accumulation clauses build."""
 
-    kind: str = ""
-    items: list[Value] = field(default_factory=list)
-    total: Number | None = None
-    named: dict[int, Accumulator] = field(default_factory=dict)   # ``into`` variables' (by slot)
+    __slots__ = ("kind", "items", "total", "named")
+    kind: str
+    items: list[Value]
+    total: Number | None
+    named: dict[int, Accumulator]   # ``into`` variables' (by slot)
+
+    def __init__(self, kind: str = "", items: list[Value] | None = None, total: Number | None = None,
+                 named: dict[int, Accumulator] | None = None) -> None:
+        self.kind = kind
+        self.items = list() if items is None else items
+        self.total = total
+        self.named = dict() if named is None else named
 
     def result(self) -> Value:
         """The loop's value when it ends normally."""

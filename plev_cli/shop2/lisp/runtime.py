@@ -13,10 +13,10 @@ from __future__ import annotations
 import sys
 import time
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field
 from typing import Any, TypeAlias
 
 from plev_cli.errors import Loc
+from plev_cli.records import Frozen, Record, setfield
 from plev_cli.shop2.lisp import whitelist as lisp
 from plev_cli.shop2.lisp.output import Output, printers, state_text
 
@@ -64,16 +64,23 @@ class TimeLimitReached(Exception):
     """The search's deadline passed during a proof or a Lisp evaluation."""
 
 
-@dataclass(slots=True)
-class Run:
+class Run(Record):
     """Steps taken and the current call depth of one evaluation (its budget); ``deadline`` the
     search's (``time.perf_counter()``), None without a time limit; ``sizes`` the size and nesting of
     the lists this evaluation has measured, by ``id`` (each kept alive beside its figures)."""
 
-    steps: int = 0
-    depth: int = 0
-    deadline: float | None = None
-    sizes: dict[int, tuple[object, int, int]] = field(default_factory=dict)
+    __slots__ = ("steps", "depth", "deadline", "sizes")
+    steps: int
+    depth: int
+    deadline: float | None
+    sizes: dict[int, tuple[object, int, int]]
+
+    def __init__(self, steps: int = 0, depth: int = 0, deadline: float | None = None,
+                 sizes: dict[int, tuple[object, int, int]] | None = None) -> None:
+        self.steps = steps
+        self.depth = depth
+        self.deadline = deadline
+        self.sizes = dict() if sizes is None else sizes
 
     def step(self, where: str) -> None:
         """Count one step; past :data:`STEP_LIMIT` the evaluation stops with an error."""
@@ -210,16 +217,23 @@ class Closure(FuncRef):
         return value
 
 
-@dataclass(frozen=True, slots=True)
-class Lambda:
+class Lambda(Frozen):
     """A compiled lambda: ``bind(env, frame, args, run)`` fills the frame's parameter slots (or
     raises :class:`EvalError` on a wrong argument count), ``body`` is the list of forms,
     ``size`` the number of slots its frame needs."""
 
+    __slots__ = ("name", "size", "bind", "body")
     name: str
     size: int
     bind: Callable[[Env, Frame, list[Value], Run], None]
-    body: Sequence[Node] = field(default_factory=tuple)
+    body: Sequence[Node]
+
+    def __init__(self, name: str, size: int, bind: Callable[[Env, Frame, list[Value], Run], None],
+                 body: Sequence[Node] | None = None) -> None:
+        setfield(self, "name", name)
+        setfield(self, "size", size)
+        setfield(self, "bind", bind)
+        setfield(self, "body", tuple() if body is None else body)
 
 
 def guarded(thunk: Callable[[], Value]) -> Value:
@@ -236,23 +250,40 @@ def guarded(thunk: Callable[[], Value]) -> Value:
         sys.setrecursionlimit(limit)
 
 
-@dataclass(slots=True)
-class Library:
+class Library(Record):
     """The Lisp definitions of one domain file and the extensions the user registered.
 
     ``function_names``/``global_names`` are known before any body is compiled (so functions may
     call each other in any order); ``functions`` and ``globals`` are filled while loading."""
 
-    function_names: set[str] = field(default_factory=set)
-    global_names: set[str] = field(default_factory=set)
-    functions: dict[str, Closure] = field(default_factory=dict)
-    globals: dict[str, object] = field(default_factory=dict)
-    extensions: Mapping[str, Callable[..., object]] = field(default_factory=dict)
-    warnings: list[str] | None = None      # collects load-time warnings; None: they are errors
-    output: Output = field(default_factory=Output)   # where helpers' printing goes
-    refused: dict[tuple[Loc | None, str], str] = field(default_factory=dict)   # calls refused if reached: (where, what): why
-    state_view: Callable[[], Sequence[object]] | None = None     # the planner's current facts (print-current-state)
-    deadline: float | None = None   # the running search's time limit (time.perf_counter()), read inside evaluations
+    __slots__ = ("function_names", "global_names", "functions", "globals", "extensions", "warnings", "output",
+                 "refused", "state_view", "deadline")
+    function_names: set[str]
+    global_names: set[str]
+    functions: dict[str, Closure]
+    globals: dict[str, object]
+    extensions: Mapping[str, Callable[..., object]]
+    warnings: list[str] | None      # collects load-time warnings; None: they are errors
+    output: Output   # where helpers' printing goes
+    refused: dict[tuple[Loc | None, str], str]   # calls refused if reached: (where, what): why
+    state_view: Callable[[], Sequence[object]] | None     # the planner's current facts (print-current-state)
+    deadline: float | None   # the running search's time limit (time.perf_counter()), read inside evaluations
+
+    def __init__(self, function_names: set[str] | None = None, global_names: set[str] | None = None,
+                 functions: dict[str, Closure] | None = None, globals: dict[str, object] | None = None,
+                 extensions: Mapping[str, Callable[..., object]] | None = None, warnings: list[str] | None = None,
+                 output: Output | None = None, refused: dict[tuple[Loc | None, str], str] | None = None,
+                 state_view: Callable[[], Sequence[object]] | None = None, deadline: float | None = None) -> None:
+        self.function_names = set() if function_names is None else function_names
+        self.global_names = set() if global_names is None else global_names
+        self.functions = dict() if functions is None else functions
+        self.globals = dict() if globals is None else globals
+        self.extensions = dict() if extensions is None else extensions
+        self.warnings = warnings
+        self.output = Output() if output is None else output
+        self.refused = dict() if refused is None else refused
+        self.state_view = state_view
+        self.deadline = deadline
 
     def new_run(self) -> Run:
         """The budget of one evaluation that starts outside any, under the search's deadline."""
