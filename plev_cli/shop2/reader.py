@@ -199,7 +199,7 @@ class _Reader:
             elif c == ";":
                 newline = text.find("\n", self.pos)
                 self.pos = len(text) if newline < 0 else newline
-            elif text.startswith("#|", self.pos):
+            elif c == "#" and text.startswith("#|", self.pos):
                 self.block_comment()
             else:
                 return
@@ -286,7 +286,8 @@ class _Reader:
 
     def opener(self) -> object:
         """Consume ``(`` (gives "") or a prefix (gives QUOTE, FUNCTION, ...); None for an atom."""
-        c = self.peek()
+        pos, text = self.pos, self.text
+        c = text[pos] if pos < len(text) else ""
         if c == "":
             self.error("unexpected end of file")
         if c == "(":
@@ -300,6 +301,8 @@ class _Reader:
                 self.advance()
                 return UNQUOTE_SPLICING
             return {"'": QUOTE, "`": QUASIQUOTE, ",": UNQUOTE}[c]
+        if c != "#":   # every other prefix starts with '#': an atom (most forms)
+            return None
         if self.text.startswith("#'", self.pos):
             self.advance(2)
             return FUNCTION
@@ -371,11 +374,12 @@ class _Reader:
         self.error("a feature expression is a keyword, (:not x), (:and x ...) or (:or x ...)", loc)
 
     def read_atom_or_string(self) -> object:
-        return self.read_string() if self.peek() == '"' else self.read_atom()
+        return self.read_string() if self.text.startswith('"', self.pos) else self.read_atom()
 
     def list_event(self, frame: _Open) -> SList | None:
         """At a list's next item: the finished list at ``)``, a dotted tail, or None to read an item."""
-        c = self.peek()
+        pos, text = self.pos, self.text
+        c = text[pos] if pos < len(text) else ""
         if c == "":
             self.unclosed(frame)
         if c == ")":
