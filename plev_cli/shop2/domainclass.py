@@ -17,20 +17,24 @@ methods plev cannot see) is refused at the defdomain, naming it: plev would not 
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 from plev_cli.errors import DomainError, Loc
+from plev_cli.records import Frozen, setfield
 from plev_cli.shop2.reader import NIL, SList
 
 
-@dataclass(frozen=True, slots=True)
-class DomainKind:
+class DomainKind(Frozen):
     """What a domain class contributes: ``domain`` (a subtype of SHOP3's DOMAIN, as ``:type``
     requires), ``pddl`` (PDDL items), ``pure_logic`` (no if-then-else methods)."""
 
-    domain: bool = False
-    pddl: bool = False
-    pure_logic: bool = False
+    __slots__ = ("domain", "pddl", "pure_logic")
+    domain: bool
+    pddl: bool
+    pure_logic: bool
+
+    def __init__(self, domain: bool = False, pddl: bool = False, pure_logic: bool = False) -> None:
+        setfield(self, "domain", domain)
+        setfield(self, "pddl", pddl)
+        setfield(self, "pure_logic", pure_logic)
 
     def merged(self, other: DomainKind) -> DomainKind:
         return DomainKind(self.domain or other.domain, self.pddl or other.pddl, self.pure_logic or other.pure_logic)
