@@ -27,13 +27,13 @@ import re
 import sys
 from bisect import bisect_right
 from collections.abc import Callable, Iterable
-from dataclasses import dataclass
 from itertools import accumulate
 from pathlib import Path
 from typing import Any, NoReturn
 
 from plev_cli import clock
 from plev_cli.errors import Loc, ReadError
+from plev_cli.records import Frozen, setfield
 from plev_cli.shop2.inputs import InputRefused, read_input_text
 from plev_cli.shop2.lisp.numbersyntax import parse_number
 
@@ -70,10 +70,11 @@ class LispString(str):
     __slots__ = ()
 
 
-@dataclass(frozen=True, slots=True)
 class _Unplaced(Loc):
     """The location of a form built in code rather than read: false, so ``form.loc or default``
     picks the default, as for a form without a location."""
+
+    __slots__ = ()
 
     def __bool__(self) -> bool:
         return False
@@ -130,11 +131,14 @@ class _Open:
         self.bearing: bool | None = None
 
 
-@dataclass(frozen=True, slots=True)
-class LispChar:
+class LispChar(Frozen):
     """A Lisp character (read as hash, backslash, the character): equal, and eql, to the same character (CLHS 13.1.1)."""
 
+    __slots__ = ("char",)
     char: str
+
+    def __init__(self, char: str) -> None:
+        setfield(self, "char", char)
 
 
 # CLHS 13.1.7's names (Newline and Space standard, the others semi-standard), as SBCL reads them
@@ -146,11 +150,14 @@ ReadEval = Callable[[object, Loc], object]
 """``#.``'s evaluator: (the form read after ``#.``, its position) → the object read in its place."""
 
 
-@dataclass(frozen=True, slots=True)
-class _Evaluated:
+class _Evaluated(Frozen):
     """The object a ``#.form`` reads as."""
 
+    __slots__ = ("value",)
     value: object
+
+    def __init__(self, value: object) -> None:
+        setfield(self, "value", value)
 
 
 class _Reader:
@@ -197,7 +204,7 @@ class _Reader:
             elif c == ";":
                 newline = text.find("\n", self.pos)
                 self.pos = len(text) if newline < 0 else newline
-            elif text.startswith("#|", self.pos):
+            elif c == "#" and text.startswith("#|", self.pos):
                 self.block_comment()
             else:
                 return
@@ -288,7 +295,8 @@ class _Reader:
 
     def opener(self) -> object:
         """Consume ``(`` (gives "") or a prefix (gives QUOTE, FUNCTION, ...); None for an atom."""
-        c = self.peek()
+        pos, text = self.pos, self.text
+        c = text[pos] if pos < len(text) else ""
         if c == "":
             self.error("unexpected end of file")
         if c == "(":
@@ -302,6 +310,8 @@ class _Reader:
                 self.advance()
                 return UNQUOTE_SPLICING
             return {"'": QUOTE, "`": QUASIQUOTE, ",": UNQUOTE}[c]
+        if c != "#":   # every other prefix starts with '#': an atom (most forms)
+            return None
         if self.text.startswith("#'", self.pos):
             self.advance(2)
             return FUNCTION
@@ -373,11 +383,12 @@ class _Reader:
         self.error("a feature expression is a keyword, (:not x), (:and x ...) or (:or x ...)", loc)
 
     def read_atom_or_string(self) -> object:
-        return self.read_string() if self.peek() == '"' else self.read_atom()
+        return self.read_string() if self.text.startswith('"', self.pos) else self.read_atom()
 
     def list_event(self, frame: _Open) -> SList | None:
         """At a list's next item: the finished list at ``)``, a dotted tail, or None to read an item."""
-        c = self.peek()
+        pos, text = self.pos, self.text
+        c = text[pos] if pos < len(text) else ""
         if c == "":
             self.unclosed(frame)
         if c == ")":
