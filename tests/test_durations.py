@@ -137,7 +137,7 @@ def test_a_missing_column_is_an_error_about_the_file_without_a_position(tmp_path
 
 
 def test_missing_durations_file(tmp_path):
-    with pytest.raises(DataError, match=r"nope\.csv:1:1: no such file"):
+    with pytest.raises(DataError, match=r"nope\.csv: no such file"):
         load_csv(tmp_path / "nope.csv")
 
 

@@ -46,7 +46,7 @@ def test_atomic_write_leaves_the_target_alone_on_error(tmp_path):
         stream.write("half")
         raise OSError(28, "No space left on device")
 
-    with pytest.raises(DataError, match=r"keep\.csv:1:1: cannot write: No space left on device"):
+    with pytest.raises(DataError, match=r"keep\.csv: cannot write: No space left on device"):
         write_atomically(target, half_then_fail)
     assert target.read_text(encoding="utf-8") == "precious\n"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["keep.csv"]  # no temporary file left
@@ -63,7 +63,7 @@ def test_read_text_keeps_line_ends(tmp_path):
     path.write_bytes(b"a\rb\r\nc\n")
     assert read_text(path) == "a\rb\r\nc\n"
     path.write_bytes(b"\xff")
-    with pytest.raises(DataError, match=r"t\.csv:1:1: not UTF-8 text"):
+    with pytest.raises(DataError, match=r"t\.csv: not UTF-8 text"):
         read_text(path)
 
 

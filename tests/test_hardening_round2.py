@@ -96,14 +96,14 @@ def test_row1_export_to_a_device_writes_into_it_and_leaves_it_a_device(tmp_path)
 def test_row1_a_full_device_is_one_line_and_stays_a_device(tmp_path):
     store = _store(tmp_path)
     run = plev("txx", "export", "--store", store, "-o", "/dev/full")
-    assert_error(run, "/dev/full:1:1: cannot write: No space left on device")
+    assert_error(run, "/dev/full: cannot write: No space left on device")
     assert stat.S_ISCHR(os.stat("/dev/full").st_mode)
 
 
 def test_row1_a_fifo_is_written_in_place_when_read_and_refused_when_not(tmp_path):
     store, fifo = _store(tmp_path), tmp_path / "out.fifo"
     os.mkfifo(fifo)
-    assert_error(plev("txx", "export", "--store", store, "-o", fifo), f"{fifo}:1:1: cannot write: a FIFO that nobody reads")
+    assert_error(plev("txx", "export", "--store", store, "-o", fifo), f"{fifo}: cannot write: a FIFO that nobody reads")
     reader = subprocess.Popen(["cat", str(fifo)], stdout=subprocess.PIPE)
     time.sleep(0.3)   # cat opens the FIFO for reading
     assert_ok(plev("txx", "export", "--store", store, "-o", fifo))
@@ -127,7 +127,7 @@ def test_row1_a_socket_or_directory_is_refused(tmp_path):
     sock.bind(str(sock_path))
     try:
         assert_error(plev("txx", "export", "--store", store, "-o", sock_path),
-                     f"{sock_path}:1:1: cannot write: a socket, not a regular file")
+                     f"{sock_path}: cannot write: a socket, not a regular file")
         assert stat.S_ISSOCK(os.lstat(sock_path).st_mode)
     finally:
         sock.close()
@@ -353,9 +353,9 @@ DEVICE = "a character device, not a regular file: plev reads only files and FIFO
 
 @pytest.mark.parametrize("device", ["/dev/zero", "/dev/urandom"])
 def test_row7_a_device_as_domain_csv_or_log_is_refused_before_reading(tmp_path, device):
-    assert_error(plev("find-plans", device, device, timeout=30), f"{device}:1:1: {DEVICE}")
-    assert_error(plev("evaluate", "--durations", device, timeout=30), f"{device}:1:1: {DEVICE}")
-    assert_error(plev("txx", "import", device, "--store", tmp_path / "s.sqlite", timeout=30), f"{device}:1:1: {DEVICE}")
+    assert_error(plev("find-plans", device, device, timeout=30), f"{device}: {DEVICE}")
+    assert_error(plev("evaluate", "--durations", device, timeout=30), f"{device}: {DEVICE}")
+    assert_error(plev("txx", "import", device, "--store", tmp_path / "s.sqlite", timeout=30), f"{device}: {DEVICE}")
     assert not (tmp_path / "s.sqlite").exists()
 
 
@@ -368,7 +368,7 @@ def test_row7_a_fifo_that_never_ends_is_read_up_to_the_size_cap(tmp_path):
     finally:
         writer.kill()
         writer.wait()
-    assert_error(run, f"{fifo}:1:1: larger than plev's limit of 128 MiB for one input file")
+    assert_error(run, f"{fifo}: larger than plev's limit of 128 MiB for one input file")
 
 
 def test_row7_a_fifo_holding_a_domain_is_read(tmp_path):

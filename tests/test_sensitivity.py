@@ -328,7 +328,7 @@ def test_cli_door_both_doors_at_the_same_distance():
     (["--vary", "warp:x"], "plev: error: --vary: unknown kind"),
     (["--vary", "!MOVE_TORSO", "--range", "5:1"], "plev: error: --range: empty range"),
     (["--vary", "!MOVE_TORSO", "--out", "x.jpg"], "plev: error: --out: cannot write jpg"),
-    (["--vary", "length:!MOVE_BASE_PARAM", "--world", "/nonexistent/w.json"], "/nonexistent/w.json:1:1: no such file"),
+    (["--vary", "length:!MOVE_BASE_PARAM", "--world", "/nonexistent/w.json"], "/nonexistent/w.json: no such file"),
     (["--vary", "!FLY"], "plev: error: --vary: !FLY matches no action"),
 ])
 def test_cli_errors_are_one_line_exit_2(args, start, tmp_path):

@@ -96,7 +96,7 @@ def test_bad_row_exits_2_with_one_line(runner, tmp_path):
 @pytest.mark.parametrize("argv, message", [
     (["txx", "show"], "no such TXX store"),
     (["txx", "export"], "no such TXX store"),
-    (["txx", "import", "{tmp}/missing.csv"], "missing.csv:1:1: no such file"),
+    (["txx", "import", "{tmp}/missing.csv"], "missing.csv: no such file"),
 ])
 def test_missing_inputs_exit_2(runner, tmp_path, monkeypatch, argv, message):
     monkeypatch.setenv("PLEV_STORE", str(tmp_path / "none.sqlite"))

@@ -36,7 +36,7 @@ _CELL_SPAN = re.compile(r'"(?:[^"]|"")*"|[^,]*', re.S)
 def read_text(path: str | Path) -> str:
     """A file's UTF-8 text, line ends untranslated (a lone \\r stays a \\r), or a DataError at
     ``file:1:1`` saying why it cannot be read."""
-    with _read_errors(Loc(str(path), 1, 1)):
+    with _read_errors(Loc(str(path))):
         return read_input_text(path)
 
 
@@ -237,7 +237,7 @@ class CsvStream:
 
     def _refused(self, error: UnicodeDecodeError | csv.Error) -> DataError:
         if isinstance(error, UnicodeDecodeError):   # as read_text says it
-            return DataError(f"not UTF-8 text ({error.reason})", Loc(self.name, 1, 1))
+            return DataError(f"not UTF-8 text ({error.reason})", Loc(self.name))
         return _malformed(self.name, "".join(self._taken), self._first_line(), error)
 
     def row(self) -> CsvRow | None:
@@ -257,7 +257,7 @@ def fifo_bytes(path: str | Path) -> bytes | None:
             return None
     except OSError:
         return None  # open_csv says why it cannot be read
-    with _read_errors(Loc(str(path), 1, 1)):
+    with _read_errors(Loc(str(path))):
         return read_input(path)
 
 
@@ -272,7 +272,7 @@ def open_csv(path: str | Path, required: tuple[str, ...], optional: tuple[str, .
     later record when that record is reached.
     """
     name = str(path)
-    where = Loc(name, 1, 1)
+    where = Loc(name)
     with _read_errors(where):
         raw: IO[bytes] = io.BytesIO(data) if data is not None else open_input(path)
     with io.TextIOWrapper(raw, encoding="utf-8", newline="\n") as stream:   # lines end only at \n
@@ -406,7 +406,7 @@ def output_kind(target: Path, given: str) -> str:
     except FileNotFoundError:
         return "regular"
     except OSError as e:
-        raise DataError(f"cannot write: {e.strerror}", Loc(given, 1, 1)) from None
+        raise DataError(f"cannot write: {e.strerror}", Loc(given)) from None
     if stat.S_ISREG(mode):
         return "regular"
     if stat.S_ISCHR(mode):
@@ -415,7 +415,7 @@ def output_kind(target: Path, given: str) -> str:
         return "fifo"
     what = "a directory" if stat.S_ISDIR(mode) else "a socket" if stat.S_ISSOCK(mode) else \
         "a block device" if stat.S_ISBLK(mode) else "not a regular file"
-    raise DataError(f"cannot write: {what}, not a regular file", Loc(given, 1, 1))
+    raise DataError(f"cannot write: {what}, not a regular file", Loc(given))
 
 
 def _write_replacing(target: Path, given: str, write: Callable[[IO[Any]], None], binary: bool) -> None:
@@ -433,7 +433,7 @@ def _write_replacing(target: Path, given: str, write: Callable[[IO[Any]], None],
         tmp_name = None
         fsync_directory(target.parent)
     except OSError as e:
-        raise DataError(f"cannot write: {e.strerror or e}", Loc(given, 1, 1)) from None
+        raise DataError(f"cannot write: {e.strerror or e}", Loc(given)) from None
     finally:
         if tmp_name is not None and os.path.exists(tmp_name):
             os.unlink(tmp_name)
@@ -453,7 +453,7 @@ def _new_file_mode(target: Path) -> int:
 def _write_in_place(target: Path, given: str, write: Callable[[IO[Any]], None], binary: bool, fifo: bool) -> None:
     """Write into a device or FIFO as it is: opened for writing, never created, truncated or renamed.  A
     FIFO is opened without waiting: nobody reading it is an error, not a hang."""
-    where = Loc(given, 1, 1)
+    where = Loc(given)
     try:
         fd = os.open(target, os.O_WRONLY | os.O_NOCTTY | (os.O_NONBLOCK if fifo else 0))
     except OSError as e:

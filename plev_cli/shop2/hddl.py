@@ -509,7 +509,7 @@ def source_items(forms: SList, path: str | Path) -> tuple[list[Domain], list[Pro
         if not (isinstance(form, SList) and len(form) >= 2 and form[0] == DEFINE and isinstance(form[1], SList)
                 and len(form[1]) == 2 and form[1][0] in ("DOMAIN", "PROBLEM")):
             raise DomainError("an HDDL file holds (define (domain NAME) ...) and (define (problem NAME) ...) forms",
-                              forms.item_loc(i) if forms.item_loc(i) else Loc(str(path), 1, 1))
+                              forms.item_loc(i) if forms.item_loc(i) else Loc(str(path)))
         if form[1][0] == "DOMAIN":
             domains.append(read_domain(form))
         else:

@@ -15,13 +15,13 @@ def load_domain(path: str | Path, name: str | None = None) -> tuple[Domain, Sour
     src = load_source(path)
     if not src.domains:
         raise DomainError("no (define (domain ...)) form in this file" if src.language == "hddl" else
-                          "no defdomain form in this file", Loc(str(path), 1, 1))
+                          "no defdomain form in this file", Loc(str(path)))
     if name is None:
         return src.domains[-1], src
     for d in src.domains:
         if d.name == name.upper():
             return d, src
-    raise DomainError(f"no domain named {name} in this file", Loc(str(path), 1, 1))
+    raise DomainError(f"no domain named {name} in this file", Loc(str(path)))
 
 
 def select_problem(src: SourceFile, path: str | Path, name: str | None, domain: Domain | None = None) -> Problem:
@@ -38,18 +38,18 @@ def select_problem(src: SourceFile, path: str | Path, name: str | None, domain: 
 def _named_problem(src: SourceFile, path: str | Path, name: str | None) -> Problem:
     problems = src.problems
     if not problems:
-        raise DomainError("no defproblem or make-problem form in this file", Loc(str(path), 1, 1))
+        raise DomainError("no defproblem or make-problem form in this file", Loc(str(path)))
     if name is None:
         if len(problems) > 1:
             names = ", ".join(p.name for p in problems)
             raise DomainError(f"this file defines {len(problems)} problems ({names}): choose one with --problem",
-                              Loc(str(path), 1, 1))
+                              Loc(str(path)))
         return problems[0]
     for p in problems:
         if p.name == name.upper():
             return p
     names = ", ".join(p.name for p in problems)
-    raise DomainError(f"no problem named {name.upper()} in this file (it has: {names})", Loc(str(path), 1, 1))
+    raise DomainError(f"no problem named {name.upper()} in this file (it has: {names})", Loc(str(path)))
 
 
 def load_many(domain_path: str | Path, problem_path: str | Path,

@@ -525,11 +525,11 @@ def read_file(path: str | Path, read_eval: ReadEval | None = None) -> SList:
     try:
         text = read_input_text(path, universal_newlines=True)
     except InputRefused as e:
-        raise ReadError(str(e), Loc(str(path), 1, 1)) from None
+        raise ReadError(str(e), Loc(str(path))) from None
     except FileNotFoundError:
-        raise ReadError("no such file", Loc(str(path), 1, 1)) from None
+        raise ReadError("no such file", Loc(str(path))) from None
     except IsADirectoryError:
-        raise ReadError("is a directory, not a file", Loc(str(path), 1, 1)) from None
+        raise ReadError("is a directory, not a file", Loc(str(path))) from None
     except (OSError, UnicodeDecodeError) as e:
-        raise ReadError(f"cannot read file: {e}", Loc(str(path), 1, 1)) from None
+        raise ReadError(f"cannot read file: {e}", Loc(str(path))) from None
     return read_string(text, str(path), read_eval)
