@@ -151,3 +151,15 @@ def test_import_dash_reads_a_pipe_once(tmp_path):
     assert r.returncode == 0, r.stderr
     assert r.stdout.startswith("/dev/stdin: 6 rows, 5 new durations, 1 new unsuccessful rows (failure 1 in the log)")
     assert run(CliRunner(), "txx", "export", "--store", store).stdout.count("\n") == 1 + 3  # header, 3 actions
+
+
+def test_import_says_what_it_wrote_into_the_store_once(runner, tmp_path):
+    """Issue 19's one 'plev: wrote' line for every file and the store, on stderr: the six rows of LOG are
+    new the first time (five successes and one failure kept as an unsuccessful row); the second import
+    of the same log adds nothing and writes nothing, so it says nothing of the store."""
+    log, store = tmp_path / "log.csv", tmp_path / "exp.sqlite"
+    log.write_text(LOG, encoding="utf-8")
+    first = run(runner, "txx", "import", log, "--store", store)
+    assert first.exit_code == 0 and first.stderr == f"plev: wrote {store} (experience store, 6 new rows from {log})\n"
+    again = run(runner, "txx", "import", log, "--store", store)
+    assert again.exit_code == 0 and again.stderr == "" and "6 already stored" in again.stdout

@@ -135,7 +135,8 @@ def test_t2_eight_concurrent_first_imports_all_succeed_and_add_up(tmp_path):
     for p in procs:
         p.stdout.close()
         p.stderr.close()
-    assert [(code, err) for code, _, err in results] == [(0, "")] * 8
+    assert [(code, err) for code, _, err in results] == [
+        (0, f"plev: wrote {store} (experience store, {n} new rows from {log})\n") for n, log in zip(sizes, logs)]
     assert sum(json.loads(out)["added"] for _, out, _ in results) == sum(sizes)
     assert count_rows(store) == sum(sizes)
     assert list(tmp_path.glob(".shared.sqlite.*")) == []  # no temporary file left behind
@@ -150,7 +151,10 @@ def test_t2_reads_during_imports_wait_instead_of_failing(tmp_path):
                                 stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True) for log in logs]
     readers = [subprocess.Popen(cmd + ["txx", "show", "--store", str(store), "--format", "json"], cwd=REPO,
                                 stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) for _ in range(2)]
-    for p in writers + readers:
+    for p, log in zip(writers, logs):
+        _, err = p.communicate(timeout=300)
+        assert (p.returncode, err) == (0, f"plev: wrote {store} (experience store, 4000 new rows from {log})\n")
+    for p in readers:
         _, err = p.communicate(timeout=300)
         assert (p.returncode, err) == (0, "")
     assert count_rows(store) == 10 + 6 * 4000

@@ -71,6 +71,8 @@ def import_cmd(logs: tuple[str, ...], store: str | None, fmt: str) -> None:
             click.echo(_import_summary(report, imported.store))
         for line in report.notes:   # what plev assumed about the log: on stderr in both formats, unless -q
             common.warn(line)
+        if report.added:   # the one line for every file written, as execute's and learn's for the store
+            common.wrote(imported.store, f"experience store, {report.added} new rows from {report.source}")
     if fmt == "json":
         click.echo(json.dumps(docs[0] if len(docs) == 1 else docs, indent=2))
 
