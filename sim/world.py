@@ -15,6 +15,7 @@ from pathlib import Path
 from types import MappingProxyType
 
 from plev_cli.errors import DataError, Loc
+from plev_cli.evaluator.files import read_text
 
 DEFAULT_WORLD = Path(__file__).resolve().parent / "world.json"
 AREA_KINDS = ("manipulation", "premanipulation", "neardoor", "other")
@@ -206,10 +207,7 @@ class _Where:
 def load_world(path=None) -> World:
     """Read and validate a world description (default ``sim/world.json``)."""
     path = Path(path) if path is not None else DEFAULT_WORLD
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as e:
-        raise DataError(f"cannot read the world description: {e.strerror or e}", Loc(str(path))) from None
+    text = read_text(path)   # the same checks and words as every input file (no such file, a device, ...)
     try:
         data = json.loads(text)
     except json.JSONDecodeError as e:

@@ -34,8 +34,8 @@ _CELL_SPAN = re.compile(r'"(?:[^"]|"")*"|[^,]*', re.S)
 
 
 def read_text(path: str | Path) -> str:
-    """A file's UTF-8 text, line ends untranslated (a lone \\r stays a \\r), or a DataError at
-    ``file:1:1`` saying why it cannot be read."""
+    """A file's UTF-8 text, line ends untranslated (a lone \\r stays a \\r), or a DataError naming the
+    file (no position) and saying why it cannot be read."""
     with _read_errors(Loc(str(path))):
         return read_input_text(path)
 
