@@ -432,7 +432,7 @@ def test_row9_a_foreign_sqlite_file_is_refused_and_left_byte_for_byte(tmp_path):
     before, listing = _digest(other), sorted(os.listdir(tmp_path))
     (tmp_path / "log.csv").write_text(LOG)
     run = plev("txx", "import", tmp_path / "log.csv", "--store", other)
-    assert_error(run, f"{other}: not a plev TXX store (schema version 0, expected 1)")
+    assert_error(run, f"{other}: not a plev TXX store (schema version 0, expected 2)")
     assert _digest(other) == before   # journal mode unchanged (it was switched to WAL)
     assert sorted(os.listdir(tmp_path)) == sorted(listing + ["log.csv"])   # no -journal, -wal, -shm
 

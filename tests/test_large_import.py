@@ -4,7 +4,6 @@ million-row file is positioned right and nothing is imported.  Speed itself: ben
 
 from __future__ import annotations
 
-import hashlib
 import os
 import random
 import subprocess
@@ -14,13 +13,16 @@ from pathlib import Path
 import pytest
 
 from plev_cli.errors import DataError
+from plev_cli.evaluator.durations import logs
 from plev_cli.evaluator.durations.logs import (
     LOG_COLUMNS,
     LOG_OPTIONAL,
+    LogRow,
     LogStream,
     _check_columns,
     _log_row,
     make_record,
+    row_identities,
 )
 from plev_cli.evaluator.durations.sources import DURATION_COLUMNS, _estimate_from_row, load_csv
 from plev_cli.evaluator.durations.store import TxxStore
@@ -99,29 +101,59 @@ def test_the_fast_durations_reading_agrees_with_the_cell_by_cell_one(tmp_path, s
         assert fast == _outcome(_reference_table, path), repr(text)
 
 
-@pytest.mark.parametrize("seed", range(4))
-def test_the_fast_log_reading_agrees_with_the_cell_by_cell_one(tmp_path, seed):
+# Logs of one shape each, so that whole chunks are plain and read column by column (LOG mixes timed and
+# untimed rows, which the chunk reading leaves to the row-by-row one).
+TIMED = ("operator,arguments,start,end,outcome,run\n!MOVE,A B,0,1.5,success,r1\n!wait,,2,3,failure,\n"
+         "!look, t1 ,3,4.25,collision,r2\n!X,Q,1,2,precondition,r1\n!MOVE,a  b,0,1.5,success,r1\n")
+UNTIMED = ("operator,arguments,duration,outcome,run\n!MOVE,A B,1.5,success,\n!MOVE,A B,1.5,success,\n"
+           "!wait,,2,failure,r\n!MOVE,A B,1.5,success,r\n!MOVE,A B,1.50,success,\n")
+NO_OUTCOME = "Arguments,Operator,Start,End,Duration\n a ,!m,0,1,1\n,!w,1,3.5,2.5\n,!w,1,3.5,\n"
+
+
+@pytest.mark.parametrize("chunk", [2, 10_000])
+@pytest.mark.parametrize("log", [LOG, TIMED, UNTIMED, NO_OUTCOME], ids=["mixed", "timed", "untimed", "no-outcome"])
+@pytest.mark.parametrize("seed", range(3))
+def test_the_fast_log_reading_agrees_with_the_cell_by_cell_one(tmp_path, monkeypatch, seed, log, chunk):
+    """Column by column (a plain chunk), row by row (any other chunk) and cell by cell give the same records
+    and the same first error, for chunks of 2 rows (boundaries everywhere) and of 10,000."""
+    monkeypatch.setattr(logs, "CHUNK_ROWS", chunk)
     rnd = random.Random(100 + seed)
     path = tmp_path / "log.csv"
-    for _ in range(150):
-        text = _mutate(LOG, rnd)
+    for _ in range(100):
+        text = _mutate(log, rnd)
         path.write_text(text, encoding="utf-8", newline="")
-        assert _outcome(lambda p: list(LogStream(p)), path) == _outcome(_reference_records, path), repr(text)
+        assert _outcome(lambda p: LogStream(p).records(), path) == _outcome(_reference_records, path), repr(text)
 
 
-def test_the_plain_rows_take_the_fast_path_and_keep_their_identity(tmp_path):
-    """The digests are the store's identities of experiences (docs/txx.md): sha256 of the JSON text of
-    [kind, run, operator, arguments, outcome, start, end] (timed) or [..., duration, repeat] (untimed)."""
+@pytest.mark.parametrize("log", [TIMED, UNTIMED, NO_OUTCOME], ids=["timed", "untimed", "no-outcome"])
+def test_a_plain_log_is_read_column_by_column(tmp_path, monkeypatch, log):
+    """The chunk reading really is taken for a plain log (not only agrees): the row-at-a-time path is not used."""
+    def refuse(*_):
+        raise AssertionError("read row by row")
+    monkeypatch.setattr(logs.LogStream, "_one_by_one", refuse)
+    path = tmp_path / "log.csv"
+    path.write_text(log.replace(",!w,1,3.5,\n", ",!w,1,3.5,2.5\n"), encoding="utf-8")
+    assert LogStream(path).records() == _reference_records(path)
+
+
+def test_the_identity_of_an_experience(tmp_path):
+    """What makes re-imports idempotent (docs/txx.md): a timed row is run, operator, arguments, outcome, start
+    and end; an untimed row is run, operator, arguments, outcome and duration, and how many equal rows came
+    before it in the same log (its repeat)."""
     path = tmp_path / "log.csv"
     path.write_text("operator,arguments,start,end,outcome,duration,run\n!move,a b,0,1.5,success,,r1\n"
-                    "!wait,,,,success,2,\n!wait,,,,success,2,\n")
-    records = list(LogStream(path))
-    texts = ['["timed", "r1", "!MOVE", ["A", "B"], "success", 0.0, 1.5]',
-             '["untimed", null, "!WAIT", [], "success", 2.0, 0]', '["untimed", null, "!WAIT", [], "success", 2.0, 1]']
-    assert [r[0] for r in records] == [hashlib.sha256(t.encode()).hexdigest() for t in texts]
-    assert [r[1:] for r in records] == [("!MOVE", "A B", "success", 0.0, 1.5, 1.5, "r1", f"{path}:2"),
-                                        ("!WAIT", "", "success", None, None, 2.0, None, f"{path}:3"),
-                                        ("!WAIT", "", "success", None, None, 2.0, None, f"{path}:4")]
+                    "!wait,,,,success,2,\n!wait,,,,success,2,\n!wait,,,,success,2,r1\n!wait,,,,success,2.0,\n")
+    records = LogStream(path).records()
+    assert records == [("!MOVE", "A B", "success", 0.0, 1.5, 1.5, "r1", 0, f"{path}:2"),
+                       ("!WAIT", "", "success", None, None, 2.0, None, 0, f"{path}:3"),
+                       ("!WAIT", "", "success", None, None, 2.0, None, 1, f"{path}:4"),
+                       ("!WAIT", "", "success", None, None, 2.0, "r1", 0, f"{path}:5"),
+                       ("!WAIT", "", "success", None, None, 2.0, None, 2, f"{path}:6")]
+    rows = [LogRow("!MOVE", ("A", "B"), "success", 0.0, 1.5, run="r1"), LogRow("!WAIT", (), duration=2.0),
+            LogRow("!WAIT", (), duration=2.0)]
+    assert row_identities(rows) == [("!MOVE", "A B", "success", "r1", 0.0, 1.5, 1.5, 0),
+                                    ("!WAIT", "", "success", None, None, None, 2.0, 0),
+                                    ("!WAIT", "", "success", None, None, None, 2.0, 1)]
 
 
 # --------------------------------------------------------------------------- a million rows, one bad near the end

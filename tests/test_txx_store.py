@@ -163,9 +163,11 @@ def test_t2_reads_during_imports_wait_instead_of_failing(tmp_path):
 def _hold_write_lock(path: Path, seconds: float, ready: threading.Event) -> None:
     con = sqlite3.connect(path, isolation_level=None)
     con.execute("BEGIN IMMEDIATE")
-    con.execute("INSERT INTO experience (digest, operator, arguments, outcome, duration, source) "
-                "VALUES ('held', '!HELD', '', 'success', 1.0, 'test')")
-    ready.set()
+    try:
+        con.execute("INSERT INTO experience (operator, arguments, outcome, duration, source) "
+                    "VALUES ('!HELD', '', 'success', 1.0, 'test')")
+    finally:
+        ready.set()   # a failed insert must not leave the test waiting
     time.sleep(seconds)
     con.execute("COMMIT")
     con.close()
@@ -235,8 +237,8 @@ KILLABLE = """
 import sys, time
 from plev_cli.evaluator.durations import store as txx
 real_insert = txx.insert
-def insert_then_hang(con, batch):
-    counts = real_insert(con, batch)
+def insert_then_hang(con, batch, **how):
+    counts = real_insert(con, batch, **how)
     print("inserted", flush=True)  # every row is in, the transaction not committed
     time.sleep(600)
     return counts
@@ -450,3 +452,57 @@ def test_exports_carry_no_float_noise(tmp_path):
     assert exported.splitlines()[1] == "!A,,24.28,0,1"
     shown = json.loads(cli("txx", "show", "--store", store.path, "--format", "json").stdout)
     assert shown["actions"][0]["mean"] == 24.28
+
+
+# --------------------------------------------------------------------------- a store of schema version 1
+
+# Version 1's table as plev wrote it until 2026-12-20: a SHA-256 digest of each row's identity (hex) where
+# version 2 has the identity's columns and `repeat`.  Its digests' values do not matter to version 2.
+V1_TABLE = """CREATE TABLE experience (
+    id INTEGER PRIMARY KEY AUTOINCREMENT, digest TEXT NOT NULL UNIQUE, operator TEXT NOT NULL,
+    arguments TEXT NOT NULL, outcome TEXT NOT NULL, start REAL, "end" REAL, duration REAL, run TEXT,
+    source TEXT NOT NULL)"""
+V1_LOG = ("operator,arguments,start,end,outcome,duration,run\n!MOVE,A B,0,2,success,,r1\n!WAIT,,,,success,3,\n"
+          "!WAIT,,,,success,3,\n!WAIT,,,,failure,,\n")
+
+
+def _v1_store(path: Path) -> None:
+    """The store version 1 made of V1_LOG: its two equal untimed rows were its 0th and 1st repeat."""
+    con = sqlite3.connect(path)
+    con.execute(V1_TABLE)
+    con.execute("CREATE INDEX experience_action ON experience (operator, arguments, id)")
+    con.executemany('INSERT INTO experience (digest, operator, arguments, outcome, start, "end", duration, run, '
+                    "source) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)",
+                    [("d1", "!MOVE", "A B", "success", 0.0, 2.0, 2.0, "r1", "log.csv:2"),
+                     ("d2", "!WAIT", "", "success", None, None, 3.0, None, "log.csv:3"),
+                     ("d3", "!WAIT", "", "success", None, None, 3.0, None, "log.csv:4"),
+                     ("d4", "!WAIT", "", "failure", None, None, None, None, "log.csv:5")])
+    con.execute("PRAGMA user_version = 1")
+    con.commit()
+    con.close()
+
+
+def test_a_version_1_store_is_read_as_it_is(tmp_path):
+    store = tmp_path / "old.sqlite"
+    _v1_store(store)
+    before = store.read_bytes()
+    stats = {s.operator: s for s in TxxStore(store).stats()}
+    assert (stats["!MOVE"].stored, stats["!MOVE"].mean) == (1, 2.0)
+    assert (stats["!WAIT"].stored, stats["!WAIT"].mean, dict(stats["!WAIT"].unsuccessful)["failure"]) == (2, 3.0, 1)
+    assert store.read_bytes() == before   # reading never migrates
+
+
+def test_a_version_1_store_is_migrated_by_its_next_write_keeping_every_identity(tmp_path):
+    store = tmp_path / "old.sqlite"
+    _v1_store(store)
+    log = write(tmp_path / "log.csv", V1_LOG)
+    assert TxxStore(store).import_log(log).added == 0   # the same log again: every row is known
+    con = sqlite3.connect(store)
+    assert con.execute("PRAGMA user_version").fetchone()[0] == 2
+    assert con.execute("SELECT id, operator, repeat FROM experience ORDER BY id").fetchall() == \
+        [(1, "!MOVE", 0), (2, "!WAIT", 0), (3, "!WAIT", 1), (4, "!WAIT", 0)]
+    con.close()
+    # a third equal untimed row is a new experience, a fourth timed copy is not
+    more = write(tmp_path / "more.csv", V1_LOG + "!WAIT,,,,success,3,\n!MOVE,A B,0,2,success,,r1\n")
+    report = TxxStore(store).import_log(more)
+    assert (report.added, report.durations_added, report.duplicates) == (1, 1, 5)

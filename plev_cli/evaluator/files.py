@@ -19,6 +19,7 @@ import tempfile
 from collections.abc import Callable, Iterable, Iterator, Mapping
 from contextlib import contextmanager
 from dataclasses import dataclass
+from itertools import islice
 from pathlib import Path
 from types import MappingProxyType
 from typing import IO, Any
@@ -30,6 +31,7 @@ MEASUREMENT_DIGITS = 12  # significant digits kept of a measured value (float no
 
 # Where a cell starts: a quoted cell runs to its closing quote ("" is an escaped quote), any other
 # cell to the next comma.  Used only to locate cells; their values come from ``csv``.
+_OPEN_QUOTE = "unexpected end of data"   # csv's words for data that ends inside a quoted cell
 _CELL_SPAN = re.compile(r'"(?:[^"]|"")*"|[^,]*', re.S)
 
 
@@ -193,7 +195,8 @@ class CsvStream:
         self.name = name
         self._taken: list[str] = []
         self._values: list[str] = []
-        self.reader = csv.reader(_remember(lines, self._taken), strict=True)
+        self._lines = iter(lines)   # past the header, chunks() reads these lines itself
+        self.reader = csv.reader(_remember(_without_bom(self._lines), self._taken), strict=True)
         first = self._first_record()
         if first is None:
             raise DataError(f"empty file; expected the header {','.join(required)}", Loc(name))
@@ -240,10 +243,106 @@ class CsvStream:
             return DataError(f"not UTF-8 text ({error.reason})", Loc(self.name))
         return _malformed(self.name, "".join(self._taken), self._first_line(), error)
 
+    def chunks(self, size: int) -> Iterator[Chunk]:
+        """The records, about ``size`` lines at a time, as :class:`Chunk` s: the fast way through a large
+        file (its lines taken at once, ``csv`` parsing a whole chunk).  Use either this or plain iteration,
+        not both.  A record ``csv`` refuses raises its positioned error after the records before it."""
+        lines_read = self.reader.line_num   # the header's lines (and blank lines before it)
+        while True:
+            lines = self._take(size)
+            if not lines:
+                return
+            first = lines_read + 1
+            while True:
+                try:
+                    values = _split(lines, len(self.header))
+                    break
+                except csv.Error as e:
+                    more = self._take(size) if str(e) == _OPEN_QUOTE else []
+                    if not more:   # a malformed record, or a quoted cell that the file never closes
+                        yield from self._up_to_refused(lines, first, e)
+                        return
+                    lines += more   # a quoted cell that goes on past the chunk's last line
+            lines_read += len(lines)
+            yield Chunk(self.name, self.header, first, values, lines)
+
+    def _take(self, size: int) -> list[str]:
+        try:
+            return list(islice(self._lines, size))
+        except UnicodeDecodeError as e:
+            raise self._refused(e) from None
+
+    def _up_to_refused(self, lines: list[str], first: int, error: csv.Error) -> Iterator[Chunk]:
+        """A chunk of ``lines`` (from line ``first``) in which ``csv`` refused a record, read again record
+        by record: the records before it as a chunk, then the refused record's positioned error."""
+        taken: list[str] = []
+        again = csv.reader(_remember(lines, taken), strict=True)
+        good: list[list[str]] = []
+        try:
+            for values in again:
+                good.append(values)
+                taken.clear()
+        except csv.Error as e:
+            if good:
+                yield Chunk(self.name, self.header, first, good, lines[:again.line_num - len(taken)])
+            raise _malformed(self.name, "".join(taken), first + again.line_num - len(taken), e) from None
+        raise _malformed(self.name, "".join(lines), first, error)   # not refused again: the whole chunk
+
     def row(self) -> CsvRow | None:
         """The current record with its cells' positions; None for a blank line.  A NUL character or the
         wrong number of cells is a DataError at its position."""
         record = self._record()
+        if not record.raw.strip(" \t\r\n"):
+            return None
+        return _row(self.name, self.header, record)
+
+
+def _split(lines: list[str], width: int) -> list[list[str]]:
+    """The records of whole lines as ``csv`` reads them.  Lines without a quote or a carriage return whose
+    every one has ``width`` cells are split at their commas (what ``csv`` does with them, ten times
+    faster); anything else is left to ``csv``."""
+    text = "".join(lines)
+    if '"' not in text and "\r" not in text:
+        values = [line.split(",") for line in text.split("\n")]
+        if text.endswith("\n"):
+            values.pop()   # what follows the last line end
+        if all(len(v) == width for v in values):
+            return values
+    return list(csv.reader(lines, strict=True))
+
+
+@dataclass(frozen=True, slots=True)
+class Chunk:
+    """Consecutive records of a headed CSV file (:meth:`CsvStream.chunks`): their raw values, the physical
+    lines they were read from and the first one's number.  ``plain`` when every record is one NUL-free
+    line with a value for every column: then record ``i`` is ``lines[i]``, on line ``first + i``."""
+
+    name: str
+    header: list[str]
+    first: int
+    values: list[list[str]]
+    lines: list[str]
+
+    @property
+    def plain(self) -> bool:
+        width = len(self.header)
+        return len(self.lines) == len(self.values) and all(len(v) == width for v in self.values) \
+            and "\x00" not in "".join(self.lines)
+
+    def records(self) -> Iterator[_Record]:
+        """Each record with its raw text and first line (a record may span lines: a quoted newline)."""
+        if len(self.lines) == len(self.values):
+            for i, (values, raw) in enumerate(zip(self.values, self.lines)):
+                yield _Record(values, raw, self.first + i)
+            return
+        taken: list[str] = []
+        again = csv.reader(_remember(self.lines, taken), strict=True)
+        for values in again:
+            yield _Record(values, "".join(taken), self.first + again.line_num - len(taken))
+            taken.clear()
+
+    def row(self, record: _Record) -> CsvRow | None:
+        """A record with its cells' positions (CsvStream.row); None for a blank line."""
         if not record.raw.strip(" \t\r\n"):
             return None
         return _row(self.name, self.header, record)
@@ -276,7 +375,7 @@ def open_csv(path: str | Path, required: tuple[str, ...], optional: tuple[str, .
     with _read_errors(where):
         raw: IO[bytes] = io.BytesIO(data) if data is not None else open_input(path)
     with io.TextIOWrapper(raw, encoding="utf-8", newline="\n") as stream:   # lines end only at \n
-        yield CsvStream(name, _without_bom(stream), required, optional)
+        yield CsvStream(name, stream, required, optional)
 
 
 def read_csv_rows(path: str | Path, required: tuple[str, ...], optional: tuple[str, ...] = ()) -> list[CsvRow]:

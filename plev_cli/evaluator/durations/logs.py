@@ -7,16 +7,22 @@ every row is then a success, and the parsed log says so (``ParsedLog.notes``).
 
 from __future__ import annotations
 
-import hashlib
-import json
 import math
-from collections.abc import Iterable, Iterator, Mapping
+import operator
+import os
+import pickle
+import signal
+import sys
+import threading
+import traceback
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import IO
 
 from plev_cli.errors import DataError, Loc
 from plev_cli.evaluator.durations.table import OPERATORS_KEPT, make_key, operator_name, parse_arguments, parse_operator
-from plev_cli.evaluator.files import MAX_SECONDS, Cell, CsvRow, fifo_bytes, finite_number, open_csv, seconds
+from plev_cli.evaluator.files import MAX_SECONDS, Cell, Chunk, CsvRow, fifo_bytes, finite_number, open_csv, seconds
 
 OUTCOMES = ("success", "failure", "collision", "precondition")
 LOG_COLUMNS = ("operator", "arguments")
@@ -123,44 +129,70 @@ def no_outcome_note(name: str, rows: int) -> str:
     return f"{name}: note: no outcome column: all {rows} rows imported as successes"
 
 
-# What the store keeps of one row: digest, operator, arguments (space-separated), outcome, start, end,
-# seconds, run, source (``file:line``).
-Record = tuple[str, str, str, str, float | None, float | None, float | None, str | None, str]
+# What the store keeps of one row: operator, arguments (space-separated), outcome, start, end, seconds, run,
+# repeat (:func:`iter_identities`) and source (``file:line``).
+Record = tuple[str, str, str, float | None, float | None, float | None, str | None, int, str]
+Seen = dict[tuple[object, ...], int]   # the untimed rows of a batch so far, by content: how many of each
 
 
 class LogStream:
-    """A log's rows as the store's records, validated as they are read (a million-row log in constant
-    memory) and read afresh each time it is iterated.  ``notes`` is known once every row was read."""
+    """A log's rows as the store's records, validated as they are read, a chunk (a list of records) at a
+    time: a million-row log in constant memory.  Read afresh each time it is iterated; ``notes`` is known
+    once every row was read."""
 
     def __init__(self, path: str | Path) -> None:
         self.path, self.name = path, str(path)
         self.notes: tuple[str, ...] = ()
         self._data = fifo_bytes(path)  # a pipe (``txx import -``) is read once, then iterated from memory
 
-    def __iter__(self) -> Iterator[Record]:
-        name, checked, count = self.name, False, 0
-        seen: dict[str, int] = {}
+    def records(self) -> list[Record]:
+        """Every record of the log, as one list."""
+        return [record for chunk in self for record in chunk]
+
+    def __iter__(self) -> Iterator[list[Record]]:
+        count = 0
+        seen: Seen = {}
         with open_csv(self.path, LOG_COLUMNS, LOG_OPTIONAL, self._data) as stream:
-            plain, width, reader = _PlainRows(stream.columns), len(stream.header), stream.reader
-            for values in stream:
-                record = None
-                if values is not None and len(values) == width:
-                    if not checked:
-                        _check_columns(name, stream.header_locs)
-                        checked = True
-                    record = plain.record(values, f"{name}:{reader.line_num}", seen)
-                if record is None:
-                    row = stream.row()
-                    if row is None:
-                        continue
-                    if not checked:
-                        _check_columns(name, stream.header_locs)
-                        checked = True
-                    record = make_record(_log_row(row), f"{name}:{row.line}", seen)
-                count += 1
-                yield record
+            plain = _PlainRows(stream.columns)
+            checked = False   # the header's pairs of columns, checked when the first row is read
+            for chunk in stream.chunks(CHUNK_ROWS):
+                records = plain.chunk(chunk, seen) if chunk.plain else None
+                if records is None:
+                    records = self._one_by_one(chunk, plain, seen, None if checked else stream.header_locs)
+                elif not checked:
+                    _check_columns(self.name, stream.header_locs)
+                checked = checked or bool(records)
+                count += len(records)
+                if records:
+                    yield records
             if "outcome" not in stream.columns:
-                self.notes = (no_outcome_note(name, count),)
+                self.notes = (no_outcome_note(self.name, count),)
+
+    def _one_by_one(self, chunk: Chunk, plain: _PlainRows, seen: Seen,
+                    unchecked: Mapping[str, Loc] | None) -> list[Record]:
+        """A chunk's records, each read at once when plainly good, else cell by cell (a bad one raises its
+        positioned error here); ``unchecked``: the header's cells, when its columns are still to be checked
+        (at the first row)."""
+        records: list[Record] = []
+        width = len(chunk.header)
+        for raw in chunk.records():
+            one_line = len(raw.values) == width and raw.raw.count("\n") <= 1 and "\x00" not in raw.raw
+            row = None if one_line else chunk.row(raw)
+            if not one_line and row is None:
+                continue   # a blank line
+            if unchecked is not None:
+                _check_columns(self.name, unchecked)
+                unchecked = None
+            record = plain.record(raw.values, f"{self.name}:{raw.line}", seen) if one_line else None
+            if record is None:
+                row = row or chunk.row(raw)
+                assert row is not None
+                record = make_record(_log_row(row), f"{self.name}:{row.line}", seen)
+            records.append(record)
+        return records
+
+
+CHUNK_ROWS = 10_000   # records a log is read in at a time (a million-row log in constant memory)
 
 
 class _PlainRows:
@@ -174,7 +206,7 @@ class _PlainRows:
         self.start, self.end = columns.get("start", -1), columns.get("end", -1)
         self.outcome, self.duration, self.run = (columns.get(c, -1) for c in ("outcome", "duration", "run"))
 
-    def record(self, values: list[str], source: str, seen: dict[str, int]) -> Record | None:
+    def record(self, values: list[str], source: str, seen: Seen) -> Record | None:
         op = self.ops.get(values[self.op]) or self._operator(values[self.op])
         args = values[self.args]
         if op is None or not _plain_json(args):
@@ -210,8 +242,76 @@ class _PlainRows:
         run = values[self.run].strip() or None if self.run >= 0 else None
         if run is not None and not _plain_json(run):
             return None
-        digest = _plain_digest(op, arguments, outcome, start, end, duration, run, seen)
-        return (digest, op, " ".join(arguments), outcome, start, end, seconds, run, source)
+        text = " ".join(arguments)
+        return (op, text, outcome, start, end, seconds, run, _repeat(op, text, outcome, start, duration, run, seen),
+                source)
+
+    def chunk(self, chunk: Chunk, seen: Seen) -> list[Record] | None:
+        """A plain chunk's records at once, column by column, when every row is plainly good as
+        :meth:`record` would read it (and to the same records); None if any is not (then row by row)."""
+        columns = list(zip(*chunk.values))
+        n = len(chunk.values)
+        named = {text: self.ops.get(text) or self._operator(text) for text in set(columns[self.op])}
+        if None in named.values() or not _plain_json("".join(columns[self.args])):
+            return None
+        operators = list(map(named.__getitem__, columns[self.op]))
+        arguments = list(map(str.split, map(str.upper, columns[self.args])))
+        if self.outcome >= 0:
+            outcomes: Sequence[str] = columns[self.outcome]
+            if not _OUTCOME_SET.issuperset(outcomes):
+                return None
+        else:
+            outcomes = ("success",) * n
+        timing = self._timing(columns, n)
+        if timing is None:
+            return None
+        starts, ends, durations, spans = timing
+        runs: Sequence[str | None] = (None,) * n
+        if self.run >= 0:
+            stripped = list(map(str.strip, columns[self.run]))
+            if not _plain_json("".join(stripped)):
+                return None
+            runs = [r or None for r in stripped]
+        texts = list(map(" ".join, arguments))
+        if starts[0] is not None:
+            repeats: Sequence[int] = (0,) * n
+        else:
+            repeats = list(map(_repeat, operators, texts, outcomes, starts, durations, runs, (seen,) * n))
+        sources = [f"{chunk.name}:{line}" for line in range(chunk.first, chunk.first + n)]
+        return list(zip(operators, texts, outcomes, starts, ends, spans, runs, repeats, sources))
+
+    def _timing(self, columns: list[tuple[str, ...]], n: int) -> tuple[Sequence[float | None], ...] | None:
+        """Starts, ends, given durations and seconds of a chunk whose rows are all timed, or all untimed with
+        a duration; None for anything else (a mix, a bad number)."""
+        none: Sequence[float | None] = (None,) * n
+        starts: Sequence[float | None] = none
+        ends: Sequence[float | None] = none
+        durations: Sequence[float | None] = none
+        try:
+            if self.start >= 0 and _all_given(columns[self.start], columns[self.end]):
+                s, e = list(map(float, columns[self.start])), list(map(float, columns[self.end]))
+                spans = list(map(operator.sub, e, s))
+                if not (all(map(operator.le, s, e)) and all(map(_MAX.__ge__, spans))):   # nan and inf fail too
+                    return None
+                starts, ends = s, e
+            elif self.start >= 0 and any(columns[self.start]) or any(columns[self.end] if self.start >= 0 else ()):
+                return None   # some rows timed, some not
+            if self.duration >= 0 and any(columns[self.duration]):
+                if not _all_given(columns[self.duration]):
+                    return None
+                given = list(map(float, columns[self.duration]))
+                if not all(0.0 <= d <= MAX_SECONDS for d in given):
+                    return None
+                if starts is not none and not all(abs(t - d) <= AGREEMENT for t, d in zip(spans, given)):
+                    return None
+                durations = given
+        except ValueError:
+            return None
+        if starts is not none:
+            return starts, ends, durations, spans
+        if durations is none:
+            return None   # untimed: only failures may lack a duration, and the row-by-row reading says so
+        return starts, ends, durations, durations
 
     def _operator(self, text: str) -> str | None:
         op = operator_name(text.strip())
@@ -223,6 +323,13 @@ class _PlainRows:
 
 
 _OUTCOME_TEXT = {o: o for o in OUTCOMES}
+_OUTCOME_SET = frozenset(OUTCOMES)
+_MAX = float(MAX_SECONDS)
+
+
+def _all_given(*columns: tuple[str, ...]) -> bool:
+    """Every cell of these columns has a value, in ASCII (``float`` also reads other Unicode digits)."""
+    return all("" not in c and "".join(c).isascii() for c in columns)
 
 
 def _plain_json(text: str) -> bool:
@@ -230,27 +337,22 @@ def _plain_json(text: str) -> bool:
     return text.isascii() and text.isprintable() and '"' not in text and "\\" not in text
 
 
-def _plain_digest(op: str, args: list[str], outcome: str, start: float | None, end: float | None,
-                  duration: float | None, run: str | None, seen: dict[str, int]) -> str:
-    """:func:`_digest` of a row whose text JSON writes as it is, formatted directly: the same text
-    ``json.dumps`` makes (its separators, floats as ``repr``), so the same digest."""
-    quoted_run = "null" if run is None else f'"{run}"'
-    quoted_args = '["' + '", "'.join(args) + '"]' if args else "[]"
+def _repeat(op: str, arguments: str, outcome: str, start: float | None, duration: float | None, run: str | None,
+            seen: Seen) -> int:
+    """How many rows of the batch so far are this untimed row's equal (:func:`iter_identities`); 0 when timed."""
     if start is not None:
-        text = f'["timed", {quoted_run}, "{op}", {quoted_args}, "{outcome}", {start!r}, {end!r}]'
-    else:
-        base = f'["untimed", {quoted_run}, "{op}", {quoted_args}, "{outcome}", ' \
-               f'{"null" if duration is None else repr(duration)}]'
-        count = seen.get(base, 0)
-        seen[base] = count + 1
-        text = f"{base[:-1]}, {count}]"
-    return hashlib.sha256(text.encode()).hexdigest()
+        return 0
+    key = (run, op, arguments, outcome, duration)
+    count = seen.get(key, 0)
+    seen[key] = count + 1
+    return count
 
 
-def make_record(row: LogRow, source: str, seen: dict[str, int]) -> Record:
-    """What the store keeps of a validated row (``seen``: the untimed rows' counts so far, :func:`iter_digests`)."""
-    return (_digest(row, seen), row.operator, " ".join(row.arguments), row.outcome, row.start, row.end,
-            row.seconds, row.run, source)
+def make_record(row: LogRow, source: str, seen: Seen) -> Record:
+    """What the store keeps of a validated row (``seen``: the untimed rows' counts so far, :func:`iter_identities`)."""
+    text = " ".join(row.arguments)
+    return (row.operator, text, row.outcome, row.start, row.end, row.seconds, row.run,
+            _repeat(row.operator, text, row.outcome, row.start, row.duration, row.run, seen), source)
 
 
 def parse_log(path: str | Path) -> ParsedLog:
@@ -300,30 +402,99 @@ def check_row(row: LogRow, loc: Loc) -> LogRow:
     return LogRow(op, args, outcome, row.start, row.end, row.duration, row.run)
 
 
-def row_digests(rows: Iterable[LogRow]) -> list[str]:
-    """The identity of each experience (:func:`iter_digests`), as a list."""
-    return list(iter_digests(rows))
+Identity = tuple[str, str, str, str | None, float | None, float | None, float | None, int]
 
 
-def iter_digests(rows: Iterable[LogRow]) -> Iterator[str]:
-    """The identity of each experience (what makes re-imports idempotent; docs/txx.md).
+def row_identities(rows: Iterable[LogRow]) -> list[Identity]:
+    """The identity of each experience (:func:`iter_identities`), as a list."""
+    return list(iter_identities(rows))
+
+
+def iter_identities(rows: Iterable[LogRow]) -> Iterator[Identity]:
+    """The identity of each experience, what makes re-imports idempotent (docs/txx.md): the store's unique
+    index on the same columns (storedb.SCHEMA) keeps one row per identity.
 
     A timed row is identified by run, operator, arguments, outcome, start and end: the same event,
     whatever file it came from.  A row with only a duration has no time to tell two executions
-    apart, so its identity also counts how many identical rows came before it in the batch.
+    apart, so its identity also counts how many identical rows came before it in the batch (``repeat``).
     """
-    seen: dict[str, int] = {}
+    seen: Seen = {}
     for r in rows:
-        yield _digest(r, seen)
+        text = " ".join(r.arguments)
+        yield (r.operator, text, r.outcome, r.run, r.start, r.end, r.seconds,
+               _repeat(r.operator, text, r.outcome, r.start, r.duration, r.run, seen))
 
 
-def _digest(r: LogRow, seen: dict[str, int]) -> str:
-    """One row's identity (:func:`iter_digests`); ``seen`` counts the untimed rows so far."""
-    if r.start is not None:
-        content: list[object] = ["timed", r.run, r.operator, list(r.arguments), r.outcome, r.start, r.end]
-    else:
-        content = ["untimed", r.run, r.operator, list(r.arguments), r.outcome, r.duration]
-        base = json.dumps(content)
-        content.append(seen.get(base, 0))
-        seen[base] = seen.get(base, 0) + 1
-    return hashlib.sha256(json.dumps(content).encode()).hexdigest()
+class ReadAside:
+    """A :class:`LogStream` read and validated by a child process, forked for each iteration, while this
+    process stores the chunk before: an import's two halves on two cores.  Where a fork is not safe (not
+    Linux, or other threads running, whose locks a child would inherit) the stream is read here.  The
+    child's DataError is raised here, positioned the same; a child that died is a RuntimeError."""
+
+    def __init__(self, log: LogStream) -> None:
+        self.log = log
+
+    def __iter__(self) -> Iterator[list[Record]]:
+        if sys.platform != "linux" or threading.active_count() > 1:
+            yield from self.log
+            return
+        read_end, write_end = os.pipe()
+        pid = os.fork()
+        if pid == 0:   # the child: read, send, and leave without running anything of the parent's
+            os.close(read_end)
+            os._exit(_send_chunks(self.log, write_end))
+        os.close(write_end)
+        try:
+            with os.fdopen(read_end, "rb", buffering=_PIPE_BUFFER) as pipe:
+                yield from self._received(pipe)
+        finally:
+            _reap(pid)
+
+    def _received(self, pipe: IO[bytes]) -> Iterator[list[Record]]:
+        while True:
+            try:
+                kind, value = pickle.load(pipe)
+            except EOFError:
+                raise RuntimeError("the process reading the log died") from None
+            if kind == "chunk":
+                yield value
+            elif kind == "done":
+                self.log.notes = value
+                return
+            elif kind == "error":
+                message, file, line, col = value
+                raise DataError(message, Loc(file, line, col))
+            else:
+                raise RuntimeError(f"the process reading the log failed:\n{value}")
+
+
+_PIPE_BUFFER = 1 << 20
+
+
+def _send_chunks(log: LogStream, fd: int) -> int:
+    """The child's work: every chunk of ``log`` into the pipe ``fd``, then its notes, or the error that
+    stopped it.  The exit status: 0, or 1 if even that could not be said (the parent is gone)."""
+    try:
+        with os.fdopen(fd, "wb", buffering=_PIPE_BUFFER) as out:
+            try:
+                for chunk in log:
+                    pickle.dump(("chunk", chunk), out, pickle.HIGHEST_PROTOCOL)
+                pickle.dump(("done", log.notes), out)
+            except DataError as e:
+                where = e.loc or Loc(log.name)
+                pickle.dump(("error", (e.message, where.file, where.line, where.col)), out)
+            except Exception:   # a bug: its traceback goes to the parent, which raises it
+                pickle.dump(("crash", traceback.format_exc()), out)
+        return 0
+    except BaseException:   # the parent closed the pipe (killed, or stopped early), or Ctrl-C
+        return 1
+
+
+def _reap(pid: int) -> None:
+    """Stop the child if it is still running (the parent stopped early) and collect it."""
+    try:
+        if os.waitpid(pid, os.WNOHANG) == (0, 0):
+            os.kill(pid, signal.SIGKILL)
+            os.waitpid(pid, 0)
+    except ChildProcessError:
+        pass

@@ -22,7 +22,15 @@ from typing import IO, TextIO
 
 from plev_cli import paths
 from plev_cli.errors import DataError
-from plev_cli.evaluator.durations.logs import OUTCOMES, LogRow, ParsedLog, check_row, parse_log, read_log, row_digests
+from plev_cli.evaluator.durations.logs import (
+    OUTCOMES,
+    LogRow,
+    ParsedLog,
+    check_row,
+    parse_log,
+    read_log,
+    row_identities,
+)
 from plev_cli.evaluator.durations.store import (
     NO_STORE,
     WINDOW,
@@ -70,7 +78,7 @@ __all__ = [
     "UNKNOWN_SOURCE", "WINDOW", "ActionStats", "DurationTable", "Estimate", "Filtered", "ImportReport", "Key",
     "LogRow", "NO_STORE", "ParsedLog", "Removal", "TxxStore", "algorithm1", "check_row", "default_store_path", "export_csv",
     "format_action", "format_number", "load_csv", "load_table", "lookup_table", "make_key", "parse_log",
-    "prior_path", "pstd", "read_log", "read_text", "row_digests", "store_or_none", "store_path", "write_csv",
+    "prior_path", "pstd", "read_log", "read_text", "row_identities", "store_or_none", "store_path", "write_csv",
 ]
 
 DURATION_COLUMNS = ("operator", "arguments", "mean", "std", "n")

@@ -23,11 +23,12 @@ from typing import TypeVar
 import platformdirs
 
 from plev_cli.errors import DataError, Loc
-from plev_cli.evaluator.durations.logs import OUTCOMES, LogRow, LogStream, check_row, make_record
+from plev_cli.evaluator.durations.logs import OUTCOMES, LogRow, LogStream, ReadAside, Seen, check_row, make_record
 from plev_cli.evaluator.durations.storedb import (
     BUSY_TIMEOUT,
     COUNTS,
     FIRST_BAD_ROW,
+    OLD_VERSIONS,
     SCHEMA,
     SCHEMA_VERSION,
     WINDOW_OF,
@@ -35,6 +36,7 @@ from plev_cli.evaluator.durations.storedb import (
     fsync_file,
     insert,
     is_not_a_database,
+    migrate,
     pid_alive,
     rollback,
     with_retries,
@@ -259,15 +261,25 @@ class TxxStore:
         return sqlite3.connect(self.file.as_uri() + query, uri=True, timeout=BUSY_TIMEOUT, isolation_level=None)
 
     def _has_schema(self, con: sqlite3.Connection) -> bool:
-        """True for a plev store, False for an empty database; a DataError for anything else."""
+        """True for a plev store (of this schema version or an older one that reads the same), False for an
+        empty database; a DataError for anything else."""
         version = con.execute("PRAGMA user_version").fetchone()[0]
-        if version == SCHEMA_VERSION:
+        if version == SCHEMA_VERSION or version in OLD_VERSIONS:
             return True
         tables = con.execute("SELECT count(*) FROM sqlite_master").fetchone()[0]
         if version != 0 or tables:
             raise DataError(f"not a plev TXX store (schema version {version}, expected {SCHEMA_VERSION})",
                             self._loc())
         return False
+
+    def _has_current_schema(self, con: sqlite3.Connection) -> bool:
+        """:meth:`_has_schema` for a write: an older store is first migrated, in the write's transaction."""
+        if not self._has_schema(con):
+            return False
+        version = con.execute("PRAGMA user_version").fetchone()[0]
+        if version != SCHEMA_VERSION:
+            migrate(con, version)
+        return True
 
     @staticmethod
     def _use_wal(con: sqlite3.Connection) -> None:
@@ -316,14 +328,14 @@ class TxxStore:
         log = LogStream(path)
         first = next(iter(log), None)   # the header and the first row are checked before any store is touched
         del first
-        report = self._write(Batch(log, str(path)))
+        report = self._write(Batch(ReadAside(log), str(path)))
         return replace(report, notes=log.notes)
 
     def record(self, rows: Iterable[LogRow]) -> ImportReport:
         """Store rows directly (the simulator's way in), with the same all-or-nothing rule."""
         checked = [check_row(r, Loc("record", i, 1)) for i, r in enumerate(rows, start=1)]
-        seen: dict[str, int] = {}
-        return self._write(Batch([make_record(r, "record", seen) for r in checked], "record"))
+        seen: Seen = {}
+        return self._write(Batch([[make_record(r, "record", seen) for r in checked]], "record"))
 
     def _write(self, batch: Batch) -> ImportReport:
         counts: tuple[int, int] | None = None
@@ -340,15 +352,11 @@ class TxxStore:
         return ImportReport(batch.name, rows, added, durations_added, rows - added, outcomes)
 
     def _append(self, con: sqlite3.Connection, batch: Batch) -> tuple[int, int]:
-        if self._has_schema(con):
+        if self._has_current_schema(con):
             return insert(con, batch)
-        # an empty database file: schema and rows in this one transaction; the action index is built
-        # after the rows are in (one sort instead of a million inserts at random places)
-        table, *indexes = SCHEMA
-        con.execute(table)
-        counts = insert(con, batch)
-        for statement in indexes:
-            con.execute(statement)
+        # an empty database file: schema and rows in this one transaction, the indexes built after the rows
+        con.execute(SCHEMA[0])
+        counts = insert(con, batch, fresh=True)
         con.execute(f"PRAGMA user_version = {SCHEMA_VERSION}")
         return counts
 

@@ -3,13 +3,14 @@ a validated batch of rows in the caller's transaction."""
 
 from __future__ import annotations
 
+import gc
 import os
 import sqlite3
 import time
 from collections import Counter
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
-from itertools import islice
 from operator import itemgetter
 from pathlib import Path
 from typing import TypeVar
@@ -22,24 +23,37 @@ BUSY_DEADLINE = 120.0  # seconds an operation keeps retrying while the store sta
 
 T = TypeVar("T")
 
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2
+# Version 1 (plev before 2026-12-20) had ``id ... AUTOINCREMENT`` and a SHA-256 digest of each row's identity as
+# a column; it is read as it is and rewritten as version 2 by its first write (``migrate``).
+OLD_VERSIONS = (1,)
 SCHEMA = (
     """CREATE TABLE experience (
-    id        INTEGER PRIMARY KEY AUTOINCREMENT,  -- import order: larger is newer
-    digest    TEXT NOT NULL UNIQUE,               -- row_digests(): makes re-imports idempotent
+    id        INTEGER PRIMARY KEY,                -- import order: larger is newer
     operator  TEXT NOT NULL,
     arguments TEXT NOT NULL,                      -- space-separated, upper case
-    outcome   TEXT NOT NULL CHECK (outcome IN ('success', 'failure', 'collision', 'precondition')),
+    outcome   TEXT NOT NULL CHECK (outcome = 'success' OR outcome = 'failure' OR outcome = 'collision'
+                                   OR outcome = 'precondition'),  -- not IN (...): built anew for every row
     start     REAL,
     "end"     REAL,
     duration  REAL CHECK (duration IS NULL OR (duration >= 0 AND duration <= 1.7976931348623157e308)),
     run       TEXT,
+    repeat    INTEGER NOT NULL DEFAULT 0,         -- an untimed row: its equals before it in the same log
     source    TEXT NOT NULL                       -- file:line it came from, or 'record'
 )""",
+    # built after a new store's rows are in (one sort each instead of a million inserts at random places).
+    # The identity (logs.iter_identities) makes re-imports idempotent; x'' (a blob, never equal to a number
+    # or a text) stands for a value not given.
+    """CREATE UNIQUE INDEX experience_identity ON experience (operator, arguments, outcome, ifnull(run, x''),
+    ifnull(start, x''), ifnull("end", x''), ifnull(duration, x''), repeat)""",
     "CREATE INDEX experience_action ON experience (operator, arguments, id)",
 )
-INSERT = ('INSERT OR IGNORE INTO experience (digest, operator, arguments, outcome, start, "end", duration, run, '
-          "source) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)")
+COLUMNS = 'operator, arguments, outcome, start, "end", duration, run, repeat, source'
+INSERT = f"INSERT OR IGNORE INTO experience ({COLUMNS}) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)"
+# A new store has no identity index while its rows go in; the rows a log repeats are dropped afterwards.
+INSERT_NEW = f"INSERT INTO experience ({COLUMNS}) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)"
+REPEATS = """DELETE FROM experience WHERE id NOT IN (SELECT min(id) FROM experience GROUP BY operator, arguments,
+    outcome, ifnull(run, x''), ifnull(start, x''), ifnull("end", x''), ifnull(duration, x''), repeat)"""
 # The first row that is not what plev writes (a hand edit): readers refuse the store until it is removed.
 FIRST_BAD_ROW = """SELECT id, operator, arguments, outcome, duration FROM experience
 WHERE typeof(operator) != 'text' OR typeof(arguments) != 'text'
@@ -106,40 +120,89 @@ def pid_alive(pid: int) -> bool:
 
 @dataclass(frozen=True, slots=True)
 class Batch:
-    """Validated rows as the store's records, ready to be inserted: a list, or a :class:`LogStream` that
-    validates as it reads (a bad row then rolls the transaction back).  Iterated afresh by each
-    attempt; ``outcomes`` counts the rows of the last one by outcome."""
+    """Validated rows as the store's records, ready to be inserted, in chunks (lists of records): a list of
+    them, or a :class:`LogStream` that validates as it reads (a bad row then rolls the transaction back).
+    Iterated afresh by each attempt; ``outcomes`` counts the rows of the last one by outcome."""
 
-    rows: Iterable[Record]
+    chunks: Iterable[list[Record]]
     name: str
     outcomes: dict[str, int] = field(default_factory=dict)
 
 
-CHUNK = 10_000   # rows handed to SQLite per executemany
 # The page cache of a bulk import (KiB): the digest index of a million rows (about 90 MB) mostly stays in
 # memory instead of being written out and read back as its pages fill.
 IMPORT_CACHE_KIB = 96 * 1024
 
 
-def insert(con: sqlite3.Connection, batch: Batch) -> tuple[int, int]:
-    """Insert inside the caller's transaction, CHUNK rows at a time, in the batch's order (ids are import
-    order); (rows added, durations added)."""
+def insert(con: sqlite3.Connection, batch: Batch, fresh: bool = False) -> tuple[int, int]:
+    """Insert inside the caller's transaction, a chunk at a time, in the batch's order (ids are import
+    order); (rows added, durations added).  ``fresh``: the table was just created, without its indexes
+    (``SCHEMA[1:]``), which this builds after the rows are in, dropping the rows the batch repeats."""
     batch.outcomes.clear()
     con.execute(f"PRAGMA cache_size = -{IMPORT_CACHE_KIB}")
     last_id = con.execute("SELECT coalesce(max(id), 0) FROM experience").fetchone()[0]
     before = con.total_changes
-    outcomes, rows = Counter[str](), iter(batch.rows)
-    while True:
-        chunk = list(islice(rows, CHUNK))
-        if not chunk:
-            break
-        outcomes.update(map(itemgetter(3), chunk))
-        con.executemany(INSERT, chunk)
+    outcomes, statement = Counter[str](), INSERT_NEW if fresh else INSERT
+    with _no_collection():
+        for chunk in batch.chunks:
+            outcomes.update(map(itemgetter(2), chunk))
+            con.executemany(statement, chunk)
     batch.outcomes.update(outcomes)
     added = con.total_changes - before
+    repeated = _index_new(con) if fresh else None
+    if repeated == 0:   # a new store holding every row: no need to count them again
+        return added, outcomes["success"]
     durations = con.execute("SELECT count(*) FROM experience WHERE id > ? AND outcome = 'success'",
                             (last_id,)).fetchone()[0]
-    return added, durations
+    return added - (repeated or 0), durations
+
+
+@contextmanager
+def _no_collection() -> Iterator[None]:
+    """Python's cyclic garbage collector paused: a million rows make millions of short-lived lists and
+    tuples, none of them in a cycle, and each collection would walk them all (11 % of an import's time)."""
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if enabled:
+            gc.enable()
+
+
+def _index_new(con: sqlite3.Connection) -> int:
+    """Build a new store's indexes; the rows whose digest an earlier row has (a log that repeats a row) are
+    deleted first if there are any (the unique index then refuses to build).  Returns how many were."""
+    unique, *others = SCHEMA[1:]
+    repeated = 0
+    try:
+        con.execute(unique)
+    except sqlite3.IntegrityError:   # only this statement failed: the transaction and its rows stay
+        repeated = con.execute(REPEATS).rowcount
+        con.execute(unique)
+    for statement in others:
+        con.execute(statement)
+    return repeated
+
+
+def migrate(con: sqlite3.Connection, version: int) -> None:
+    """Rewrite a store of an older schema as the current one, inside the caller's write transaction; ids
+    and rows stay as they were.  Version 1 kept a digest of each row's identity instead of ``repeat``:
+    an untimed row's repeat is how many equal untimed rows came before it (what its digest counted)."""
+    if version != 1:
+        raise ValueError(f"no migration from schema version {version}")
+    con.execute("ALTER TABLE experience RENAME TO experience_v1")
+    con.execute("DROP INDEX IF EXISTS experience_action")
+    con.execute(SCHEMA[0])
+    con.execute(f"""INSERT INTO experience (id, {COLUMNS})
+        SELECT id, operator, arguments, outcome, start, "end", duration, run,
+               CASE WHEN start IS NULL THEN row_number() OVER (PARTITION BY start IS NULL, run, operator, arguments,
+                                                               outcome, duration ORDER BY id) - 1 ELSE 0 END,
+               source
+        FROM experience_v1 ORDER BY id""")
+    con.execute("DROP TABLE experience_v1")
+    _index_new(con)
+    con.execute(f"PRAGMA user_version = {SCHEMA_VERSION}")
 
 
 def fsync_file(path: Path) -> None:
