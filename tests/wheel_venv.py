@@ -39,11 +39,13 @@ def build_wheel(source: Path, dist: Path) -> Path:
 
 
 def make_venv(wheel: Path, extras: str, root: Path) -> Path:
-    """A fresh venv at ``root`` with the wheel and ``extras`` (``[sim,plots]`` or ``""``) installed."""
+    """A fresh venv at ``root`` with the wheel and ``extras`` (``[sim,plots]`` or ``""``) installed.  Without
+    compiling every module of numpy, matplotlib and pybullet to bytecode first (pip's default, 18 of its 30 s of
+    CPU here): Python compiles what a command imports when it first imports it, as from any source install."""
     made = run([sys.executable, "-m", "venv", "--without-pip", str(root)], root)
     assert made.returncode == 0, made.stderr
     python = root / "bin" / "python"
-    installed = run([sys.executable, "-m", "pip", "--python", str(python), "install", "--quiet",
+    installed = run([sys.executable, "-m", "pip", "--python", str(python), "install", "--quiet", "--no-compile",
                      "-c", str(REPO / "constraints.txt"), f"{wheel}{extras}"], root, clean_env())
     assert installed.returncode == 0, installed.stderr
     return root
