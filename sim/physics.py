@@ -1,6 +1,7 @@
 """The PyBullet scene: the static restaurant, the robot, stepping and collision queries.
 
-One :class:`Scene` owns one physics client (``p.DIRECT`` by default, ``p.GUI`` on request); nothing is global.
+One :class:`Scene` owns one physics client (``p.DIRECT`` by default, ``p.GUI`` on request) and a second one,
+never stepped, that names what the robot touched (:class:`_Judge`); nothing is global.
 Every joint of the robot is driven by a position motor; behaviours set targets, :meth:`Scene.step` advances
 the simulated clock by one physics step.
 """
@@ -45,6 +46,7 @@ with _quiet_stderr():
     p = bind("pybullet")  # the sim extra; without it the first Scene() says how to install it
 
 MOTOR_FORCE = 1.0e5
+NEAR = 1e-3  # a contact is a link more than 0.1 mm inside a box; within 1 mm of one, the judge is asked
 
 
 @dataclass(frozen=True, slots=True)
@@ -76,7 +78,8 @@ class Scene:
         p.setPhysicsEngineParameter(numSolverIterations=10, deterministicOverlappingPairs=1, physicsClientId=c)
         self.boxes = world.static_boxes()
         self.static = self._load_static(self.boxes)
-        self.robot = self._load_robot()
+        self.robot = self._load_robot(c)
+        self.judge = _Judge(self.boxes, robot_urdf(world.robot), world.source)
         n = p.getNumJoints(self.robot, physicsClientId=c)
         infos = [p.getJointInfo(self.robot, i, physicsClientId=c) for i in range(n)]
         self.joint = {info[1].decode(): i for i, info in enumerate(infos)}
@@ -90,44 +93,34 @@ class Scene:
 
     # -- building
     def _load_static(self, boxes: list[Box]) -> int:
+        """The boxes as one fixed rigid body of many shapes (no multibody, whose dynamics each step would
+        compute: 20 us a step, and a contact query a third of the cost); :class:`_Judge` names the boxes."""
         c = self.client
-        col, vis, pos = [], [], []
-        for b in boxes:
-            half = [(hi - lo) / 2 for lo, hi in zip(b.lo, b.hi)]
-            centre = [(hi + lo) / 2 for lo, hi in zip(b.lo, b.hi)]
-            col.append(p.createCollisionShape(p.GEOM_BOX, halfExtents=half, physicsClientId=c))
-            colour = [0.55, 0.4, 0.3, 1] if not b.name.startswith(("WALL", "LINTEL")) else [0.85, 0.85, 0.8, 1]
-            vis.append(p.createVisualShape(p.GEOM_BOX, halfExtents=half, rgbaColor=colour, physicsClientId=c)
-                       if self.gui else -1)
-            pos.append(centre)
-        n = len(boxes)
-        body = p.createMultiBody(
-            baseMass=0, baseCollisionShapeIndex=-1, baseVisualShapeIndex=-1, basePosition=[0, 0, 0],
-            linkMasses=[0] * n, linkCollisionShapeIndices=col, linkVisualShapeIndices=vis,
-            linkPositions=pos, linkOrientations=[[0, 0, 0, 1]] * n,
-            linkInertialFramePositions=[[0, 0, 0]] * n, linkInertialFrameOrientations=[[0, 0, 0, 1]] * n,
-            linkParentIndices=[0] * n, linkJointTypes=[p.JOINT_FIXED] * n, linkJointAxis=[[0, 0, 1]] * n,
-            physicsClientId=c)
+        half = [[(hi - lo) / 2 for lo, hi in zip(b.lo, b.hi)] for b in boxes]
+        centres = [[(hi + lo) / 2 for lo, hi in zip(b.lo, b.hi)] for b in boxes]
+        col = p.createCollisionShapeArray([p.GEOM_BOX] * len(boxes), halfExtents=half, collisionFramePositions=centres,
+                                          physicsClientId=c)
+        vis = -1
+        if self.gui:
+            colours = [[0.55, 0.4, 0.3, 1] if not b.name.startswith(("WALL", "LINTEL")) else [0.85, 0.85, 0.8, 1]
+                       for b in boxes]
+            vis = p.createVisualShapeArray([p.GEOM_BOX] * len(boxes), halfExtents=half, visualFramePositions=centres,
+                                           rgbaColors=colours, physicsClientId=c)
+        body = p.createMultiBody(baseMass=0, baseCollisionShapeIndex=col, baseVisualShapeIndex=vis,
+                                 basePosition=[0, 0, 0], useMaximalCoordinates=True, physicsClientId=c)
         if self.gui:
             (lo, hi) = self.world.bounds()
-            half = [(hi[0] - lo[0]) / 2 + 0.5, (hi[1] - lo[1]) / 2 + 0.5, 0.01]
-            floor = p.createVisualShape(p.GEOM_BOX, halfExtents=half, rgbaColor=[0.95, 0.95, 0.9, 1],
+            extent = [(hi[0] - lo[0]) / 2 + 0.5, (hi[1] - lo[1]) / 2 + 0.5, 0.01]
+            floor = p.createVisualShape(p.GEOM_BOX, halfExtents=extent, rgbaColor=[0.95, 0.95, 0.9, 1],
                                         physicsClientId=c)
             p.createMultiBody(0, -1, floor, [(hi[0] + lo[0]) / 2, (hi[1] + lo[1]) / 2, -0.01], physicsClientId=c)
         return body
 
-    def _load_robot(self) -> int:
-        text = robot_urdf(self.world.robot)
-        fd, name = tempfile.mkstemp(suffix=".urdf", prefix="plev_robot_")
-        try:
-            with os.fdopen(fd, "w", encoding="utf-8") as f:
-                f.write(text)
-            return p.loadURDF(name, useFixedBase=True, flags=p.URDF_USE_INERTIA_FROM_FILE,
-                              physicsClientId=self.client)
-        finally:
-            os.unlink(name)
+    def _load_robot(self, client: int) -> int:
+        return _load_robot(robot_urdf(self.world.robot), client)
 
     def close(self) -> None:
+        self.judge.close()
         if self.client is not None:
             p.disconnect(physicsClientId=self.client)
             self.client = None
@@ -164,16 +157,13 @@ class Scene:
         p.stepSimulation(physicsClientId=self.client)
 
     def contacts(self) -> list[Contact]:
-        """Robot links touching or penetrating a wall, lintel or piece of furniture."""
-        points = p.getClosestPoints(self.robot, self.static, 0.0, physicsClientId=self.client)
-        seen: dict[tuple[str, str], float] = {}
-        for pt in points:
-            depth = -pt[8]
-            if depth <= 1e-4:
-                continue
-            key = (self.link_names.get(pt[3], "?"), self.boxes[pt[4]].name if 0 <= pt[4] < len(self.boxes) else "?")
-            seen[key] = max(seen.get(key, 0.0), depth)
-        return [Contact(a, b, d) for (a, b), d in sorted(seen.items())]
+        """Robot links touching or penetrating a wall, lintel or piece of furniture: where a link comes
+        within a millimetre of the boxes, :class:`_Judge` says which, in the robot's pose of now."""
+        if not p.getClosestPoints(self.robot, self.static, NEAR, physicsClientId=self.client):
+            return []
+        joints = sorted(self.link_names)[1:]  # every joint (link -1 is the fixed base)
+        states = p.getJointStates(self.robot, joints, physicsClientId=self.client)
+        return self.judge.contacts({j: s[0] for j, s in zip(joints, states)}, self.link_names)
 
     def link_position(self, link: str) -> tuple[float, float, float]:
         state = p.getLinkState(self.robot, self.link_index[link], computeForwardKinematics=1,
@@ -203,7 +193,6 @@ class Scene:
         p.setCollisionFilterPair(body, self.robot, -1, -1, 0, physicsClientId=c)
         for i in self.link_names:
             p.setCollisionFilterPair(body, self.robot, -1, i, 0, physicsClientId=c)
-        p.setCollisionFilterPair(body, self.static, -1, -1, 0, physicsClientId=c)
         self.objects[name] = body
         return body
 
@@ -247,3 +236,57 @@ class Scene:
     def object_position(self, name: str) -> tuple[float, float, float]:
         pos, _ = p.getBasePositionAndOrientation(self.objects[name], physicsClientId=self.client)
         return tuple(pos)
+
+
+def _load_robot(text: str, client: int) -> int:
+    fd, name = tempfile.mkstemp(suffix=".urdf", prefix="plev_robot_")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            f.write(text)
+        return p.loadURDF(name, useFixedBase=True, flags=p.URDF_USE_INERTIA_FROM_FILE, physicsClientId=client)
+    finally:
+        os.unlink(name)
+
+
+class _Judge:
+    """A physics client of its own that is never stepped, with every static box a link of one multibody
+    (so a contact names its box) and the robot: put in a pose, it says which links penetrate which boxes
+    and how deep."""
+
+    def __init__(self, boxes: list[Box], urdf: str, source: str):
+        self.boxes = boxes
+        with _quiet_stderr():
+            self.client = p.connect(p.DIRECT)
+        if self.client < 0:
+            raise PlevError("cannot open the PyBullet simulator", Loc(source))
+        c, n = self.client, len(boxes)
+        shapes = [p.createCollisionShape(p.GEOM_BOX, halfExtents=[(hi - lo) / 2 for lo, hi in zip(b.lo, b.hi)],
+                                         physicsClientId=c) for b in boxes]
+        self.static = p.createMultiBody(
+            baseMass=0, baseCollisionShapeIndex=-1, baseVisualShapeIndex=-1, basePosition=[0, 0, 0],
+            linkMasses=[0] * n, linkCollisionShapeIndices=shapes, linkVisualShapeIndices=[-1] * n,
+            linkPositions=[[(hi + lo) / 2 for lo, hi in zip(b.lo, b.hi)] for b in boxes],
+            linkOrientations=[[0, 0, 0, 1]] * n,
+            linkInertialFramePositions=[[0, 0, 0]] * n, linkInertialFrameOrientations=[[0, 0, 0, 1]] * n,
+            linkParentIndices=[0] * n, linkJointTypes=[p.JOINT_FIXED] * n, linkJointAxis=[[0, 0, 1]] * n,
+            physicsClientId=c)
+        self.robot = _load_robot(urdf, c)
+
+    def contacts(self, joints: dict[int, float], link_names: dict[int, str]) -> list[Contact]:
+        """The contacts of the robot with its joints at ``joints`` (joint index → position)."""
+        c = self.client
+        for index, value in joints.items():
+            p.resetJointState(self.robot, index, value, 0.0, physicsClientId=c)
+        seen: dict[tuple[str, str], float] = {}
+        for pt in p.getClosestPoints(self.robot, self.static, 0.0, physicsClientId=c):
+            depth = -pt[8]
+            if depth <= 1e-4:
+                continue
+            key = (link_names.get(pt[3], "?"), self.boxes[pt[4]].name if 0 <= pt[4] < len(self.boxes) else "?")
+            seen[key] = max(seen.get(key, 0.0), depth)
+        return [Contact(a, b, d) for (a, b), d in sorted(seen.items())]
+
+    def close(self) -> None:
+        if self.client is not None:
+            p.disconnect(physicsClientId=self.client)
+            self.client = None
