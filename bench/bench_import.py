@@ -3,6 +3,7 @@ what ``--durations`` reads) and a 1,000,000-row execution log imported into a ne
 import``), each in a fresh process; prints rows/s and the process's peak resident memory.
 
 Goal on the 2-core reference machine: under 300 MB peak and at least 100,000 rows/s for each.  The
+import forks a reader (logs.ReadAside): its CPU time is in the child's, its peak memory added to the child's.  The
 machine is shared, so each line also gives rows per CPU second of the child and the load average.
 The data are generated here, deterministically: 12 operators, arguments drawn from 1,000 symbols.
 """
@@ -21,8 +22,10 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parent.parent
 OPERATORS = [f"!OP_{i}" for i in range(12)]
 
-# each child prints what it did and then its own peak resident memory (getrusage: KiB on Linux)
-PEAK = "; import resource; print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)"
+# each child prints what it did and then its peak resident memory (getrusage: KiB on Linux): its own plus
+# that of the largest process it forked and waited for (the import's log reader, logs.ReadAside)
+PEAK = ("; import resource; print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss"
+        " + resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)")
 LOAD_CSV = ("import sys; from plev_cli.evaluator.durations.sources import load_csv; "
             "print(len(load_csv(sys.argv[1]).entries), 'actions')" + PEAK)
 IMPORT = ("import sys; from plev_cli.evaluator.durations.store import TxxStore; "

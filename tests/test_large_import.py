@@ -52,7 +52,7 @@ def _reference_records(path: Path) -> list[object]:
     for row in iter_csv_rows(path, LOG_COLUMNS, LOG_OPTIONAL):   # every row with positions, no fast path
         if not records:
             _check_columns(str(path), row.cells)
-        records.append(make_record(_log_row(row), f"{path}:{row.line}", seen))
+        records.append(make_record(_log_row(row), str(path), row.line, seen))
     return records
 
 
@@ -144,11 +144,11 @@ def test_the_identity_of_an_experience(tmp_path):
     path.write_text("operator,arguments,start,end,outcome,duration,run\n!move,a b,0,1.5,success,,r1\n"
                     "!wait,,,,success,2,\n!wait,,,,success,2,\n!wait,,,,success,2,r1\n!wait,,,,success,2.0,\n")
     records = LogStream(path).records()
-    assert records == [("!MOVE", "A B", "success", 0.0, 1.5, 1.5, "r1", 0, f"{path}:2"),
-                       ("!WAIT", "", "success", None, None, 2.0, None, 0, f"{path}:3"),
-                       ("!WAIT", "", "success", None, None, 2.0, None, 1, f"{path}:4"),
-                       ("!WAIT", "", "success", None, None, 2.0, "r1", 0, f"{path}:5"),
-                       ("!WAIT", "", "success", None, None, 2.0, None, 2, f"{path}:6")]
+    assert records == [("!MOVE", "A B", "success", 0.0, 1.5, 1.5, "r1", 0, str(path), 2),
+                       ("!WAIT", "", "success", None, None, 2.0, None, 0, str(path), 3),
+                       ("!WAIT", "", "success", None, None, 2.0, None, 1, str(path), 4),
+                       ("!WAIT", "", "success", None, None, 2.0, "r1", 0, str(path), 5),
+                       ("!WAIT", "", "success", None, None, 2.0, None, 2, str(path), 6)]
     rows = [LogRow("!MOVE", ("A", "B"), "success", 0.0, 1.5, run="r1"), LogRow("!WAIT", (), duration=2.0),
             LogRow("!WAIT", (), duration=2.0)]
     assert row_identities(rows) == [("!MOVE", "A B", "success", "r1", 0.0, 1.5, 1.5, 0),

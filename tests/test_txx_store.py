@@ -470,7 +470,7 @@ def _v1_store(path: Path) -> None:
     """The store version 1 made of V1_LOG: its two equal untimed rows were its 0th and 1st repeat."""
     con = sqlite3.connect(path)
     con.execute(V1_TABLE)
-    con.execute("CREATE INDEX experience_action ON experience (operator, arguments, id)")
+    con.execute("CREATE INDEX experience_action ON experience (operator, arguments, id)")   # as version 1 had it
     con.executemany('INSERT INTO experience (digest, operator, arguments, outcome, start, "end", duration, run, '
                     "source) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)",
                     [("d1", "!MOVE", "A B", "success", 0.0, 2.0, 2.0, "r1", "log.csv:2"),

@@ -19,7 +19,7 @@ import tempfile
 from collections.abc import Callable, Iterable, Iterator, Mapping
 from contextlib import contextmanager
 from dataclasses import dataclass
-from itertools import islice
+from itertools import islice, repeat
 from pathlib import Path
 from types import MappingProxyType
 from typing import IO, Any
@@ -253,9 +253,14 @@ class CsvStream:
             if not lines:
                 return
             first = lines_read + 1
+            columns = _columns(lines, len(self.header))
+            if columns is not None:   # the common case: plain lines, split at their commas
+                lines_read += len(lines)
+                yield Chunk(self.name, self.header, first, lines, columns)
+                continue
             while True:
                 try:
-                    values = _split(lines, len(self.header))
+                    values = list(csv.reader(lines, strict=True))
                     break
                 except csv.Error as e:
                     more = self._take(size) if str(e) == _OPEN_QUOTE else []
@@ -264,7 +269,7 @@ class CsvStream:
                         return
                     lines += more   # a quoted cell that goes on past the chunk's last line
             lines_read += len(lines)
-            yield Chunk(self.name, self.header, first, values, lines)
+            yield Chunk(self.name, self.header, first, lines, None, values)
 
     def _take(self, size: int) -> list[str]:
         try:
@@ -284,7 +289,7 @@ class CsvStream:
                 taken.clear()
         except csv.Error as e:
             if good:
-                yield Chunk(self.name, self.header, first, good, lines[:again.line_num - len(taken)])
+                yield Chunk(self.name, self.header, first, lines[:again.line_num - len(taken)], None, good)
             raise _malformed(self.name, "".join(taken), first + again.line_num - len(taken), e) from None
         raise _malformed(self.name, "".join(lines), first, error)   # not refused again: the whole chunk
 
@@ -297,37 +302,39 @@ class CsvStream:
         return _row(self.name, self.header, record)
 
 
-def _split(lines: list[str], width: int) -> list[list[str]]:
-    """The records of whole lines as ``csv`` reads them.  Lines without a quote or a carriage return whose
-    every one has ``width`` cells are split at their commas (what ``csv`` does with them, ten times
-    faster); anything else is left to ``csv``."""
+def _columns(lines: list[str], width: int) -> list[list[str]] | None:
+    """The cells of whole lines, column by column, when every line is plain: no quote, carriage return or
+    NUL, and ``width`` cells (what ``csv`` reads from such lines, split at their commas ten times faster);
+    None for anything else."""
     text = "".join(lines)
-    if '"' not in text and "\r" not in text:
-        values = [line.split(",") for line in text.split("\n")]
-        if text.endswith("\n"):
-            values.pop()   # what follows the last line end
-        if all(len(v) == width for v in values):
-            return values
-    return list(csv.reader(lines, strict=True))
+    if '"' in text or "\r" in text or "\x00" in text or set(map(str.count, lines, repeat(","))) != {width - 1}:
+        return None
+    cells = text.replace("\n", ",").split(",")
+    if text.endswith("\n"):
+        cells.pop()   # what follows the last line end
+    return [cells[k::width] for k in range(width)]
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(slots=True)
 class Chunk:
-    """Consecutive records of a headed CSV file (:meth:`CsvStream.chunks`): their raw values, the physical
-    lines they were read from and the first one's number.  ``plain`` when every record is one NUL-free
-    line with a value for every column: then record ``i`` is ``lines[i]``, on line ``first + i``."""
+    """Consecutive records of a headed CSV file (:meth:`CsvStream.chunks`): the physical lines they were
+    read from and the first one's number, and their cells: ``columns`` (a list per column) when every
+    record is one plain line with a cell for every column (record ``i`` is then ``lines[i]``, on line
+    ``first + i``), else None and the records' ``values`` as ``csv`` reads them."""
 
     name: str
     header: list[str]
     first: int
-    values: list[list[str]]
     lines: list[str]
+    columns: list[list[str]] | None
+    _values: list[list[str]] | None = None
 
     @property
-    def plain(self) -> bool:
-        width = len(self.header)
-        return len(self.lines) == len(self.values) and all(len(v) == width for v in self.values) \
-            and "\x00" not in "".join(self.lines)
+    def values(self) -> list[list[str]]:
+        """Each record's values, as ``csv`` reads them."""
+        if self._values is None:
+            self._values = list(csv.reader(self.lines, strict=True))   # plain lines: csv reads them too
+        return self._values
 
     def records(self) -> Iterator[_Record]:
         """Each record with its raw text and first line (a record may span lines: a quoted newline)."""

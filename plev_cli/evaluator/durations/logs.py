@@ -18,7 +18,7 @@ import traceback
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import IO
+from typing import IO, Any
 
 from plev_cli.errors import DataError, Loc
 from plev_cli.evaluator.durations.table import OPERATORS_KEPT, make_key, operator_name, parse_arguments, parse_operator
@@ -130,9 +130,17 @@ def no_outcome_note(name: str, rows: int) -> str:
 
 
 # What the store keeps of one row: operator, arguments (space-separated), outcome, start, end, seconds, run,
-# repeat (:func:`iter_identities`) and source (``file:line``).
-Record = tuple[str, str, str, float | None, float | None, float | None, str | None, int, str]
-Seen = dict[tuple[object, ...], int]   # the untimed rows of a batch so far, by content: how many of each
+# repeat (:func:`iter_identities`), and the file and line it came from (the store's ``source``, ``file:line``).
+Record = tuple[str, str, str, float | None, float | None, float | None, str | None, int, str, int | None]
+Seen = dict[tuple[object, ...], int]
+# A chunk of records column by column (ten sequences of one length, in Record's order): what the store
+# inserts (``zip(*columns)``) and what the forked reader sends, without a tuple per row.
+Columns = tuple[Sequence[Any], ...]
+
+
+def as_columns(records: Sequence[Record]) -> Columns:
+    """Records as columns."""
+    return tuple(zip(*records))   # the untimed rows of a batch so far, by content: how many of each
 
 
 class LogStream:
@@ -147,24 +155,25 @@ class LogStream:
 
     def records(self) -> list[Record]:
         """Every record of the log, as one list."""
-        return [record for chunk in self for record in chunk]
+        return [record for columns in self for record in zip(*columns)]
 
-    def __iter__(self) -> Iterator[list[Record]]:
+    def __iter__(self) -> Iterator[Columns]:
         count = 0
         seen: Seen = {}
         with open_csv(self.path, LOG_COLUMNS, LOG_OPTIONAL, self._data) as stream:
             plain = _PlainRows(stream.columns)
             checked = False   # the header's pairs of columns, checked when the first row is read
             for chunk in stream.chunks(CHUNK_ROWS):
-                records = plain.chunk(chunk, seen) if chunk.plain else None
-                if records is None:
-                    records = self._one_by_one(chunk, plain, seen, None if checked else stream.header_locs)
+                columns = plain.chunk(chunk, seen) if chunk.columns is not None else None
+                if columns is None:
+                    columns = as_columns(self._one_by_one(chunk, plain, seen,
+                                                          None if checked else stream.header_locs))
                 elif not checked:
                     _check_columns(self.name, stream.header_locs)
-                checked = checked or bool(records)
-                count += len(records)
-                if records:
-                    yield records
+                if columns:
+                    checked = True
+                    count += len(columns[0])
+                    yield columns
             if "outcome" not in stream.columns:
                 self.notes = (no_outcome_note(self.name, count),)
 
@@ -183,11 +192,11 @@ class LogStream:
             if unchecked is not None:
                 _check_columns(self.name, unchecked)
                 unchecked = None
-            record = plain.record(raw.values, f"{self.name}:{raw.line}", seen) if one_line else None
+            record = plain.record(raw.values, self.name, raw.line, seen) if one_line else None
             if record is None:
                 row = row or chunk.row(raw)
                 assert row is not None
-                record = make_record(_log_row(row), f"{self.name}:{row.line}", seen)
+                record = make_record(_log_row(row), self.name, row.line, seen)
             records.append(record)
         return records
 
@@ -206,7 +215,7 @@ class _PlainRows:
         self.start, self.end = columns.get("start", -1), columns.get("end", -1)
         self.outcome, self.duration, self.run = (columns.get(c, -1) for c in ("outcome", "duration", "run"))
 
-    def record(self, values: list[str], source: str, seen: Seen) -> Record | None:
+    def record(self, values: list[str], file: str, line: int, seen: Seen) -> Record | None:
         op = self.ops.get(values[self.op]) or self._operator(values[self.op])
         args = values[self.args]
         if op is None or not _plain_json(args):
@@ -244,18 +253,19 @@ class _PlainRows:
             return None
         text = " ".join(arguments)
         return (op, text, outcome, start, end, seconds, run, _repeat(op, text, outcome, start, duration, run, seen),
-                source)
+                file, line)
 
-    def chunk(self, chunk: Chunk, seen: Seen) -> list[Record] | None:
+    def chunk(self, chunk: Chunk, seen: Seen) -> Columns | None:
         """A plain chunk's records at once, column by column, when every row is plainly good as
         :meth:`record` would read it (and to the same records); None if any is not (then row by row)."""
-        columns = list(zip(*chunk.values))
-        n = len(chunk.values)
+        columns = chunk.columns
+        assert columns is not None
+        n = len(columns[0])
         named = {text: self.ops.get(text) or self._operator(text) for text in set(columns[self.op])}
         if None in named.values() or not _plain_json("".join(columns[self.args])):
             return None
         operators = list(map(named.__getitem__, columns[self.op]))
-        arguments = list(map(str.split, map(str.upper, columns[self.args])))
+        texts = _canonical_arguments(columns[self.args])
         if self.outcome >= 0:
             outcomes: Sequence[str] = columns[self.outcome]
             if not _OUTCOME_SET.issuperset(outcomes):
@@ -272,15 +282,14 @@ class _PlainRows:
             if not _plain_json("".join(stripped)):
                 return None
             runs = [r or None for r in stripped]
-        texts = list(map(" ".join, arguments))
         if starts[0] is not None:
             repeats: Sequence[int] = (0,) * n
         else:
             repeats = list(map(_repeat, operators, texts, outcomes, starts, durations, runs, (seen,) * n))
-        sources = [f"{chunk.name}:{line}" for line in range(chunk.first, chunk.first + n)]
-        return list(zip(operators, texts, outcomes, starts, ends, spans, runs, repeats, sources))
+        files = (chunk.name,) * n   # one object n times: the forked reader sends it once
+        return operators, texts, outcomes, starts, ends, spans, runs, repeats, files, range(chunk.first, chunk.first + n)
 
-    def _timing(self, columns: list[tuple[str, ...]], n: int) -> tuple[Sequence[float | None], ...] | None:
+    def _timing(self, columns: list[list[str]], n: int) -> tuple[Sequence[float | None], ...] | None:
         """Starts, ends, given durations and seconds of a chunk whose rows are all timed, or all untimed with
         a duration; None for anything else (a mix, a bad number)."""
         none: Sequence[float | None] = (None,) * n
@@ -327,7 +336,17 @@ _OUTCOME_SET = frozenset(OUTCOMES)
 _MAX = float(MAX_SECONDS)
 
 
-def _all_given(*columns: tuple[str, ...]) -> bool:
+def _canonical_arguments(cells: list[str]) -> Sequence[str]:
+    """A column of (plainly good: printable ASCII) argument cells as the store writes them: upper case,
+    separated by one space.  Cells already written so are kept as they are."""
+    joined = "\n".join(cells)
+    if joined == joined.upper() and "  " not in joined and " \n" not in joined and "\n " not in joined \
+            and not joined.startswith(" ") and not joined.endswith(" "):
+        return cells
+    return list(map(" ".join, map(str.split, map(str.upper, cells))))
+
+
+def _all_given(*columns: list[str]) -> bool:
     """Every cell of these columns has a value, in ASCII (``float`` also reads other Unicode digits)."""
     return all("" not in c and "".join(c).isascii() for c in columns)
 
@@ -348,11 +367,11 @@ def _repeat(op: str, arguments: str, outcome: str, start: float | None, duration
     return count
 
 
-def make_record(row: LogRow, source: str, seen: Seen) -> Record:
+def make_record(row: LogRow, file: str, line: int | None, seen: Seen) -> Record:
     """What the store keeps of a validated row (``seen``: the untimed rows' counts so far, :func:`iter_identities`)."""
     text = " ".join(row.arguments)
     return (row.operator, text, row.outcome, row.start, row.end, row.seconds, row.run,
-            _repeat(row.operator, text, row.outcome, row.start, row.duration, row.run, seen), source)
+            _repeat(row.operator, text, row.outcome, row.start, row.duration, row.run, seen), file, line)
 
 
 def parse_log(path: str | Path) -> ParsedLog:
@@ -434,7 +453,7 @@ class ReadAside:
     def __init__(self, log: LogStream) -> None:
         self.log = log
 
-    def __iter__(self) -> Iterator[list[Record]]:
+    def __iter__(self) -> Iterator[Columns]:
         if sys.platform != "linux" or threading.active_count() > 1:
             yield from self.log
             return
@@ -450,7 +469,7 @@ class ReadAside:
         finally:
             _reap(pid)
 
-    def _received(self, pipe: IO[bytes]) -> Iterator[list[Record]]:
+    def _received(self, pipe: IO[bytes]) -> Iterator[Columns]:
         while True:
             try:
                 kind, value = pickle.load(pipe)

@@ -23,7 +23,16 @@ from typing import TypeVar
 import platformdirs
 
 from plev_cli.errors import DataError, Loc
-from plev_cli.evaluator.durations.logs import OUTCOMES, LogRow, LogStream, ReadAside, Seen, check_row, make_record
+from plev_cli.evaluator.durations.logs import (
+    OUTCOMES,
+    LogRow,
+    LogStream,
+    ReadAside,
+    Seen,
+    as_columns,
+    check_row,
+    make_record,
+)
 from plev_cli.evaluator.durations.storedb import (
     BUSY_TIMEOUT,
     COUNTS,
@@ -335,7 +344,8 @@ class TxxStore:
         """Store rows directly (the simulator's way in), with the same all-or-nothing rule."""
         checked = [check_row(r, Loc("record", i, 1)) for i, r in enumerate(rows, start=1)]
         seen: Seen = {}
-        return self._write(Batch([[make_record(r, "record", seen) for r in checked]], "record"))
+        records = [make_record(r, "record", None, seen) for r in checked]
+        return self._write(Batch([as_columns(records)] if records else [], "record"))
 
     def _write(self, batch: Batch) -> ImportReport:
         counts: tuple[int, int] | None = None
@@ -381,8 +391,11 @@ class TxxStore:
         try:
             con = sqlite3.connect(tmp, timeout=BUSY_TIMEOUT, isolation_level=None)
             try:
-                # the new file is fsynced whole below before it is linked into place: no sync per write
+                # the new file is fsynced whole below before it is linked into place: no sync per write;
+                # and no rollback journal (a failed first import deletes the file): it would hold a copy of
+                # every page the index builds re-read once the rows no longer fit the page cache
                 con.execute("PRAGMA synchronous = OFF")
+                con.execute("PRAGMA journal_mode = OFF")
                 con.execute("BEGIN IMMEDIATE")
                 counts = self._append(con, batch)
                 con.execute("COMMIT")

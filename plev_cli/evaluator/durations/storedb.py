@@ -8,15 +8,14 @@ import os
 import sqlite3
 import time
 from collections import Counter
-from collections.abc import Callable, Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field
-from operator import itemgetter
 from pathlib import Path
 from typing import TypeVar
 
 from plev_cli.errors import DataError, Loc
-from plev_cli.evaluator.durations.logs import Record
+from plev_cli.evaluator.durations.logs import Columns
 
 BUSY_TIMEOUT = 30.0  # seconds one statement waits for another process's lock
 BUSY_DEADLINE = 120.0  # seconds an operation keeps retrying while the store stays busy
@@ -43,17 +42,21 @@ SCHEMA = (
 )""",
     # built after a new store's rows are in (one sort each instead of a million inserts at random places).
     # The identity (logs.iter_identities) makes re-imports idempotent; x'' (a blob, never equal to a number
-    # or a text) stands for a value not given.
-    """CREATE UNIQUE INDEX experience_identity ON experience (operator, arguments, outcome, ifnull(run, x''),
-    ifnull(start, x''), ifnull("end", x''), ifnull(duration, x''), repeat)""",
-    "CREATE INDEX experience_action ON experience (operator, arguments, id)",
+    # or a text) stands for a value not given.  A timed row's start comes first: it tells most rows apart
+    # by one number, which halves the sort that builds the index.
+    """CREATE UNIQUE INDEX experience_identity ON experience (ifnull(start, x''), ifnull("end", x''), operator,
+    arguments, outcome, ifnull(run, x''), ifnull(duration, x''), repeat)""",
+    # one action's rows in import order (the rowid ends every index entry): the window's query names both
+    # columns, so the more varied one leads, which halves the sort
+    "CREATE INDEX experience_action ON experience (arguments, operator)",
 )
 COLUMNS = 'operator, arguments, outcome, start, "end", duration, run, repeat, source'
-INSERT = f"INSERT OR IGNORE INTO experience ({COLUMNS}) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)"
+VALUES = "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)"
+INSERT = f"INSERT OR IGNORE INTO experience ({COLUMNS}) {VALUES}"
 # A new store has no identity index while its rows go in; the rows a log repeats are dropped afterwards.
-INSERT_NEW = f"INSERT INTO experience ({COLUMNS}) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)"
-REPEATS = """DELETE FROM experience WHERE id NOT IN (SELECT min(id) FROM experience GROUP BY operator, arguments,
-    outcome, ifnull(run, x''), ifnull(start, x''), ifnull("end", x''), ifnull(duration, x''), repeat)"""
+INSERT_NEW = f"INSERT INTO experience ({COLUMNS}) {VALUES}"
+REPEATS = """DELETE FROM experience WHERE id NOT IN (SELECT min(id) FROM experience GROUP BY ifnull(start, x''),
+    ifnull("end", x''), operator, arguments, outcome, ifnull(run, x''), ifnull(duration, x''), repeat)"""
 # The first row that is not what plev writes (a hand edit): readers refuse the store until it is removed.
 FIRST_BAD_ROW = """SELECT id, operator, arguments, outcome, duration FROM experience
 WHERE typeof(operator) != 'text' OR typeof(arguments) != 'text'
@@ -120,11 +123,11 @@ def pid_alive(pid: int) -> bool:
 
 @dataclass(frozen=True, slots=True)
 class Batch:
-    """Validated rows as the store's records, ready to be inserted, in chunks (lists of records): a list of
+    """Validated rows as the store's records, ready to be inserted, in chunks (column by column): a list of
     them, or a :class:`LogStream` that validates as it reads (a bad row then rolls the transaction back).
     Iterated afresh by each attempt; ``outcomes`` counts the rows of the last one by outcome."""
 
-    chunks: Iterable[list[Record]]
+    chunks: Iterable[Columns]
     name: str
     outcomes: dict[str, int] = field(default_factory=dict)
 
@@ -144,9 +147,9 @@ def insert(con: sqlite3.Connection, batch: Batch, fresh: bool = False) -> tuple[
     before = con.total_changes
     outcomes, statement = Counter[str](), INSERT_NEW if fresh else INSERT
     with _no_collection():
-        for chunk in batch.chunks:
-            outcomes.update(map(itemgetter(2), chunk))
-            con.executemany(statement, chunk)
+        for columns in batch.chunks:
+            outcomes.update(columns[2])
+            con.executemany(statement, zip(*columns[:8], _sources(columns[8], columns[9])))
     batch.outcomes.update(outcomes)
     added = con.total_changes - before
     repeated = _index_new(con) if fresh else None
@@ -155,6 +158,11 @@ def insert(con: sqlite3.Connection, batch: Batch, fresh: bool = False) -> tuple[
     durations = con.execute("SELECT count(*) FROM experience WHERE id > ? AND outcome = 'success'",
                             (last_id,)).fetchone()[0]
     return added - (repeated or 0), durations
+
+
+def _sources(files: Sequence[str], lines: Sequence[int | None]) -> list[str]:
+    """The ``source`` column of records: file:line, or the file alone when there is no line (``record``)."""
+    return [file if line is None else f"{file}:{line}" for file, line in zip(files, lines)]
 
 
 @contextmanager
