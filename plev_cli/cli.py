@@ -130,6 +130,15 @@ def _with_verbosity(command: click.Command) -> click.Command:
     return command
 
 
+def _unraisable(event: Any) -> None:
+    """Python's hook for an exception it cannot raise (in a finalizer): a search that ran out of memory or
+    depth leaves generators whose closing runs out again, which plev has already said in its one line, so
+    those are dropped; anything else is a bug and is printed as Python prints it."""
+    if isinstance(event.exc_value, (MemoryError, RecursionError)):
+        return
+    sys.__unraisablehook__(event)
+
+
 class PlevGroup(click.Group):
     """Turns every user error into one line on stderr and exit status 2; its commands are the registry's."""
 
@@ -141,6 +150,7 @@ class PlevGroup(click.Group):
              complete_var: str | None = None, standalone_mode: bool = True, **extra: Any) -> Any:
         if sys.stdout is None:   # started with stdout closed (`plev problems >&-`): say so when something is printed
             sys.stdout = ClosedOutput()
+        sys.unraisablehook = _unraisable   # for the process: finalizers also run after main() returns
         try:
             status = super().main(args, prog_name, complete_var, standalone_mode=False, **extra)
             sys.stdout.flush()   # a full or broken stdout is reported here, not at the interpreter's exit

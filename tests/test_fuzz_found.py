@@ -89,3 +89,27 @@ def test_a_complex_float_power_is_a_positioned_error(tmp_path):
     result = CliRunner().invoke(main, ["find-plans", str(path), str(path)])
     assert (result.exit_code, result.output) == (
         2, f"{path}:1:59: (EXPT -8.0 1/3): the result is a complex number, which plev does not support\n")
+
+
+def test_what_a_finalizer_could_not_raise_after_running_out_of_memory_prints_nothing(capsys):
+    """Case 164 of seed 0 (plan, 15 more like it): the proof above ran out of memory, plev said so in its
+    line, and then a generator left by the proof ran out again while it was closed: Python printed
+    'Exception ignored in: <generator ...>' and a MemoryError traceback.  The CLI's hook drops the
+    MemoryError and RecursionError that finalizers cannot raise; anything else is still printed."""
+    from plev_cli import cli
+
+    CliRunner().invoke(main, ["--version"])
+    assert sys.unraisablehook is cli._unraisable
+
+    class Finalized:   # an object whose finalizer raises what it is given: Python hands that to the hook
+        def __init__(self, error: BaseException) -> None:
+            self.error = error
+
+        def __del__(self) -> None:
+            raise self.error
+
+    Finalized(MemoryError())
+    Finalized(RecursionError())
+    assert capsys.readouterr().err == ""
+    Finalized(ValueError("a bug"))
+    assert "ValueError: a bug" in capsys.readouterr().err

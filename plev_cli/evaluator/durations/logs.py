@@ -24,6 +24,9 @@ from plev_cli.errors import DataError, Loc
 from plev_cli.evaluator.durations.table import OPERATORS_KEPT, make_key, operator_name, parse_arguments, parse_operator
 from plev_cli.evaluator.files import MAX_SECONDS, Cell, Chunk, CsvRow, fifo_bytes, finite_number, open_csv, seconds
 
+if sys.platform == "linux":   # the forked reader's pipe size (ReadAside), Linux only
+    import fcntl
+
 OUTCOMES = ("success", "failure", "collision", "precondition")
 LOG_COLUMNS = ("operator", "arguments")
 LOG_OPTIONAL = ("start", "end", "outcome", "duration", "run")
@@ -458,6 +461,10 @@ class ReadAside:
             yield from self.log
             return
         read_end, write_end = os.pipe()
+        try:   # room in the pipe for a whole chunk: the child goes on reading while this one inserts
+            fcntl.fcntl(write_end, fcntl.F_SETPIPE_SZ, _PIPE_BUFFER)
+        except OSError:   # above /proc/sys/fs/pipe-max-size: the default size works, with less overlap
+            pass
         pid = os.fork()
         if pid == 0:   # the child: read, send, and leave without running anything of the parent's
             os.close(read_end)
@@ -498,6 +505,7 @@ def _send_chunks(log: LogStream, fd: int) -> int:
             try:
                 for chunk in log:
                     pickle.dump(("chunk", chunk), out, pickle.HIGHEST_PROTOCOL)
+                    out.flush()   # the whole chunk into the pipe now, not when the next one fills the buffer
                 pickle.dump(("done", log.notes), out)
             except DataError as e:
                 where = e.loc or Loc(log.name)
