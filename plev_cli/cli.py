@@ -15,6 +15,7 @@ import importlib
 import io
 import os
 import sys
+import threading
 from collections.abc import Iterator, MutableMapping, Sequence
 from typing import Any
 
@@ -139,6 +140,15 @@ def _unraisable(event: Any) -> None:
     sys.__unraisablehook__(event)
 
 
+def _thread_exception(args: Any) -> None:
+    """Python's hook for an exception that ends a thread: plev's threads hand theirs to the thread that
+    waits for them, so one that escapes is a thread that ran out of memory or depth even for that (the
+    command then says so in its line); anything else is printed as Python prints it."""
+    if isinstance(args.exc_value, (MemoryError, RecursionError)):
+        return
+    threading.__excepthook__(args)
+
+
 class PlevGroup(click.Group):
     """Turns every user error into one line on stderr and exit status 2; its commands are the registry's."""
 
@@ -151,6 +161,7 @@ class PlevGroup(click.Group):
         if sys.stdout is None:   # started with stdout closed (`plev problems >&-`): say so when something is printed
             sys.stdout = ClosedOutput()
         sys.unraisablehook = _unraisable   # for the process: finalizers also run after main() returns
+        threading.excepthook = _thread_exception
         try:
             status = super().main(args, prog_name, complete_var, standalone_mode=False, **extra)
             sys.stdout.flush()   # a full or broken stdout is reported here, not at the interpreter's exit

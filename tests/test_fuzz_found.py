@@ -113,3 +113,24 @@ def test_what_a_finalizer_could_not_raise_after_running_out_of_memory_prints_not
     assert capsys.readouterr().err == ""
     Finalized(ValueError("a bug"))
     assert "ValueError: a bug" in capsys.readouterr().err
+
+
+def test_a_proof_thread_that_runs_out_of_memory_even_for_its_error_prints_nothing(capsys):
+    """Case 350 of seed 0 (plan): near the 1 GB cap a proof thread's handler could not even build its
+    error, and 'Exception in thread plev-proof' with a traceback came before plev's line.  The thread now
+    only stores a ready-made outcome (the caller words the error), and the CLI's thread hook drops the
+    MemoryError and RecursionError that end a thread; anything else is still printed."""
+    from plev_cli import cli
+
+    CliRunner().invoke(main, ["--version"])
+    assert threading.excepthook is cli._thread_exception
+
+    def fail(error: BaseException) -> None:
+        raise error
+
+    for error in (MemoryError(), RecursionError(), ValueError("a bug")):
+        thread = threading.Thread(target=fail, args=(error,))
+        thread.start()
+        thread.join()
+    err = capsys.readouterr().err
+    assert "MemoryError" not in err and "RecursionError" not in err and "ValueError: a bug" in err

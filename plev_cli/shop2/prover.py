@@ -46,6 +46,7 @@ SEGMENT = 125
 # The stack of each proof thread (4 MiB: SEGMENT nested goals fit with room to spare; under a tight memory
 # limit a thread that cannot start is a positioned error, never a crash).
 THREAD_STACK = 1 << 22
+_OUT_OF_MEMORY = MemoryError()   # a proof thread's outcome when the address space was full
 # Memo entries kept per prover; the memo starts again empty when it is full.
 MEMO_LIMIT = 100_000
 # A condition stays in the memo when, over its first MEMO_PROBATION lookups, its hits saved at
@@ -170,20 +171,21 @@ class Prover:
         if nested + SEGMENT > PROOF_DEPTH_LIMIT:
             raise PlanningError(f"a proof nested deeper than {PROOF_DEPTH_LIMIT} goals (an axiom that never ends?)",
                                 goals[i].loc)
-        outcome: list[Answers | BaseException] = []
+        # what the thread ends with; its one slot is there before it runs: storing into it allocates nothing
+        outcome: list[Answers | BaseException | None] = [None]
         context = contextvars.copy_context()   # the thread runs under the command's --time-limit too
 
         def run() -> None:
             try:
-                outcome.append(context.run(self.seek, goals, i, env, then, just1))
+                outcome[0] = context.run(self.seek, goals, i, env, then, just1)
             except (MemoryError, SystemError):
                 # the address space is full (each nested thread's stack, and the C library's malloc arena
                 # of each live thread): CPython 3.11 then fails a call with a SystemError ("returned NULL
-                # without setting an exception") where a frame cannot be allocated, or a MemoryError
-                outcome.append(PlanningError(f"a proof nested {nested} goals deep ran out of memory (an axiom "
-                                             f"that never ends?)", goals[i].loc))
+                # without setting an exception") where a frame cannot be allocated, or a MemoryError.  The
+                # caller words the error once this thread's stack is freed (here even that could fail).
+                outcome[0] = _OUT_OF_MEMORY
             except BaseException as e:  # handed to the waiting caller, which raises it
-                outcome.append(e)
+                outcome[0] = e
 
         self.depth, self.room = nested, SEGMENT
         stack = threading.stack_size(THREAD_STACK)  # for this thread only: restored before it runs
@@ -199,10 +201,11 @@ class Prover:
             thread.join()
         finally:
             self.depth, self.room = nested - SEGMENT, 0
-        if not outcome:   # the thread started but could not run (Python: "Exception ignored in thread started by")
+        result = outcome[0]
+        # None: the thread started but could not run (Python: "Exception ignored in thread started by")
+        if result is None or result is _OUT_OF_MEMORY:
             raise PlanningError(f"a proof nested {nested} goals deep ran out of memory (an axiom that never ends?)",
                                 goals[i].loc)
-        result = outcome[0]
         if isinstance(result, BaseException):
             raise result
         return result
