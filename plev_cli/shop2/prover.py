@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import contextvars
 import functools
+import sys
 import threading
 import time
 from collections.abc import Callable, Iterable
@@ -36,6 +37,9 @@ from plev_cli.shop2.lisp import whitelist as lisp
 from plev_cli.shop2.lisp.runtime import expired
 from plev_cli.shop2.solvers import SOLVERS, Answer, Answers, Axioms, Cont, Goals, MemoKey, Proj, Qv, dedup_rev
 from plev_cli.shop2.state import State
+
+if sys.platform != "win32":   # the address-space limit (ulimit -v) a proof thread must fit in
+    import resource
 from plev_cli.shop2.terms import UNB, Env, Var, bind, deref, has_var
 
 # Nested goals in one proof (an axiom that calls itself forever stops here).
@@ -47,6 +51,13 @@ SEGMENT = 125
 # limit a thread that cannot start is a positioned error, never a crash).
 THREAD_STACK = 1 << 22
 _OUT_OF_MEMORY = MemoryError()   # a proof thread's outcome when the address space was full
+# What one more proof thread may take of the address space: its stack and the C library's malloc arena of
+# its own (64 MiB reserved on 64-bit glibc), and a margin kept free for everything else.  A proof stops at
+# its positioned memory line while that much is left, before running out for real: near the limit CPython
+# fails in ways no Python code can catch (a fatal error normalizing a MemoryError, finalizers and thread
+# hooks that cannot print).
+THREAD_COST = THREAD_STACK + (64 << 20)
+ROOM_KEPT = 128 << 20
 # Memo entries kept per prover; the memo starts again empty when it is full.
 MEMO_LIMIT = 100_000
 # A condition stays in the memo when, over its first MEMO_PROBATION lookups, its hits saved at
@@ -172,6 +183,9 @@ class Prover:
             raise PlanningError(f"a proof nested deeper than {PROOF_DEPTH_LIMIT} goals (an axiom that never ends?)",
                                 goals[i].loc)
         # what the thread ends with; its one slot is there before it runs: storing into it allocates nothing
+        if not _room_for_a_thread():
+            raise PlanningError(f"a proof nested {nested} goals deep ran out of memory (an axiom that never ends?)",
+                                goals[i].loc)
         outcome: list[Answers | BaseException | None] = [None]
         context = contextvars.copy_context()   # the thread runs under the command's --time-limit too
 
@@ -418,3 +432,19 @@ def _comparison(fn: Callable[..., object]) -> Callable[[tuple[object, Answer], t
             return 1
         return 0
     return compare
+
+
+def _room_for_a_thread() -> bool:
+    """Whether the address-space limit, if there is one, leaves room for another proof thread
+    (THREAD_COST) and ROOM_KEPT besides, measured by the process's current size (/proc/self/statm)."""
+    if sys.platform == "win32":
+        return True
+    limit = resource.getrlimit(resource.RLIMIT_AS)[0]
+    if limit == resource.RLIM_INFINITY:
+        return True
+    try:
+        with open("/proc/self/statm", "rb") as statm:
+            used = int(statm.read().split()[0]) * resource.getpagesize()
+    except (OSError, ValueError, IndexError):   # not Linux: no size to go by, try the thread
+        return True
+    return used + THREAD_COST + ROOM_KEPT <= limit
