@@ -135,7 +135,7 @@ def no_outcome_note(name: str, rows: int) -> str:
 # What the store keeps of one row: operator, arguments (space-separated), outcome, start, end, seconds, run,
 # repeat (:func:`iter_identities`), and the file and line it came from (the store's ``source``, ``file:line``).
 Record = tuple[str, str, str, float | None, float | None, float | None, str | None, int, str, int | None]
-Seen = dict[tuple[object, ...], int]
+Seen = dict[tuple[object, ...], int]   # the untimed rows of a batch so far, by content: how many of each
 # A chunk of records column by column (ten sequences of one length, in Record's order): what the store
 # inserts (``zip(*columns)``) and what the forked reader sends, without a tuple per row.
 Columns = tuple[Sequence[Any], ...]
@@ -143,11 +143,11 @@ Columns = tuple[Sequence[Any], ...]
 
 def as_columns(records: Sequence[Record]) -> Columns:
     """Records as columns."""
-    return tuple(zip(*records))   # the untimed rows of a batch so far, by content: how many of each
+    return tuple(zip(*records))
 
 
 class LogStream:
-    """A log's rows as the store's records, validated as they are read, a chunk (a list of records) at a
+    """A log's rows as the store's records, validated as they are read, a chunk (:data:`Columns`) at a
     time: a million-row log in constant memory.  Read afresh each time it is iterated; ``notes`` is known
     once every row was read."""
 
@@ -221,7 +221,7 @@ class _PlainRows:
     def record(self, values: list[str], file: str, line: int, seen: Seen) -> Record | None:
         op = self.ops.get(values[self.op]) or self._operator(values[self.op])
         args = values[self.args]
-        if op is None or not _plain_json(args):
+        if op is None or not _plain_text(args):
             return None
         arguments = args.upper().split()
         outcome = _OUTCOME_TEXT.get(values[self.outcome], None) if self.outcome >= 0 else "success"
@@ -252,7 +252,7 @@ class _PlainRows:
         if seconds is None and outcome == "success":
             return None
         run = values[self.run].strip() or None if self.run >= 0 else None
-        if run is not None and not _plain_json(run):
+        if run is not None and not _plain_text(run):
             return None
         text = " ".join(arguments)
         return (op, text, outcome, start, end, seconds, run, _repeat(op, text, outcome, start, duration, run, seen),
@@ -265,7 +265,7 @@ class _PlainRows:
         assert columns is not None
         n = len(columns[0])
         named = {text: self.ops.get(text) or self._operator(text) for text in set(columns[self.op])}
-        if None in named.values() or not _plain_json("".join(columns[self.args])):
+        if None in named.values() or not _plain_text("".join(columns[self.args])):
             return None
         operators = list(map(named.__getitem__, columns[self.op]))
         texts = _canonical_arguments(columns[self.args])
@@ -282,7 +282,7 @@ class _PlainRows:
         runs: Sequence[str | None] = (None,) * n
         if self.run >= 0:
             stripped = list(map(str.strip, columns[self.run]))
-            if not _plain_json("".join(stripped)):
+            if not _plain_text("".join(stripped)):
                 return None
             runs = [r or None for r in stripped]
         if starts[0] is not None:
@@ -306,7 +306,7 @@ class _PlainRows:
                 if not (all(map(operator.le, s, e)) and all(map(_MAX.__ge__, spans))):   # nan and inf fail too
                     return None
                 starts, ends = s, e
-            elif self.start >= 0 and any(columns[self.start]) or any(columns[self.end] if self.start >= 0 else ()):
+            elif self.start >= 0 and (any(columns[self.start]) or any(columns[self.end])):
                 return None   # some rows timed, some not
             if self.duration >= 0 and any(columns[self.duration]):
                 if not _all_given(columns[self.duration]):
@@ -327,7 +327,7 @@ class _PlainRows:
 
     def _operator(self, text: str) -> str | None:
         op = operator_name(text.strip())
-        if op is not None and not _plain_json(op):
+        if op is not None and not _plain_text(op):
             op = None
         if len(self.ops) < OPERATORS_KEPT:
             self.ops[text] = op
@@ -354,8 +354,9 @@ def _all_given(*columns: list[str]) -> bool:
     return all("" not in c and "".join(c).isascii() for c in columns)
 
 
-def _plain_json(text: str) -> bool:
-    """True if ``json.dumps`` writes ``text`` as it is between quotes (printable ASCII, no ``"`` or ``\\``)."""
+def _plain_text(text: str) -> bool:
+    """True for printable ASCII without ``"`` or ``\\``: the text the fast readings take as it is (anything
+    else is read cell by cell)."""
     return text.isascii() and text.isprintable() and '"' not in text and "\\" not in text
 
 
