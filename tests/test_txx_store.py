@@ -506,3 +506,15 @@ def test_a_version_1_store_is_migrated_by_its_next_write_keeping_every_identity(
     more = write(tmp_path / "more.csv", V1_LOG + "!WAIT,,,,success,3,\n!MOVE,A B,0,2,success,,r1\n")
     report = TxxStore(store).import_log(more)
     assert (report.added, report.durations_added, report.duplicates) == (1, 1, 5)
+
+
+def test_a_first_import_whose_log_repeats_a_row_keeps_it_once(tmp_path):
+    """A new store's identity index is built after its rows are in; a log that repeats a timed row (the same
+    run, action, outcome, start and end) stores it once, as an import into an existing store would."""
+    log = write(tmp_path / "log.csv", "operator,arguments,start,end,outcome,run\n!A,X,0,2,success,r\n"
+                "!A,X,0,2,success,r\n!B,,2,3,failure,r\n")
+    store = tmp_path / "s.sqlite"
+    report = TxxStore(store).import_log(log)
+    assert (report.rows, report.added, report.durations_added, report.duplicates) == (3, 2, 1, 1)
+    assert count_rows(store) == 2
+    assert TxxStore(store).import_log(log).added == 0

@@ -391,11 +391,10 @@ class TxxStore:
         try:
             con = sqlite3.connect(tmp, timeout=BUSY_TIMEOUT, isolation_level=None)
             try:
-                # the new file is fsynced whole below before it is linked into place: no sync per write;
-                # and no rollback journal (a failed first import deletes the file): it would hold a copy of
-                # every page the index builds re-read once the rows no longer fit the page cache
+                # the new file is fsynced whole below before it is linked into place: no sync per write
+                # (the rollback journal stays: a failed statement, such as an index refused for a repeated
+                # row, is undone by it while the transaction goes on)
                 con.execute("PRAGMA synchronous = OFF")
-                con.execute("PRAGMA journal_mode = OFF")
                 con.execute("BEGIN IMMEDIATE")
                 counts = self._append(con, batch)
                 con.execute("COMMIT")
