@@ -125,6 +125,33 @@ def test_many_tiny_limits_in_process_never_give_a_traceback(tmp_path):
     assert clock.deadline() is None
 
 
+def test_the_prover_looks_at_the_clock_within_every_clock_every_leaf_goals(tmp_path, monkeypatch):
+    """The prover's checks count eval and assign goals as steps, not atoms alone: the "prover" runaway
+    tries 100 facts per atom, each with a failing eval, so counting atoms let 100 x CLOCK_EVERY evals
+    (0.7 s of CPU here) pass between two looks at the clock -- past the backstop's 1 s of CPU on a slower
+    machine, where the watchdog then ended the pytest worker running the test above (CI, stop 25)."""
+    from plev_cli.shop2 import prover, solvers
+    counts = {"since": 0, "most": 0}
+    evaluate, tick = solvers._evaluate, prover.Prover.tick
+
+    def counted_evaluate(goal, env):
+        counts["since"] += 1
+        counts["most"] = max(counts["most"], counts["since"])
+        return evaluate(goal, env)
+
+    def counted_tick(self):
+        counts["since"] = 0
+        tick(self)
+
+    monkeypatch.setattr(solvers, "_evaluate", counted_evaluate)
+    monkeypatch.setattr(prover.Prover, "tick", counted_tick)
+    path = tmp_path / "d.lisp"
+    path.write_text(RUNAWAY["prover"])
+    result = CliRunner().invoke(main, ["evaluate", "--domain", str(path), "--problem", str(path), "--time-limit", "0.3"])
+    assert (result.exit_code, result.output) == (2, line("0.3") + "\n")
+    assert 100 < counts["most"] <= prover.CLOCK_EVERY, counts
+
+
 def test_find_plans_keeps_its_partial_result_under_its_own_limit(tmp_path):
     """find-plans's search stops itself at --time-limit and reports the plans so far (a positioned line);
     the command's deadline, a grace later, is the one that covers reading and printing."""

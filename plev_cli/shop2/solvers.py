@@ -312,12 +312,18 @@ def _evaluate(goal: Goal, env: Env) -> object:
 
 
 def _solve_eval(prover: Proving, goal: Goal, goals: Goals, i: int, env: Env, then: Then, just1: bool) -> Answers:
+    prover.ticks -= 1   # a step, as an atom is: a loop over facts whose tests are evals looks at the clock
+    if not prover.ticks:
+        prover.tick()
     if lisp.truthy(_evaluate(goal, env)):
         return prover.seek(goals, i + 1, env, then, just1)
     return []
 
 
 def _solve_assign(prover: Proving, goal: Goal, goals: Goals, i: int, env: Env, then: Then, just1: bool) -> Answers:
+    prover.ticks -= 1
+    if not prover.ticks:
+        prover.tick()
     val = _evaluate(goal, env)
     cell = deref(env[goal.slot])
     if type(cell) is Var:
