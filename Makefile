@@ -23,8 +23,10 @@ lint: install
 	$(BIN)/ruff check
 	$(BIN)/mypy
 
+# with bytecode caching on, whatever the environment says (PYTHONDONTWRITEBYTECODE=1 on this machine and
+# CI's): else every plev process a test starts compiles plev_cli anew, 0.5 s of CPU each
 test: lint
-	$(BIN)/python -m pytest -n auto
+	env -u PYTHONDONTWRITEBYTECODE $(BIN)/python -m pytest -n auto
 
 # a wheel and an sdist in dist/ (the data folders travel as package data: pyproject.toml)
 dist: install

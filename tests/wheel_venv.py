@@ -20,8 +20,11 @@ def run(args: list[str], cwd: Path, env: dict | None = None) -> subprocess.Compl
 
 
 def clean_env() -> dict:
-    """The environment of a new user: no plev variable, no PYTHONPATH pointing into the checkout."""
-    return {k: v for k, v in os.environ.items() if not k.startswith("PLEV_") and k != "PYTHONPATH"}
+    """The environment of a new user: no plev variable, no PYTHONPATH pointing into the checkout, and no
+    PYTHONDONTWRITEBYTECODE (this machine sets it): the venvs are installed without bytecode, so Python
+    caches each module's at its first import, as for any user, instead of compiling it in every process."""
+    dropped = ("PYTHONPATH", "PYTHONDONTWRITEBYTECODE")
+    return {k: v for k, v in os.environ.items() if not k.startswith("PLEV_") and k not in dropped}
 
 
 def copy_checkout(into: Path) -> Path:
