@@ -19,7 +19,7 @@ from fuzz.harness import Pool
 from fuzz.subproc import MEMORY_MB, PLANNING_COMMANDS, TRIVIAL, command_lines, run_generated, run_plev
 
 FAST_CASES = 30
-TIME_LIMIT = 1.0
+TIME_LIMIT = 0.5
 
 
 def _case(index: int) -> Case:

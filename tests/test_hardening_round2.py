@@ -241,9 +241,9 @@ LEFT_RECURSION = "(defdomain d ((:operator (!a) () () ()) (:method (g) () ((g) (
 def test_row4_every_planning_command_stops_at_its_time_limit(tmp_path, command):
     path = tmp_path / "lr.lisp"
     path.write_text(LEFT_RECURSION)
-    run = plev(*command, "--domain", path, "--problem", path, "--time-limit", "2", timeout=60)
-    assert_error(run, "plev: error: stopped at the time limit of 2 s (--time-limit)")
-    assert run.seconds < 2 + 25   # the limit, plus start-up on a loaded machine (unbounded before: > 40 s)
+    run = plev(*command, "--domain", path, "--problem", path, "--time-limit", "0.5", timeout=60)
+    assert_error(run, "plev: error: stopped at the time limit of 0.5 s (--time-limit)")
+    assert run.seconds < 0.5 + 25   # the limit, plus start-up on a loaded machine (unbounded before: > 40 s)
 
 
 def test_row4_the_plan_limit_ends_the_enumeration_and_says_so():

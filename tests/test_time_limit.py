@@ -58,8 +58,8 @@ def _plev(*args: str, timeout: float = 60) -> subprocess.CompletedProcess[str]:
 def test_a_process_stops_at_the_limit_with_exactly_the_documented_line(tmp_path, kind):
     path = tmp_path / "d.lisp"
     path.write_text(RUNAWAY[kind])
-    run = _plev("evaluate", "--domain", str(path), "--problem", str(path), "--time-limit", "1.5")
-    assert (run.returncode, run.stdout, run.stderr) == (2, "", line("1.5") + "\n")
+    run = _plev("evaluate", "--domain", str(path), "--problem", str(path), "--time-limit", "0.5")
+    assert (run.returncode, run.stdout, run.stderr) == (2, "", line("0.5") + "\n")
 
 
 def test_the_backstop_ends_code_no_check_reaches_with_the_same_line_and_status():

@@ -246,7 +246,7 @@ def learn_command(runs: int, explore: str, seeds: int, workers: int, problems: t
     Examples:
       plev learn --problem door --runs 20 --store exp.sqlite
       plev learn --problem attend_table4 --runs 3 --explore all --store exp.sqlite --format json
-      plev learn --problem door --problem attend_table4 --runs 20 --workers 2 --store exp.sqlite
+      plev learn --problem door --problem attend_table4 --runs 5 --workers 2 --store exp.sqlite
       plev learn --problem door --runs 5 --faults '{"failures":[{"operator":"*","p":0.1}]}' --store exp.sqlite
     """
     name = _metric(metric)
