@@ -129,10 +129,11 @@ def test_learn_runs_the_closed_loop_without_click(tmp_path):
 def test_learn_in_two_processes_gives_the_same_store_and_rounds(tmp_path):
     """Every plan of three problems each round: independent episodes, spread over two simulators (episode k
     of a round on worker k mod 2).  serve_pepper_mill4 starts with a pepper mill on the tray, so the
-    workers run door plans after scenes that held an object, in another order than one process does."""
+    workers run door plans after scenes that held an object, in another order than one process does.  One
+    round (its every plan is an episode): rounds that follow one another are test_sim_cli's (20 of them)."""
     problems = ["door", "serve_pepper_mill4", "attend_table4"]
-    one = api.learn(problems, runs=2, explore="all", store=str(tmp_path / "one.sqlite"), dt=DT, seed=3)
-    two = api.learn(problems, runs=2, explore="all", store=str(tmp_path / "two.sqlite"), dt=DT, seed=3, workers=2)
+    one = api.learn(problems, runs=1, explore="all", store=str(tmp_path / "one.sqlite"), dt=DT, seed=3)
+    two = api.learn(problems, runs=1, explore="all", store=str(tmp_path / "two.sqlite"), dt=DT, seed=3, workers=2)
     assert _rows(one.store) == _rows(two.store) and len(_rows(one.store)) > 100
     assert one.rounds == two.rounds
     assert [[o.log for o in one.outcomes]] == [[o.log for o in two.outcomes]]
