@@ -100,16 +100,16 @@ def test_a_limit_inside_another_keeps_the_sooner_deadline():
             clock.check()
 
 
-def test_many_tiny_limits_in_process_never_give_a_traceback(tmp_path):
+def many_tiny_limits(folder: Path) -> None:
     """50 runs with random limits of 1 ms to 0.3 s over the four runaway loops and five commands that
-    plan, in this process (where a backstop would end pytest itself): each ends with exactly the line and
-    status 2, and no SIGALRM handler is installed meanwhile."""
+    plan, one after another in this process (CliRunner): each ends with exactly the line and status 2,
+    raised by a check (a backstop would end the process), and no SIGALRM handler is installed meanwhile."""
     rnd = random.Random("plev-time-limit-stress")
     paths = {}
     for kind, text in RUNAWAY.items():
-        paths[kind] = tmp_path / f"{kind}.lisp"
+        paths[kind] = folder / f"{kind}.lisp"
         paths[kind].write_text(text)
-    trivial = tmp_path / "trivial.lisp"
+    trivial = folder / "trivial.lisp"
     trivial.write_text("(defdomain d ((:operator (!a) () () ()) (:method (g) () ((!a)))))\n(defproblem p d () ((g)))\n")
     for command in COMMANDS:   # each command's modules imported before: an import is no place for a check
         assert CliRunner().invoke(main, [*command, "--domain", str(trivial), "--problem", str(trivial)]).exit_code == 0
@@ -123,6 +123,20 @@ def test_many_tiny_limits_in_process_never_give_a_traceback(tmp_path):
         assert (result.exit_code, result.output) == (2, line(f"{float(seconds):g}") + "\n"), args
         assert signal.getsignal(signal.SIGALRM) == before
     assert clock.deadline() is None
+
+
+def test_many_tiny_limits_in_one_process_never_give_a_traceback(tmp_path):
+    """many_tiny_limits in a process of its own, whose heap is a command's, not a pytest worker's.  In the
+    worker, late in the suite, the watchdog ended the worker twice (CI, stop 25; make test here) though
+    a stress of the same loop on a quiet and on a loaded machine never fired it; the likely pause is a
+    full garbage collection of the worker's heap just past a deadline (8 million objects: 0.9-1.5 s of
+    CPU, measured).  In a plev process the watchdog's line and status are the check's own.  What this checks, that every run in the process
+    ends at a check, is unchanged: a backstop ends the process without the "ok" below."""
+    script = (f"import sys; sys.path.insert(0, {str(ROOT / 'tests')!r}); from pathlib import Path\n"
+              f"import test_time_limit\ntest_time_limit.many_tiny_limits(Path({str(tmp_path)!r}))\nprint('ok')\n")
+    run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=600, cwd=ROOT,
+                         stdin=subprocess.DEVNULL)
+    assert (run.returncode, run.stdout) == (0, "ok\n"), run.stderr[-3000:]
 
 
 def test_the_prover_looks_at_the_clock_within_every_clock_every_leaf_goals(tmp_path, monkeypatch):
