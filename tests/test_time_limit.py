@@ -159,6 +159,8 @@ def test_the_prover_looks_at_the_clock_within_every_clock_every_leaf_goals(tmp_p
 
     monkeypatch.setattr(solvers, "_evaluate", counted_evaluate)
     monkeypatch.setattr(prover.Prover, "tick", counted_tick)
+    monkeypatch.setattr(clock, "BACKSTOP", 60.0)   # what is counted here is the checks; no watchdog in a worker
+    monkeypatch.setattr(clock, "BACKSTOP_WALL", 60.0)
     path = tmp_path / "d.lisp"
     path.write_text(RUNAWAY["prover"])
     result = CliRunner().invoke(main, ["evaluate", "--domain", str(path), "--problem", str(path), "--time-limit", "0.3"])
