@@ -2,6 +2,12 @@
 the CPU seconds of planning (reading and compiling excluded), each tree's median of ``--runs``, and
 their ratio (this tree / BASE).  Gate: no problem's ratio above 1 + ``--slack`` (default 3 %).
 
+With ``--instructions`` it counts instead of timing: per problem and tree, the instructions of one plan
+search as valgrind's cachegrind counts them (``PYTHONHASHSEED=0``): a process that reads, compiles and
+searches twice less one that searches once, so reading and compiling cancel out.  A count does not move
+with the machine's load (this machine's CPU seconds vary by 10-15 % from run to run, more than the gate).
+It is slow (valgrind runs Python some 30 times slower): choose a few problems with ``--problem``.
+
 ``BASE`` is a commit (its ``plev_cli`` comes from ``git archive``, as bench_planner.py's reference
 does) or a directory that holds a plev tree.  Each tree plans in a process of its own that stays up
 for the whole run; the rounds alternate which tree plans a problem first, so a change of the
@@ -18,6 +24,8 @@ import io
 import json
 import math
 import os
+import re
+import shutil
 import statistics
 import subprocess
 import sys
@@ -56,6 +64,39 @@ for line in sys.stdin:
 """
 
 Job = tuple[str, str, str, "str | None", str]   # suite, domain file, problem file, problem name, which
+
+# One search of a problem, ``repeat`` times, in a process of its own (for --instructions): the plan count.
+_ONCE = """
+import json, sys
+sys.path.insert(0, sys.argv[1])
+import plev_cli
+assert plev_cli.__file__.startswith(sys.argv[1]), plev_cli.__file__
+from plev_cli.shop2.compiler import compile_domain
+from plev_cli.shop2.loader import load_domain
+from plev_cli.shop2.model import load_source
+from plev_cli.shop2.search import SearchOptions, find_plans
+domain_file, problem_file, name, which, repeat = json.loads(sys.argv[2])
+program = compile_domain(load_domain(domain_file)[0])
+problem = next(p for p in load_source(problem_file).problems if name is None or p.name == name)
+for _ in range(repeat):
+    count = len(list(find_plans(program, problem, SearchOptions(which=which))))
+print(count)
+"""
+_IREFS = re.compile(r"I\s+refs:\s+([\d,]+)")
+
+
+def instructions(tree: Path, job: Job) -> tuple[float, int]:
+    """The instructions (cachegrind's I refs) of one search of ``job`` by ``tree``'s planner; the plan count."""
+    counted = []
+    for repeat in (1, 2):
+        done = subprocess.run(["valgrind", "--tool=cachegrind", "--cache-sim=no", "--cachegrind-out-file=/dev/null",
+                               sys.executable, "-c", _ONCE, str(tree), json.dumps([job[1], job[2], job[3], job[4], repeat])],
+                              capture_output=True, text=True, cwd=tree, env={**os.environ, "PYTHONHASHSEED": "0"})
+        found = _IREFS.search(done.stderr)
+        if done.returncode != 0 or found is None:
+            raise SystemExit(f"compare: valgrind on {job[2]} failed: {done.stderr.strip()[-500:]}")
+        counted.append(int(found.group(1).replace(",", "")))
+    return float(counted[1] - counted[0]), int(done.stdout.split()[-1])
 
 
 class Planner:
@@ -119,10 +160,18 @@ def main() -> int:
     ap.add_argument("--problem", action="append", default=[], help="these problems only (by name, any case)")
     ap.add_argument("--least", type=float, default=0.05, help="a run repeats a search for at least this long (s)")
     ap.add_argument("--slack", type=float, default=0.03, help="the gate: ratio <= 1 + slack")
+    ap.add_argument("--instructions", action="store_true",
+                    help="count instructions under valgrind's cachegrind instead of timing (slow: few problems)")
     args = ap.parse_args()
     todo = jobs(args.suite or list(SUITES), args.problem)
+    if args.instructions and shutil.which("valgrind") is None:
+        raise SystemExit("compare: --instructions needs valgrind (Debian: apt-get install valgrind)")
     with tempfile.TemporaryDirectory(prefix="plev-compare-") as tmp:
         trees = {"base": base_tree(args.base, Path(tmp)), "this": REPO}
+        if args.instructions:
+            counted = {name: {i: instructions(tree, job) for i, job in enumerate(todo)} for name, tree in trees.items()}
+            return report(todo, {n: {i: [c[0]] for i, c in cs.items()} for n, cs in counted.items()},
+                          {n: {i: c[1] for i, c in cs.items()} for n, cs in counted.items()}, args)
         planners = {name: Planner(tree) for name, tree in trees.items()}
         times: dict[str, dict[int, list[float]]] = {name: {i: [] for i in range(len(todo))} for name in trees}
         counts: dict[str, dict[int, int]] = {name: {} for name in trees}
@@ -141,9 +190,15 @@ def main() -> int:
 
 def report(todo: list[Job], times: dict[str, dict[int, list[float]]], counts: dict[str, dict[int, int]],
            args: argparse.Namespace) -> int:
-    print(f"planning CPU seconds per search, median of {args.runs} interleaved runs (each >= {args.least} s): "
-          f"BASE {args.base} beside this tree")
-    print(f"{'suite':9} {'problem':16} {'which':5} {'base s':>9} {'this s':>9} {'this/base':>9}")
+    if args.instructions:
+        print(f"instructions of one plan search (cachegrind, PYTHONHASHSEED=0, millions): BASE {args.base} "
+              f"beside this tree")
+        unit, scale, form = "M", 1e-6, "9.1f"
+    else:
+        print(f"planning CPU seconds per search, median of {args.runs} interleaved runs (each >= {args.least} s): "
+              f"BASE {args.base} beside this tree")
+        unit, scale, form = "s", 1.0, "9.4f"
+    print(f"{'suite':9} {'problem':16} {'which':5} {'base ' + unit:>9} {'this ' + unit:>9} {'this/base':>9}")
     ratios: dict[str, list[float]] = {}
     worst = 0.0
     for i, (suite, _, pfile, name, which) in enumerate(todo):
@@ -152,7 +207,8 @@ def report(todo: list[Job], times: dict[str, dict[int, list[float]]], counts: di
         mark = "" if counts["base"][i] == counts["this"][i] else \
             f"  PLAN COUNTS DIFFER ({counts['base'][i]} vs {counts['this'][i]})"
         flag = "  SLOWER" if ratio > 1 + args.slack else ""
-        print(f"{suite:9} {name or Path(pfile).stem:16} {which:5} {b:9.4f} {t:9.4f} {ratio:9.3f}{flag}{mark}")
+        print(f"{suite:9} {name or Path(pfile).stem:16} {which:5} {b * scale:{form}} {t * scale:{form}} {ratio:9.3f}"
+              f"{flag}{mark}")
         ratios.setdefault(suite, []).append(ratio)
         worst = max(worst, ratio)
     for suite, rs in ratios.items():
