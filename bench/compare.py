@@ -6,7 +6,9 @@ With ``--instructions`` it counts instead of timing: per problem and tree, the i
 search as valgrind's cachegrind counts them (``PYTHONHASHSEED=0``): a process that reads, compiles and
 searches twice less one that searches once, so reading and compiling cancel out.  A count does not move
 with the machine's load (this machine's CPU seconds vary by 10-15 % from run to run, more than the gate).
-It is slow (valgrind runs Python some 30 times slower): choose a few problems with ``--problem``.
+It is slow (valgrind runs Python some 30 times slower): choose a few problems with ``--problem``.  Leave
+the tree alone while it runs: a module edited between the two processes is compiled in one of them only
+(with PYTHONDONTWRITEBYTECODE), which counts as the search's (door measured 2.1 times its count so).
 
 ``BASE`` is a commit (its ``plev_cli`` comes from ``git archive``, as bench_planner.py's reference
 does) or a directory that holds a plev tree.  Each tree plans in a process of its own that stays up
