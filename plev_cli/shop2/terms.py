@@ -102,10 +102,13 @@ def has_var(x: object) -> bool:
     while todo:
         for e in todo.pop():
             te = type(e)
-            if te is Var or te is Dotted:
+            if te is str:   # a symbol: most items of most lists, so the one test they take
+                continue
+            if te is tuple:
+                if e:
+                    todo.append(e)
+            elif te is Var or te is Dotted:
                 return True
-            if te is tuple and e:
-                todo.append(e)
     return False
 
 
