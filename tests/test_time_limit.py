@@ -130,8 +130,9 @@ def test_many_tiny_limits_in_one_process_never_give_a_traceback(tmp_path):
     worker, late in the suite, the watchdog ended the worker twice (CI, stop 25; make test here) though
     a stress of the same loop on a quiet and on a loaded machine never fired it; the likely pause is a
     full garbage collection of the worker's heap just past a deadline (8 million objects: 0.9-1.5 s of
-    CPU, measured).  In a plev process the watchdog's line and status are the check's own.  What this checks, that every run in the process
-    ends at a check, is unchanged: a backstop ends the process without the "ok" below."""
+    CPU, measured).  In a plev process the watchdog's line and status are the check's own.  What this
+    checks, that every run in the process ends at a check, is unchanged: a backstop ends the process
+    without the "ok" below."""
     script = (f"import sys; sys.path.insert(0, {str(ROOT / 'tests')!r}); from pathlib import Path\n"
               f"import test_time_limit\ntest_time_limit.many_tiny_limits(Path({str(tmp_path)!r}))\nprint('ok')\n")
     run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=600, cwd=ROOT,
@@ -142,8 +143,8 @@ def test_many_tiny_limits_in_one_process_never_give_a_traceback(tmp_path):
 def test_the_prover_looks_at_the_clock_within_every_clock_every_leaf_goals(tmp_path, monkeypatch):
     """The prover's checks count eval and assign goals as steps, not atoms alone: the "prover" runaway
     tries 100 facts per atom, each with a failing eval, so counting atoms let 100 x CLOCK_EVERY evals
-    (0.7 s of CPU here) pass between two looks at the clock -- past the backstop's 1 s of CPU on a slower
-    machine, where the watchdog then ended the pytest worker running the test above (CI, stop 25)."""
+    (0.7 s of CPU here) pass between two looks at the clock -- near the backstop's 1 s of CPU, which a
+    slower machine crosses (CI's lost worker in stop 25 ran the tiny-limits stress above)."""
     from plev_cli.shop2 import prover, solvers
     counts = {"since": 0, "most": 0}
     evaluate, tick = solvers._evaluate, prover.Prover.tick
