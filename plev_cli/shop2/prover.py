@@ -37,10 +37,10 @@ from plev_cli.shop2.lisp import whitelist as lisp
 from plev_cli.shop2.lisp.runtime import expired
 from plev_cli.shop2.solvers import SOLVERS, Answer, Answers, Axioms, Cont, Goals, MemoKey, Proj, Qv, dedup_rev
 from plev_cli.shop2.state import State
+from plev_cli.shop2.terms import UNB, Env, Var, bind, deref, has_var
 
 if sys.platform != "win32":   # the address-space limit (ulimit -v) a proof thread must fit in
     import resource
-from plev_cli.shop2.terms import UNB, Env, Var, bind, deref, has_var
 
 # Nested goals in one proof (an axiom that calls itself forever stops here).
 PROOF_DEPTH_LIMIT = 20_000
@@ -182,10 +182,9 @@ class Prover:
         if nested + SEGMENT > PROOF_DEPTH_LIMIT:
             raise PlanningError(f"a proof nested deeper than {PROOF_DEPTH_LIMIT} goals (an axiom that never ends?)",
                                 goals[i].loc)
-        # what the thread ends with; its one slot is there before it runs: storing into it allocates nothing
         if not _room_for_a_thread():
-            raise PlanningError(f"a proof nested {nested} goals deep ran out of memory (an axiom that never ends?)",
-                                goals[i].loc)
+            raise _out_of_memory(nested, goals[i].loc)
+        # what the thread ends with; its one slot is there before it runs: storing into it allocates nothing
         outcome: list[Answers | BaseException | None] = [None]
         context = contextvars.copy_context()   # the thread runs under the command's --time-limit too
 
@@ -208,8 +207,7 @@ class Prover:
             try:
                 thread.start()
             except RuntimeError:  # no memory left for another thread's stack
-                raise PlanningError(f"a proof nested {nested} goals deep ran out of memory (an axiom that "
-                                    f"never ends?)", goals[i].loc) from None
+                raise _out_of_memory(nested, goals[i].loc) from None
             finally:
                 threading.stack_size(stack)
             thread.join()
@@ -218,8 +216,7 @@ class Prover:
         result = outcome[0]
         # None: the thread started but could not run (Python: "Exception ignored in thread started by")
         if result is None or result is _OUT_OF_MEMORY:
-            raise PlanningError(f"a proof nested {nested} goals deep ran out of memory (an axiom that never ends?)",
-                                goals[i].loc)
+            raise _out_of_memory(nested, goals[i].loc)
         if isinstance(result, BaseException):
             raise result
         return result
@@ -432,6 +429,10 @@ def _comparison(fn: Callable[..., object]) -> Callable[[tuple[object, Answer], t
             return 1
         return 0
     return compare
+
+
+def _out_of_memory(nested: int, loc: Loc | None) -> PlanningError:
+    return PlanningError(f"a proof nested {nested} goals deep ran out of memory (an axiom that never ends?)", loc)
 
 
 def _room_for_a_thread() -> bool:
